@@ -24,6 +24,7 @@ LAMP_OFF = (0.35, 0.35, 0.33, 1.0)
 
 AC_MIN, AC_MAX = 16, 30
 AC_MODES = ("cool", "heat", "fan")
+AC_BUTTON_NAMES = ("ac_button_power", "ac_button_temp_up", "ac_button_temp_down", "ac_button_mode")
 
 ITEM_PARTS = {
     "coffee": lambda: [cyl(0.085, 0.1, (0, 0, 0.05), (0.95, 0.95, 0.92, 1)), cyl(0.07, 0.01, (0, 0, 0.1), (0.3, 0.17, 0.08, 1))],
@@ -120,6 +121,8 @@ class Devices:
     def press(self, button: str) -> ACState:
         """Press an AC panel button by its object name (``ac_button_power`` ...)."""
         ac = self.ac
+        if button not in AC_BUTTON_NAMES:
+            raise BadInput(f"{button!r} is not an AC panel button; buttons are {', '.join(AC_BUTTON_NAMES)}")
         if button == "ac_button_power":
             ac.power = "off" if ac.power == "on" else "on"
         elif ac.power == "off":
@@ -128,10 +131,8 @@ class Devices:
             ac.temperature = min(AC_MAX, ac.temperature + 1)
         elif button == "ac_button_temp_down":
             ac.temperature = max(AC_MIN, ac.temperature - 1)
-        elif button == "ac_button_mode":
-            ac.mode = AC_MODES[(AC_MODES.index(ac.mode) + 1) % len(AC_MODES)]
         else:
-            raise BadInput(f"{button!r} is not an AC panel button")
+            ac.mode = AC_MODES[(AC_MODES.index(ac.mode) + 1) % len(AC_MODES)]
         self._show_ac()
         return ac
 

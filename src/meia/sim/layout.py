@@ -180,6 +180,7 @@ def build_layout(seed: int = 0) -> tuple[list[ObjectSpec], list[TableSpec]]:
 def _structure(b: _Builder) -> None:
     W, H = ROOM
     b.add("floor", "structure", [box((W + 2 * WALL_T, H + 2 * WALL_T, 0.02), (0, 0, -0.01), (0.7, 0.66, 0.6, 1))], (W / 2, H / 2, 0))
+    b.add("ceiling", "structure", [box((W + 2 * WALL_T, H + 2 * WALL_T, 0.05), (0, 0, WALL_H + 0.025), (0.93, 0.92, 0.9, 1))], (W / 2, H / 2, 0))
     b.add("wall_north", "structure", [box((W + 2 * WALL_T, WALL_T, WALL_H), (0, 0, WALL_H / 2), WALL)], (W / 2, H + WALL_T / 2, 0))
     b.add("wall_west", "structure", [box((WALL_T, H, WALL_H), (0, 0, WALL_H / 2), WALL)], (-WALL_T / 2, H / 2, 0))
     b.add("wall_east", "structure", [box((WALL_T, H, WALL_H), (0, 0, WALL_H / 2), WALL)], (W + WALL_T / 2, H / 2, 0))
@@ -192,11 +193,11 @@ def _structure(b: _Builder) -> None:
     b.add("wall_south_3", "structure", [box((x1 - x0, WALL_T, 0.8), (0, 0, 2.6), WALL)], ((x0 + x1) / 2, -WALL_T / 2, 0))
     b.add("door", "structure", [box((x1 - x0, 0.06, 2.2), (0, 0, 1.1), (0.4, 0.25, 0.12, 1)), box((0.04, 0.08, 0.15), (0.45, 0.06, 1.0), METAL)],
           ((x0 + x1) / 2, -0.05, 0), kind="station")
-    # windows: four on the south wall, three on the east wall, each with two curtain panels
+    # windows: four on the south wall, two on the east wall, each with two curtain panels
     for x in (6.0, 10.0, 14.0, 18.0):
         win = b.add(b.name("window"), "structure", [box((2.0, 0.03, 1.6), (0, 0, 1.6), GLASS)], (x, 0.015, 0))
         _curtains_for(b, win, axis="x")
-    for y in (3.5, 7.0, 10.5):
+    for y in (3.5, 10.5):
         win = b.add(b.name("window"), "structure", [box((0.03, 2.0, 1.6), (0, 0, 1.6), GLASS)], (W - 0.015, y, 0))
         _curtains_for(b, win, axis="y")
 
@@ -317,7 +318,7 @@ def _bar_and_stations(b: _Builder) -> None:
           (4.0, 0.015, 0), kind="station")
     # air conditioner high on the east wall, its control panel within reach, its buttons separate bodies
     b.add("ac_unit", "equipment", [box((0.25, 1.2, 0.35), (0, 0, 2.45), WHITE), box((0.02, 0.4, 0.05), (-0.13, 0, 2.35), (0.3, 0.3, 0.3, 1))],
-          (W_EAST - 0.125, 7.0, 0), kind="device_part")
+          (W_EAST - 0.125, 7.3, 0), kind="device_part")
     b.add("ac_panel", "equipment", [box((0.03, 0.3, 0.36), (0, 0, 0), (0.9, 0.9, 0.92, 1))], (W_EAST - 0.015, AC_PANEL_Y, AC_PANEL_Z), kind="station")
     b.add("ac_display", "equipment", [box((0.01, 0.2, 0.08), (0, 0, 0), (0.1, 0.1, 0.1, 1))], (W_EAST - 0.035, AC_PANEL_Y, AC_PANEL_Z + 0.11), kind="device_part")
     for name, (dy, dz), rgba in AC_BUTTONS:
@@ -325,7 +326,7 @@ def _bar_and_stations(b: _Builder) -> None:
 
 
 W_EAST = ROOM[0]
-AC_PANEL_Y = 5.6
+AC_PANEL_Y = 6.4
 AC_PANEL_Z = 1.25
 AC_BUTTONS = (
     ("ac_button_power", (0.08, 0.0), (0.85, 0.1, 0.1, 1)),
@@ -374,7 +375,7 @@ def _furniture(b: _Builder) -> None:
     # pictures on the walls
     for k, x in enumerate((12.5, 14.8, 17.2, 19.0)):
         b.add(b.name("picture"), "picture", [box((0.8, 0.03, 0.6), (0, 0, 0), _picture_colour(b))], (x, H - 0.02, 1.9))
-    for y in (2.2, 5.5, 8.8, 12.4):
+    for y in (8.4, 12.9):
         b.add(b.name("picture"), "picture", [box((0.03, 0.8, 0.6), (0, 0, 0), _picture_colour(b))], (W - 0.02, y, 1.7))
     for y in (2.3, 5.5, 9.0, 11.0, 12.8):
         b.add(b.name("picture"), "picture", [box((0.03, 0.7, 0.5), (0, 0, 0), _picture_colour(b))], (0.02, y, 2.3))

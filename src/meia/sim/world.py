@@ -309,7 +309,7 @@ class CafeWorld:
         nx, ny = int(round((x1 - x0) / resolution)), int(round((y1 - y0) / resolution))
         grid = np.zeros((ny, nx), dtype=bool)
         for obj in self.objects.values():
-            if obj.name == "floor" or obj.name == self.held:
+            if obj.name in ("floor", "ceiling") or obj.name == self.held:
                 continue
             lo, hi = self.client.getAABB(obj.body)
             if hi[2] < band[0] or lo[2] > band[1]:

@@ -1,0 +1,46 @@
+"""The real ``meia`` command, run as a subprocess."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def meia(*args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "meia", *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_info_json_is_clean_and_complete():
+    p = meia("info", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)  # nothing but JSON on stdout (no pybullet banner)
+    assert d["categories"] >= 13 and 700 <= d["objects"] <= 900 and d["addable_categories"] >= 73
+    assert len(d["tables"]) >= 10 and "coffee_machine" in d["stations"] and "ac_panel" in d["stations"]
+    r = d["robot"]
+    assert r["body_joints"] == 21 and r["hand_joints"] == 10
+    assert r["cameras"] == {"head": ["rgb", "depth", "segmentation"], "chest": ["rgb", "depth"], "waist": ["rgb", "depth"]}
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("info", "--seed", "-3"), "bad seed -3"),
+    (("info", "--seed", "abc"), "--seed"),
+    (("info", "--frobnicate"), "--frobnicate"),
+    (("teleport",), "teleport"),
+])
+def test_bad_input_exits_2_with_one_line(args, needle):
+    p = meia(*args)
+    assert p.returncode == 2
+    lines = p.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "Traceback" not in p.stderr
+
+
+def test_demo_writes_images_and_summary(tmp_path):
+    p = meia("demo", "--out", str(tmp_path), "--width", "160", "--height", "120", "--json")
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert all(s["reached"] for s in d["stops"])
+    assert (tmp_path / "summary.json").exists()
+    for s in d["stops"]:
+        for f in s["files"]:
+            assert (tmp_path / f).stat().st_size > 100
