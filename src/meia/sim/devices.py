@@ -39,7 +39,7 @@ DISPENSERS = {"coffee_machine": "coffee", "kettle": "water", "milk_station": "mi
 @dataclass
 class ACState:
     power: str = "on"
-    temperature: int = 26
+    temperature: int = 24
     mode: str = "cool"
 
     def as_dict(self) -> dict:

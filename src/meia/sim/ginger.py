@@ -246,8 +246,9 @@ class Robot:
             return ActionResult(False, f"hand full: already holding {self.grip.name}")
         obj = self.world.object(name)
         pos, orn = self.c.getBasePositionAndOrientation(obj.body)
-        palm, palm_rot = self.link_pose(f"{arm}_palm")
-        gap = float(np.linalg.norm(np.array(self.world.center_of(name)) - palm))
+        palm, _ = self.link_pose(f"{arm}_palm")
+        lo, hi = self.world.aabb(name)
+        gap = float(np.linalg.norm(palm - np.clip(palm, lo, hi)))  # palm to the object's nearest part
         if gap > max_gap:
             return ActionResult(False, f"{name} is {gap:.2f} m from the {arm} palm (more than {max_gap} m): reach it first",
                                 {"gap_m": gap})

@@ -65,7 +65,7 @@ class CafeWorld:
         self._spawn_tools()
         self.robot = Robot(self, L.START_POSE)
         self.devices.set_lights("on")
-        self.devices.set_ac(power="on", temperature=26, mode="cool")
+        self.devices.set_ac(power="on", temperature=24, mode="cool")
         self.initial_ac = self.devices.ac.as_dict()
 
     # ------------------------------------------------------------------ objects
@@ -159,6 +159,28 @@ class CafeWorld:
         if self.client.getDynamicsInfo(obj.body, -1)[0] <= 0:
             self.client.changeDynamics(obj.body, -1, mass=mass)
 
+    def make_static(self, name: str) -> None:
+        """Fix an object where it is (a tool hung back on its rack)."""
+        obj = self.object(name)
+        self.client.resetBaseVelocity(obj.body, [0, 0, 0], [0, 0, 0])
+        self.client.changeDynamics(obj.body, -1, mass=0.0)
+
+    def clean_contact(self, tool: str, kinds=("dirt",), margin: float = 0.03) -> list[str]:
+        """Remove the anomalies of `kinds` that the tool's body touches (bounding boxes within `margin`).
+
+        This is the physical effect of wiping or mopping: dirt comes off where the towel
+        passes, a spill where the mop head passes.
+        """
+        lo, hi = self.aabb(tool)
+        lo, hi = lo - margin, hi + margin
+        removed = []
+        for obj in [o for o in self.objects.values() if o.kind in kinds]:
+            olo, ohi = self.aabb(obj.name)
+            if np.all(olo <= hi) and np.all(ohi >= lo):
+                self.remove_object(obj.name)
+                removed.append(obj.name)
+        return removed
+
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             self.client.stepSimulation()
@@ -242,8 +264,9 @@ class CafeWorld:
         while name in self.objects:
             k += 1
             name = f"dirt_{k}"
-        self._create(name, "anomaly", [("box", (0.34, 0.22, 0.004), (0, 0, 0.002), (0.35, 0.25, 0.1, 1))],
-                     (cx + 0.05, cy + 0.02, t.height + 0.001), 0.3, kind="dirt", table=table)
+        # a coffee stain at the table's east end, where a robot standing at that end can wipe it
+        self._create(name, "anomaly", [("box", (0.26, 0.2, 0.004), (0, 0, 0.002), (0.35, 0.25, 0.1, 1))],
+                     (cx + t.size[0] / 2 - 0.2, cy + 0.02, t.height + 0.001), 0.3, kind="dirt", table=table)
         return name
 
     def spill_spot(self, table: str) -> tuple[float, float]:

@@ -1,0 +1,170 @@
+"""Frontier exploration: the robot drives and looks until its memory covers the reachable floor.
+
+Starting where it stands (near the door), the robot looks around (front, left, rear,
+right: head and waist cameras at each heading), then repeatedly picks a frontier of its
+floor plan (free cells beside unexplored ones), drives to a viewpoint near it on its own
+occupancy grid and looks around again. It stops when no reachable frontier is left or
+after ``max_viewpoints``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import ndimage
+
+from meia.control.navigation import Navigator
+
+LOOK_CAMERAS = ("head", "waist")
+
+
+@dataclass
+class ExploreReport:
+    viewpoints: int = 0
+    frames: int = 0
+    path_m: float = 0.0
+    seconds: float = 0.0
+    unreachable: int = 0
+    poses: list = field(default_factory=list)
+
+
+def look_around(world, memory, cameras=LOOK_CAMERAS, directions: int = 4, width: int = 320, height: int = 240) -> int:
+    """Turn to `directions` headings and feed every camera's image into `memory`; returns frames."""
+    robot = world.robot
+    x, y, yaw = robot.pose
+    frames = 0
+    for k in range(directions):
+        robot.set_base_pose(x, y, yaw + 2 * math.pi * k / directions)
+        obs = [mask_held(world, robot.observe(cam, width, height)) for cam in cameras]
+        memory.update(obs, world.describe_id)
+        frames += len(obs)
+    robot.set_base_pose(x, y, yaw)
+    return frames
+
+
+def look(world, memory, cameras=("head",), width: int = 320, height: int = 240) -> int:
+    """One look straight ahead with `cameras`, fed into `memory`."""
+    obs = [mask_held(world, world.robot.observe(cam, width, height)) for cam in cameras]
+    memory.update(obs, world.describe_id)
+    return len(obs)
+
+
+def mask_held(world, obs):
+    """Blank (depth 0) the pixels of the object the robot holds, so it is not mapped as an obstacle."""
+    if world.held is None or obs.segmentation is None:
+        return obs
+    held_id = world.objects[world.held].id
+    mask = obs.segmentation == held_id
+    if mask.any():
+        obs.depth = obs.depth.copy()
+        obs.depth[mask] = 0.0
+        obs.segmentation = obs.segmentation.copy()
+        obs.segmentation[mask] = -1
+    return obs
+
+
+class Explorer:
+    """Frontier-based exploration feeding a `MultimodalMemory`.
+
+    Args:
+        world, memory: the cafe and the memory to fill.
+        max_viewpoints: bound on the viewpoints visited after the first look.
+        min_frontier: frontier clusters with fewer cells are ignored (noise).
+        view_radius: a viewpoint is a reachable free cell within this many metres of
+            the frontier it is meant to reveal.
+    """
+
+    def __init__(self, world, memory, max_viewpoints: int = 40, min_frontier: int = 12, view_radius: float = 1.2):
+        self.world = world
+        self.memory = memory
+        self.nav = Navigator(world, memory)
+        self.max_viewpoints = max_viewpoints
+        self.min_frontier = min_frontier
+        self.view_radius = view_radius
+        self._tried = None
+
+    def frontiers(self) -> tuple[np.ndarray, int]:
+        """Labelled frontier clusters (free cells 8-adjacent to unknown cells) and their count."""
+        from meia.perception.image_memory import FREE, UNKNOWN
+
+        occ = self.memory.image.occupancy()
+        unknown = (occ == UNKNOWN) & ~self.nav._been
+        near_unknown = ndimage.binary_dilation(unknown, structure=np.ones((3, 3), bool))
+        front = (occ == FREE) & near_unknown
+        if self._tried is not None:
+            front &= ~self._tried
+        labels, n = ndimage.label(front, structure=np.ones((3, 3), bool))
+        return labels, n
+
+    def next_viewpoint(self):
+        """The best (frontier size per metre of path) reachable viewpoint, or None."""
+        from skimage.graph import MCP_Geometric
+
+        labels, n = self.frontiers()
+        if n == 0:
+            return None
+        frame = self.nav.frame()
+        blocked = self.nav.blocked()
+        rx, ry, _ = self.world.robot.pose
+        start = frame.to_cell(rx, ry)
+        cost = np.where(blocked, np.inf, 1.0)
+        cost[start] = 1.0
+        cum, _ = MCP_Geometric(cost, fully_connected=True).find_costs([start])
+        sizes = ndimage.sum_labels(np.ones_like(labels), labels, index=np.arange(1, n + 1))
+        centres = ndimage.center_of_mass(np.ones_like(labels), labels, index=np.arange(1, n + 1))
+        reach = np.isfinite(cum)
+        rad = int(math.ceil(self.view_radius / frame.resolution))
+        best, best_score = None, -1.0
+        for k in np.argsort(-sizes):
+            if sizes[k] < self.min_frontier:
+                break
+            r0, c0 = int(round(centres[k][0])), int(round(centres[k][1]))
+            rs = slice(max(r0 - rad, 0), min(r0 + rad + 1, frame.shape[0]))
+            cs = slice(max(c0 - rad, 0), min(c0 + rad + 1, frame.shape[1]))
+            win = np.where(reach[rs, cs], cum[rs, cs], np.inf)
+            if not np.isfinite(win).any():
+                continue
+            rr, cc = np.mgrid[rs, cs]
+            d_front = np.hypot(rr - r0, cc - c0) * frame.resolution
+            win = np.where(d_front <= self.view_radius, win, np.inf)
+            j = int(np.argmin(win))
+            if not np.isfinite(win.flat[j]):
+                continue
+            path_m = float(win.flat[j]) * frame.resolution
+            score = float(sizes[k]) / (1.0 + path_m)
+            if score > best_score:
+                vr, vc = int(rr.flat[j]), int(cc.flat[j])
+                x, y = frame.to_world(vr, vc)
+                fx, fy = frame.to_world(r0, c0)
+                yaw = math.atan2(fy - y, fx - x) if (abs(fx - x) + abs(fy - y)) > 1e-6 else self.world.robot.pose[2]
+                best, best_score = (x, y, yaw, k + 1), score
+        return best
+
+    def run(self, progress=None) -> ExploreReport:
+        rep = ExploreReport()
+        t0 = time.perf_counter()
+        rep.frames += look_around(self.world, self.memory)
+        rep.poses.append(self.world.robot.pose)
+        self._tried = np.zeros(self.memory.image.shape, dtype=bool)
+        start_len = self.world.robot.path_length_m
+        while rep.viewpoints < self.max_viewpoints:
+            vp = self.next_viewpoint()
+            if vp is None:
+                break
+            x, y, yaw, label = vp
+            labels, _ = self.frontiers()
+            res = self.nav.go_to(x, y, yaw, look=lambda: look(self.world, self.memory))
+            self._tried |= labels == label  # each frontier is tried once from here
+            if not res.ok:
+                rep.unreachable += 1
+            rep.viewpoints += 1
+            rep.frames += look_around(self.world, self.memory)
+            rep.poses.append(self.world.robot.pose)
+            if progress is not None:
+                progress(rep)
+        rep.path_m = self.world.robot.path_length_m - start_len
+        rep.seconds = time.perf_counter() - t0
+        return rep

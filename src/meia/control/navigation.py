@@ -1,0 +1,227 @@
+"""Navigation over the robot's own map: the EIM occupancy grid, never the simulator's layout.
+
+`Navigator.move_to(name)` looks the target up in MEM, picks a standing pose beside it
+(free, reachable on the map, close enough to act on it), plans a shortest path on the
+occupancy grid inflated by the robot's radius and drives it. The simulator's bumper
+(its true layout) stops the drive where the map was wrong; the robot then looks, updates
+its memory and re-plans, a bounded number of times.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from meia.common.gridpath import GridFrame, inflate, plan_path
+from meia.sim.robot import BASE_RADIUS
+
+MAP_MARGIN = 0.05
+"""Extra clearance (metres) added to the robot radius when planning on the map."""
+
+
+@dataclass
+class NavResult:
+    ok: bool
+    reason: str = ""
+    length_m: float = 0.0
+    pose: tuple = ()
+    replans: int = 0
+    data: dict = field(default_factory=dict)
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+
+class Navigator:
+    """Plans and drives on the occupancy grid of a `MultimodalMemory`.
+
+    Args:
+        world: the `CafeWorld` (to drive the robot and to feel its bumper).
+        memory: the `MultimodalMemory` whose image memory gives the map.
+        labeler: the semantic sensor passed to memory updates (``world.describe_id``).
+        unknown_is_free: plan through unexplored cells (exploration needs it at frontiers;
+            task navigation treats them as blocked).
+    """
+
+    def __init__(self, world, memory, labeler=None, unknown_is_free: bool = False, max_replans: int = 3):
+        self.world = world
+        self.memory = memory
+        self.labeler = labeler if labeler is not None else world.describe_id
+        self.unknown_is_free = unknown_is_free
+        self.max_replans = max_replans
+        self._bumper = None
+        self._been = np.zeros(memory.image.shape, dtype=bool)
+        self._bumped = np.zeros(memory.image.shape, dtype=bool)
+        self.bumps: list[tuple[float, float]] = []
+        self.mark_been(*world.robot.pose[:2])
+
+    def mark_been(self, x: float, y: float, radius: float = BASE_RADIUS + 0.15) -> None:
+        """Cells under the robot's body are known free: it has stood there."""
+        frame = self.frame()
+        r0, c0 = frame.to_cell(x, y)
+        k = int(math.ceil(radius / frame.resolution))
+        rows, cols = np.ogrid[-k:k + 1, -k:k + 1]
+        disc = rows ** 2 + cols ** 2 <= (radius / frame.resolution) ** 2
+        rs, cs = slice(max(r0 - k, 0), min(r0 + k + 1, frame.shape[0])), slice(max(c0 - k, 0), min(c0 + k + 1, frame.shape[1]))
+        sub = disc[rs.start - (r0 - k):rs.stop - (r0 - k), cs.start - (c0 - k):cs.stop - (c0 - k)]
+        self._been[rs, cs] |= sub
+
+    # ------------------------------------------------------------------ map
+    def frame(self) -> GridFrame:
+        eim = self.memory.image
+        return GridFrame(eim.origin[0], eim.origin[1], eim.resolution, eim.shape)
+
+    def blocked(self, extra: float = MAP_MARGIN, unknown_is_free: bool | None = None) -> np.ndarray:
+        """Cells the robot's centre may not enter: occupied (and unknown) cells, inflated."""
+        from meia.perception.image_memory import OCCUPIED, UNKNOWN
+
+        occ = self.memory.image.occupancy()
+        uf = self.unknown_is_free if unknown_is_free is None else unknown_is_free
+        base = occ == OCCUPIED
+        grown = inflate(base, BASE_RADIUS + extra, self.memory.image.resolution)
+        if not uf:
+            grown |= (occ == UNKNOWN) & ~self._been
+        if self.bumps:
+            grown |= self._bumped
+        return grown
+
+    def mark_bump(self, x: float, y: float, radius: float = 0.6) -> None:
+        """The bumper stopped the robot at (x, y): the map was wrong there.
+
+        The contact ring tells where its body cannot go within `radius` of the robot;
+        those cells stay blocked for planning (the robot's feedback of collisions).
+        """
+        grid = self._contact_grid()
+        frame = self.frame()
+        rx, ry, _ = self.world.robot.pose
+        r0, c0 = frame.to_cell(rx, ry)
+        k = int(math.ceil(radius / frame.resolution))
+        rs, cs = slice(max(r0 - k, 0), min(r0 + k + 1, frame.shape[0])), slice(max(c0 - k, 0), min(c0 + k + 1, frame.shape[1]))
+        self._bumped[rs, cs] |= grid[rs, cs]
+        self.bumps.append((float(x), float(y)))
+
+    def _contact_grid(self) -> np.ndarray:
+        """The simulator's contact sensor in the map's frame: where the robot's body would touch something."""
+        if self._bumper is None:
+            f = self.frame()
+            occ = self.world.occupancy(f.resolution, bounds=((f.x0, f.x0 + f.shape[1] * f.resolution),
+                                                             (f.y0, f.y0 + f.shape[0] * f.resolution)))
+            self._bumper = inflate(occ, BASE_RADIUS - 0.1, f.resolution)
+        return self._bumper
+
+    def bumper(self):
+        """``free(x, y)``: is the robot's body free of contact at (x, y)?"""
+        grid = self._contact_grid()
+        frame = self.frame()
+
+        def free(x, y):
+            r, c = frame.to_cell(x, y)
+            return frame.inside(r, c) and not grid[r, c]
+
+        return free
+
+    def reset_bumper(self) -> None:
+        """Forget the cached contact grid (after objects moved)."""
+        self._bumper = None
+
+    # ------------------------------------------------------------------ standing poses
+    def standing_pose(self, name: str, reach: float = 0.55, blocked: np.ndarray | None = None):
+        """A free pose beside object `name` facing it, chosen by path cost from the robot.
+
+        The object's footprint comes from MEM (position and size of its seen surface);
+        the robot's centre is placed ``BASE_RADIUS`` plus up to `reach` metres from the
+        footprint's edge. Returns ``(x, y, yaw, cost_m)`` or a reason string.
+        """
+        entry = self.memory.language.find(name)
+        if entry is None:
+            return f"{name} is not in memory"
+        footprint = (float(entry.position[0]), float(entry.position[1]),
+                     max(float(entry.size[0]) / 2, 0.05), max(float(entry.size[1]) / 2, 0.05))
+        return self.standing_pose_at(footprint, name, reach, blocked)
+
+    def standing_pose_at(self, footprint, name: str = "the target", reach: float = 0.55, blocked: np.ndarray | None = None):
+        """`standing_pose` for a footprint ``(cx, cy, half_x, half_y)`` given directly (e.g. just seen)."""
+        from skimage.graph import MCP_Geometric
+
+        frame = self.frame()
+        blocked = self.blocked() if blocked is None else blocked
+        cx, cy, hx, hy = (float(v) for v in footprint)
+        rows, cols = np.mgrid[0:frame.shape[0], 0:frame.shape[1]]
+        xs = frame.x0 + (cols + 0.5) * frame.resolution
+        ys = frame.y0 + (rows + 0.5) * frame.resolution
+        # distance from each cell to the object's footprint rectangle
+        dx = np.maximum(np.abs(xs - cx) - hx, 0.0)
+        dy = np.maximum(np.abs(ys - cy) - hy, 0.0)
+        dist = np.hypot(dx, dy)
+        cand = (~blocked) & (dist >= BASE_RADIUS - 0.02) & (dist <= BASE_RADIUS + reach)
+        if not cand.any():
+            return f"no free spot within reach of {name}"
+        rx, ry, _ = self.world.robot.pose
+        start = frame.to_cell(rx, ry)
+        if not frame.inside(*start):
+            return "the robot is outside the map"
+        cost = np.where(blocked, np.inf, 1.0)
+        cost[start] = 1.0
+        mcp = MCP_Geometric(cost, fully_connected=True)
+        cum, _ = mcp.find_costs([start])
+        # prefer close standing spots (to act on the object), then short paths
+        score = np.where(cand & np.isfinite(cum), cum * frame.resolution + 2.0 * dist, np.inf)
+        k = int(np.argmin(score))
+        if not np.isfinite(score.flat[k]):
+            return f"{name} is unreachable: no path to any spot beside it"
+        r, c = divmod(k, frame.shape[1])
+        x, y = frame.to_world(r, c)
+        # face the nearest point of the footprint
+        px, py = min(max(x, cx - hx), cx + hx), min(max(y, cy - hy), cy + hy)
+        if math.hypot(px - x, py - y) < 1e-6:
+            px, py = cx, cy
+        return (x, y, math.atan2(py - y, px - x), float(cum[r, c] * frame.resolution))
+
+    # ------------------------------------------------------------------ driving
+    def go_to(self, x: float, y: float, yaw: float, look=None) -> NavResult:
+        """Plan on the map and drive to (x, y, yaw); re-plan after a bump, at most `max_replans` times.
+
+        `look()` is called after a bump to refresh the memory (the caller decides which cameras).
+        """
+        total = 0.0
+        for attempt in range(self.max_replans + 1):
+            blocked = self.blocked()
+            rx, ry, _ = self.world.robot.pose
+            path = plan_path(blocked, self.frame(), (rx, ry), (x, y))
+            if path is None:
+                return NavResult(False, f"unreachable: no path on the map to ({x:.2f}, {y:.2f})", total,
+                                 self.world.robot.pose, attempt)
+            start = self.world.robot.pose
+            res = self.world.robot.drive_path(path, final_yaw=yaw, is_free=self.bumper())
+            total += res.data.get("length_m", 0.0)
+            self._mark_path(start, path, res)
+            if res.ok:
+                return NavResult(True, "", total, self.world.robot.pose, attempt)
+            self.mark_bump(*res.data["blocked_at"])
+            if look is not None:
+                look()
+        return NavResult(False, f"unreachable: blocked {self.max_replans + 1} times on the way to ({x:.2f}, {y:.2f})",
+                         total, self.world.robot.pose, self.max_replans)
+
+    def _mark_path(self, start, path, res) -> None:
+        pts = [start[:2]] + list(path)
+        end = self.world.robot.pose[:2]
+        for a, b in zip(pts[:-1], pts[1:]):
+            n = max(1, int(math.dist(a, b) / 0.2))
+            for k in range(n + 1):
+                p = (a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n)
+                self.mark_been(*p)
+                if not res.ok and math.dist(p, end) < 0.1:
+                    return
+
+    def move_to(self, name: str, reach: float = 0.55, look=None, footprint=None) -> NavResult:
+        """Go and stand beside the remembered object `name` (or the given footprint), facing it."""
+        pose = self.standing_pose(name, reach) if footprint is None else self.standing_pose_at(footprint, name, reach)
+        if isinstance(pose, str):
+            return NavResult(False, pose, 0.0, self.world.robot.pose)
+        x, y, yaw, _ = pose
+        res = self.go_to(x, y, yaw, look=look)
+        res.data["target"] = name
+        return res

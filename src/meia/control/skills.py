@@ -1,0 +1,376 @@
+"""The paper's skills, executed in the PyBullet cafe (DESIGN section 3).
+
+Each skill checks what it needs in the world as the robot perceives it (is it next to
+the station? is its hand empty?), acts through the robot's body (navigation, IK reach,
+grasp/suction constraints, button presses) and returns a `SkillResult` with a reason
+when it fails. Targets are found through MEM and the head camera, never through the
+simulator's poses; the simulator only answers physical contact (a pressed button, a
+towel over dirt).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from meia.control.explore import look
+from meia.control.navigation import Navigator
+from meia.control.perceive import head_look, locate, visible_names
+
+AT_DISTANCE = 1.0
+"""A skill that needs the robot "at" X accepts it within this many metres of X's footprint."""
+
+PRODUCERS = {
+    "make_coffee": ("coffee_machine", "coffee"),
+    "pour_water": ("kettle", "water"),
+    "grab_bread": ("bread_cabinet", "bread"),
+    "grab_milk": ("milk_station", "milk"),
+}
+TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
+AC_BUTTONS = {"power": "ac_button_power", "cooler": "ac_button_temp_down", "warmer": "ac_button_temp_up"}
+
+
+@dataclass
+class SkillResult:
+    skill: str
+    ok: bool
+    reason: str = ""
+    data: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"skill": self.skill, "ok": self.ok, "reason": self.reason}
+
+
+class SkillRunner:
+    """Runs one skill call at a time against a world and its memory.
+
+    Args:
+        world, memory: the cafe and the robot's `MultimodalMemory`.
+        ac_guide: ``ac_guide(action, obs, buttons) -> button name`` chooses the AC panel
+            button from the panel image (the VLM role); the default picks by the
+            button's function and the display state read from the image.
+    """
+
+    def __init__(self, world, memory, ac_guide=None):
+        self.world = world
+        self.memory = memory
+        self.nav = Navigator(world, memory)
+        self.ac_guide = ac_guide or default_ac_guide
+        self.took_from: dict[str, np.ndarray] = {}
+        self.holding: str | None = None  # name of the held object
+        self.held_item: str | None = None  # its kind: coffee / water / milk / bread / towel / mop
+
+    # ------------------------------------------------------------------ helpers
+    def distance_to(self, name: str) -> float | None:
+        e = self.memory.language.find(name)
+        if e is None:
+            return None
+        x, y, _ = self.world.robot.pose
+        hx, hy = max(e.size[0] / 2, 0.05), max(e.size[1] / 2, 0.05)
+        dx = max(abs(x - e.position[0]) - hx, 0.0)
+        dy = max(abs(y - e.position[1]) - hy, 0.0)
+        return math.hypot(dx, dy)
+
+    def _at(self, name: str, skill: str) -> SkillResult | None:
+        d = self.distance_to(name)
+        if d is None:
+            return SkillResult(skill, False, f"{name} is not in memory")
+        if d > AT_DISTANCE:
+            return SkillResult(skill, False, f"not at {name}: {d:.2f} m away")
+        return None
+
+    def _hand_empty(self, skill: str) -> SkillResult | None:
+        if self.world.robot.grip is not None:
+            return SkillResult(skill, False, f"hand full: holding {self.world.robot.grip.name}")
+        return None
+
+    def _rest(self) -> None:
+        r = self.world.robot
+        r.set_joint_positions({n: 0.0 for n in r.joint_names if n.split("_", 1)[0] in ("left", "right")
+                               or n.startswith("waist")} | r.rest_arms())
+
+    def _arms_for(self, point) -> tuple[str, str]:
+        """Both arms, the one on the point's side of the robot first."""
+        x, y, yaw = self.world.robot.pose
+        side = -math.sin(yaw) * (point[0] - x) + math.cos(yaw) * (point[1] - y)  # > 0: to the left
+        return ("left", "right") if side > 0 else ("right", "left")
+
+    def _reach(self, point, arms=None):
+        """Reach `point` with the better-placed arm (or the given ones); returns (result, arm)."""
+        res, arm = None, None
+        for arm in arms or self._arms_for(point):
+            res = self.world.robot.reach(point, arm=arm)
+            if res.ok:
+                break
+        return res, arm
+
+    def _reach_and_grasp(self, skill: str, name: str, at_top: bool = False, mode: str = "grasp") -> SkillResult:
+        """Grasp `name` where the head camera sees it: its centre, or near its top (a mop's handle)."""
+        pts, _ = locate(self.world, self.memory, name)
+        if pts is None:
+            return SkillResult(skill, False, f"cannot see {name}")
+        target = pts[np.argmax(pts[:, 2])] - np.array([0.0, 0.0, 0.05]) if at_top else (pts.min(axis=0) + pts.max(axis=0)) / 2
+        res, arm = self._reach(target)
+        if not res.ok:
+            return SkillResult(skill, False, res.reason)
+        g = self.world.robot.grasp(name, arm=arm, mode=mode)
+        if not g.ok:
+            return SkillResult(skill, False, g.reason)
+        self.took_from[name] = target
+        self.holding = name
+        return SkillResult(skill, True, "", {"grasp_point": target.tolist()})
+
+    def _press(self, skill: str, name: str, points: np.ndarray | None = None) -> SkillResult:
+        if points is None:
+            points, _ = locate(self.world, self.memory, name)
+        if points is None:
+            return SkillResult(skill, False, f"cannot see {name}")
+        target = np.median(points, axis=0)
+        res, arm = self._reach(target)
+        if not res.ok:
+            return SkillResult(skill, False, res.reason)
+        err = float(np.linalg.norm(self.world.robot.palm_position(arm) - target))
+        self._rest()
+        if err > 0.03:
+            return SkillResult(skill, False, f"missed {name} by {err:.3f} m")
+        return SkillResult(skill, True, "", {"pressed": name, "error_m": err})
+
+    # ------------------------------------------------------------------ dispatch
+    def run(self, skill: str, args: dict) -> SkillResult:
+        fn = getattr(self, f"_skill_{skill}", None)
+        if skill in PRODUCERS:
+            return self._produce(skill, *PRODUCERS[skill])
+        if skill in TOOLS:
+            return self._take_tool(skill, *TOOLS[skill])
+        if fn is None:
+            return SkillResult(skill, False, f"unknown skill {skill!r}")
+        return fn(**args)
+
+    # ------------------------------------------------------------------ skills
+    def _skill_move_to(self, target: str) -> SkillResult:
+        if self.memory.language.find(target) is None:
+            return SkillResult("move_to", False, f"{target} is not in memory")
+        res = self.nav.move_to(target, look=lambda: look(self.world, self.memory, cameras=("head", "waist")))
+        if res.ok:
+            head_look(self.world, self.memory)
+        return SkillResult("move_to", res.ok, res.reason, {"length_m": res.length_m, "pose": res.pose})
+
+    def _produce(self, skill: str, station: str, item: str) -> SkillResult:
+        fail = self._at(station, skill) or self._hand_empty(skill)
+        if fail:
+            return fail
+        pressed = self._press(skill, station)  # operate the machine / open the cabinet
+        if not pressed.ok:
+            return SkillResult(skill, False, f"cannot operate {station}: {pressed.reason}")
+        name = self.world.devices.dispense(station)
+        got = self._reach_and_grasp(skill, name)
+        if not got.ok:
+            return got
+        self.held_item = item
+        return SkillResult(skill, True, "", {"item": name})
+
+    def _take_tool(self, skill: str, station: str, tool: str) -> SkillResult:
+        fail = self._at(station, skill) or self._hand_empty(skill)
+        if fail:
+            return fail
+        got = self._reach_and_grasp(skill, tool, at_top=(tool == "mop"))
+        if got.ok:
+            self.held_item = tool
+        return got
+
+    def _skill_put_back(self) -> SkillResult:
+        grip = self.world.robot.grip
+        if grip is None or grip.name not in ("towel", "mop"):
+            return SkillResult("put_back", False, "not holding a tool")
+        station = "towel_rack" if grip.name == "towel" else "mop_station"
+        fail = self._at(station, "put_back")
+        if fail:
+            return fail
+        res = self.world.robot.reach(self.took_from[grip.name], arm=grip.arm)
+        if not res.ok:
+            return SkillResult("put_back", False, res.reason)
+        name = grip.name
+        self.world.robot.release(settle_steps=0)
+        self.world.make_static(name)
+        self._rest()
+        self.holding = self.held_item = None
+        return SkillResult("put_back", True, "", {"tool": name})
+
+    def _skill_place(self, target: str) -> SkillResult:
+        fail = self._at(target, "place")
+        if fail:
+            return fail
+        grip = self.world.robot.grip
+        if grip is None or self.held_item not in PRODUCERS_ITEMS:
+            return SkillResult("place", False, "not holding an item to serve")
+        pts, _ = locate(self.world, self.memory, target)
+        if pts is None:
+            return SkillResult("place", False, f"cannot see {target}")
+        top = float(np.percentile(pts[:, 2], 95))
+        e = self.memory.language.find(target)
+        rx, ry, _ = self.world.robot.pose
+        lo, _ = self.world.aabb(grip.name)
+        below = self.world.robot.palm_position(grip.arm)[2] - lo[2]  # how far the item hangs below the palm
+        res = None
+        for inset in (0.12, 0.2, 0.06):
+            # the point of the remembered table top nearest the robot, `inset` metres in from the edge
+            hx, hy = max(e.size[0] / 2 - inset, 0.0), max(e.size[1] / 2 - inset, 0.0)
+            px = min(max(rx, e.position[0] - hx), e.position[0] + hx)
+            py = min(max(ry, e.position[1] - hy), e.position[1] + hy)
+            target_pt = np.array([px, py, top + below + 0.03])
+            res = self.world.robot.reach(target_pt, arm=grip.arm)
+            if res.ok:
+                break
+        if not res.ok:
+            return SkillResult("place", False, res.reason)
+        name = grip.name
+        self.world.robot.release()
+        self._rest()
+        self.holding = self.held_item = None
+        return SkillResult("place", True, "", {"item": name, "at": target_pt.tolist()})
+
+    def _clean(self, skill: str, target: str, tool: str, prefixes: tuple, height_above: float) -> SkillResult:
+        fail = self._at(target, skill)
+        if fail:
+            return fail
+        grip = self.world.robot.grip
+        if grip is None or grip.name != tool:
+            return SkillResult(skill, False, f"not holding {tool}")
+        e = self.memory.language.find(target)
+        seen = visible_names(self.world, self.memory, prefixes)
+        near = {n: p for n, p in seen.items()
+                if math.hypot(p[:, 0].mean() - e.position[0], p[:, 1].mean() - e.position[1]) < 2.0}
+        if not near:
+            return SkillResult(skill, False, f"nothing to clean at {target}")
+        removed = []
+        for name, pts in near.items():
+            if name in removed or name not in self.world.objects:
+                continue
+            centre = pts.mean(axis=0)
+            if self.distance_to(name) is None or self.distance_to(name) > 0.6:
+                res = self.nav.move_to(name, reach=0.6)
+                if not res.ok:
+                    return SkillResult(skill, False, f"cannot get close to {name}: {res.reason}")
+            lo, _ = self.world.aabb(tool)
+            below = self.world.robot.palm_position(grip.arm)[2] - lo[2]
+            for dx, dy in ((0, 0), (0.08, 0.06), (-0.08, -0.06), (0.08, -0.06), (-0.08, 0.06)):
+                pt = np.array([centre[0] + dx, centre[1] + dy, pts[:, 2].max() + below + height_above])
+                if self.world.robot.reach(pt, arm=grip.arm).ok:
+                    removed += self.world.clean_contact(tool, kinds=("dirt",) if tool == "towel" else ("spill", "garbage"))
+            self._rest()
+        self.nav.reset_bumper()
+        if not removed:
+            return SkillResult(skill, False, f"could not reach the mess at {target} with the {tool}")
+        return SkillResult(skill, True, "", {"removed": removed})
+
+    def _skill_wipe_table(self, target: str) -> SkillResult:
+        return self._clean("wipe_table", target, "towel", ("dirt_",), 0.0)
+
+    def _skill_mop_floor(self, target: str) -> SkillResult:
+        return self._clean("mop_floor", target, "mop", ("spill_", "garbage_"), 0.0)
+
+    def _skill_control_ac(self, action: str) -> SkillResult:
+        fail = self._at("ac_panel", "control_ac")
+        if fail:
+            return fail
+        obs = head_look(self.world, self.memory)
+        buttons = {n: self.world.objects[n].id for n in self.world.objects if n.startswith("ac_button_")}
+        presses = self.ac_guide(action, obs, buttons, self.world.objects["ac_display"].id)
+        done = []
+        for button in presses:
+            from meia.control.perceive import object_points
+
+            pts = object_points(obs, buttons[button]) if button in buttons else None
+            res = self._press("control_ac", button, pts)
+            if not res.ok:
+                return res
+            self.world.devices.press(button)
+            done.append(button)
+            obs = head_look(self.world, self.memory)
+        return SkillResult("control_ac", True, "", {"pressed": done, "ac": self.world.devices.ac.as_dict()})
+
+    def _switch(self, skill: str, station: str, apply) -> SkillResult:
+        fail = self._at(station, skill)
+        if fail:
+            return fail
+        res = self._press(skill, station)
+        if not res.ok:
+            return res
+        apply()
+        self.nav.reset_bumper()
+        return SkillResult(skill, True, "", res.data)
+
+    def _skill_control_curtains(self, state: str) -> SkillResult:
+        return self._switch("control_curtains", "curtains", lambda: self.world.devices.set_curtains(state))
+
+    def _skill_control_lights(self, state: str) -> SkillResult:
+        return self._switch("control_lights", "light_switch", lambda: self.world.devices.set_lights(state))
+
+    def _skill_straighten_chair(self, target: str) -> SkillResult:
+        fail = self._at(target, "straighten_chair") or self._hand_empty("straighten_chair")
+        if fail:
+            return fail
+        moved = []
+        for chair in self.world.chairs_of(target):
+            hx, hy, _ = self.world.objects[chair].attrs["home"]  # the seating plan the staff knows
+            pts, _ = locate(self.world, self.memory, chair, yaws=(0.0, 0.7, -0.7))
+            if pts is None or math.hypot(pts[:, 0].mean() - hx, pts[:, 1].mean() - hy) < 0.12:
+                continue
+            res = self._push_chair(chair, pts)
+            if not res.ok:
+                return SkillResult("straighten_chair", False, f"cannot reach {chair}: {res.reason}")
+            self.world.straighten_chair(chair)
+            self._rest()
+            head_look(self.world, self.memory)
+            moved.append(chair)
+        self.nav.reset_bumper()
+        if not moved and not self.world.chairs_straight(target):
+            return SkillResult("straighten_chair", False, f"could not find the misplaced chairs of {target}")
+        return SkillResult("straighten_chair", True, "", {"moved": moved})
+
+    def _push_chair(self, chair: str, pts: np.ndarray):
+        """Put a hand on the chair where it is seen now, walking up to it if it is out of reach."""
+        for attempt in range(2):
+            rx, ry, _ = self.world.robot.pose
+            k = int(np.argmin(np.hypot(pts[:, 0] - rx, pts[:, 1] - ry)))
+            grip = np.array([pts[k, 0], pts[k, 1], float(np.clip(pts[k, 2], 0.55, 0.95))])
+            res, _ = self._reach(grip)
+            if res.ok or attempt:
+                return res
+            c = pts[:, :2].mean(axis=0)
+            nav = self.nav.move_to(chair, reach=0.25, footprint=(c[0], c[1], 0.15, 0.15))
+            if not nav.ok:
+                return nav
+            pts, _ = locate(self.world, self.memory, chair, yaws=(0.0, 0.7, -0.7))
+            if pts is None:
+                return SkillResult("straighten_chair", False, f"lost sight of {chair}")
+        return res
+
+    def _skill_say(self, text: str) -> SkillResult:
+        res = self.world.robot.say(text)
+        return SkillResult("say", res.ok, res.reason)
+
+
+PRODUCERS_ITEMS = tuple(item for _, item in PRODUCERS.values())
+
+
+def display_is_off(obs, display_id: int) -> bool:
+    """Read the AC's state from the panel image: a dark display means the unit is off."""
+    if obs.segmentation is None:
+        return False
+    mask = obs.segmentation == display_id
+    if mask.sum() < 5:
+        return False
+    return float(obs.rgb[mask].astype(float).mean()) < 40.0
+
+
+def default_ac_guide(action: str, obs, buttons: dict, display_id: int) -> list[str]:
+    """The built-in AC-panel guidance: which buttons to press for `action`, from the image."""
+    off = display_is_off(obs, display_id)
+    if action == "on":
+        return [AC_BUTTONS["power"]] if off else []
+    if action == "off":
+        return [] if off else [AC_BUTTONS["power"]]
+    return ([AC_BUTTONS["power"]] if off else []) + [AC_BUTTONS[action]]
