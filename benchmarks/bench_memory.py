@@ -6,7 +6,7 @@ renderer in ``tests/perception/synth.py``) from random robot poses; every view g
 medians of the first and last tenth, which must stay alike: one update's cost does not grow
 with the map), objects found, median position error of both estimators, coverage.
 
-Run: ``.venv/bin/python benchmarks/bench_memory.py [--views 100] [--objects 120] [--seed 0]``
+Run: ``.venv/bin/python benchmarks/bench_memory.py [--views 60] [--objects 120] [--seed 0]``
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from tests.perception.synth import box, render  # noqa: E402
 
 def main(argv=None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--views", type=int, default=100, help="number of head-camera views")
+    ap.add_argument("--views", type=int, default=60, help="number of head-camera views")
     ap.add_argument("--objects", type=int, default=120, help="number of boxes in the scene")
     ap.add_argument("--seed", type=int, default=0, help="scene and pose seed")
     args = ap.parse_args(argv)
@@ -60,8 +60,8 @@ def main(argv=None) -> dict:
         "update_ms_median": round(float(np.median(ms)), 2),
         "update_ms_first_tenth": round(float(np.median(ms[:tenth])), 2),
         "update_ms_last_tenth": round(float(np.median(ms[-tenth:])), 2),
-        "median_error_m": {"surface": round(float(np.median(surf)), 4), "surface_xy": round(float(np.median(surf_xy)), 4),
-                           "paper": round(float(np.median(paper)), 4), "paper_xy": round(float(np.median(paper_xy)), 4)},
+        "median_error_m": {k: round(float(np.median(v)), 4) for k, v in
+                           (("surface", surf), ("surface_xy", surf_xy), ("paper", paper), ("paper_xy", paper_xy))},
         "coverage": round(mem.image.coverage(), 4), "cloud_points": len(mem.image.point_cloud().points),
         "render_s": round(render_s, 2),
     }

@@ -54,9 +54,10 @@ def test_ac_panel_buttons_change_state_and_display(fresh_world):
     for b in ("ac_button_power", "ac_button_temp_up", "ac_button_temp_down", "ac_button_mode"):
         assert (obs.segmentation == w.objects[b].id).sum() > 20, b  # each button separately segmented
     c0 = _panel_view(w)
+    t0 = w.devices.ac.temperature
     w.devices.press("ac_button_temp_down")
     w.devices.press("ac_button_temp_down")
-    assert w.devices.ac.temperature == 24
+    assert w.devices.ac.temperature == t0 - 2
     c1 = _panel_view(w)
     assert np.abs(c1 - c0).max() > 5
     w.devices.press("ac_button_mode")
@@ -66,7 +67,7 @@ def test_ac_panel_buttons_change_state_and_display(fresh_world):
     c2 = _panel_view(w)
     assert c2.mean() < 0.5 * c1.mean()
     w.devices.press("ac_button_temp_up")  # ignored while off
-    assert w.devices.ac.temperature == 24
+    assert w.devices.ac.temperature == t0 - 2
     with pytest.raises(BadInput):
         w.devices.press("ac_unit")
 

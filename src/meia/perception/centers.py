@@ -1,0 +1,139 @@
+"""Algorithm 1 of the paper: the pixel centre of an object from its segmentation pixels.
+
+K-Means with two clusters is fitted to the object's pixel coordinates ``(i, j)``
+(column, row). When the two cluster centres are more than ``zeta`` pixels apart the
+object is taken to be split in the image (two visible parts, or a part of another
+object in between) and the first centre ``cluster_centers_[0]`` is the answer;
+otherwise the mean of the two centres is.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from meia.errors import BadInput
+from meia.sim.types import NO_OBJECT
+
+DEFAULT_ZETA = 20.0
+"""Default threshold of Algorithm 1, in pixels (for 320x240 images)."""
+
+_THREADPOOLS = None
+
+
+def _one_thread():
+    """A context limiting OpenMP to one thread during a K-Means fit.
+
+    Two-cluster K-Means on a few thousand points is fastest single-threaded; scikit-learn's
+    OpenMP threads spin-wait and take tens of milliseconds per fit when the cores are busy.
+    The controller (library discovery is slow) is built once, after scikit-learn is loaded.
+    """
+    global _THREADPOOLS
+    if _THREADPOOLS is None:
+        from threadpoolctl import ThreadpoolController
+
+        _THREADPOOLS = ThreadpoolController()
+    return _THREADPOOLS.limit(limits=1, user_api="openmp")
+
+
+def kmeans_center(
+    pixels,
+    zeta: float = DEFAULT_ZETA,
+    *,
+    random_state: int = 0,
+    n_init: int = 1,
+    max_points: int | None = 4000,
+) -> tuple[float, float]:
+    """Algorithm 1 on one object's pixel coordinates.
+
+    Args:
+        pixels: ``(N, 2)`` pixel coordinates ``(i, j)`` (column, row) of the object, N >= 1.
+        zeta: the distance threshold between the two K-Means centres, in pixels. Above
+            it the first centre is returned, otherwise the mean of both.
+        random_state: seed of the K-Means initialisation (fixed: same input, same centre).
+        n_init: number of K-Means initialisations (scikit-learn's ``n_init``).
+        max_points: when the object has more pixels than this, K-Means is fitted to an
+            evenly strided subset of this many (a speed bound for large objects; the
+            centres barely move). ``None`` uses every pixel.
+
+    Returns:
+        ``(i, j)`` as floats. With fewer than two distinct pixels the (first) pixel itself.
+
+    Raises:
+        BadInput: ``pixels`` is empty or not ``(N, 2)``.
+    """
+    C = np.asarray(pixels, dtype=float)
+    if C.ndim != 2 or C.shape[1] != 2 or len(C) == 0:
+        raise BadInput(f"pixels must be a non-empty (N, 2) array of (i, j), got shape {C.shape}")
+    if np.all(C == C[0]):
+        return float(C[0, 0]), float(C[0, 1])
+    if max_points is not None and len(C) > max_points:
+        idx = np.linspace(0, len(C) - 1, int(max_points)).astype(np.int64)
+        C = C[idx]
+        if np.all(C == C[0]):  # pragma: no cover - needs a pathological ordering
+            return float(C[0, 0]), float(C[0, 1])
+    from sklearn.cluster import KMeans
+
+    clf = KMeans(n_clusters=2, random_state=random_state, n_init=n_init)
+    with _one_thread():
+        cluster = clf.fit(C).cluster_centers_
+    d = float(np.sqrt(np.sum((cluster[0] - cluster[1]) ** 2)))
+    c = cluster[0] if d > zeta else (cluster[0] + cluster[1]) / 2.0
+    return float(c[0]), float(c[1])
+
+
+def object_pixels(segmentation: np.ndarray) -> dict[int, np.ndarray]:
+    """Group a segmentation image's pixels by object id.
+
+    Args:
+        segmentation: ``(H, W)`` integer ids, ``NO_OBJECT`` (-1) where there is none.
+
+    Returns:
+        ``{id: (N, 2) int array of (i, j)}`` for every id present except ``NO_OBJECT``,
+        pixels in row-major order.
+    """
+    seg = np.asarray(segmentation)
+    if seg.ndim != 2:
+        raise BadInput(f"segmentation must be a 2-D (H, W) image, got shape {seg.shape}")
+    flat = seg.reshape(-1)
+    keep = np.flatnonzero(flat != NO_OBJECT)
+    if keep.size == 0:
+        return {}
+    ids = flat[keep]
+    order = np.argsort(ids, kind="stable")
+    ids_sorted, lin = ids[order], keep[order]
+    uniq, starts = np.unique(ids_sorted, return_index=True)
+    ends = np.append(starts[1:], len(ids_sorted))
+    width = seg.shape[1]
+    out = {}
+    for oid, a, b in zip(uniq.tolist(), starts.tolist(), ends.tolist()):
+        rows, cols = np.divmod(lin[a:b], width)
+        out[int(oid)] = np.stack([cols, rows], axis=1)
+    return out
+
+
+def object_centers(
+    segmentation: np.ndarray,
+    zeta: float = DEFAULT_ZETA,
+    *,
+    min_pixels: int = 10,
+    random_state: int = 0,
+    n_init: int = 1,
+    max_points: int | None = 4000,
+) -> dict[int, tuple[float, float]]:
+    """Algorithm 1 for every object in a segmentation image.
+
+    Args:
+        segmentation: ``(H, W)`` integer ids, ``NO_OBJECT`` (-1) where there is none.
+        zeta: Algorithm 1's threshold in pixels (see `kmeans_center`).
+        min_pixels: objects covering fewer pixels are skipped (too small to locate).
+        random_state, n_init, max_points: passed to `kmeans_center`.
+
+    Returns:
+        ``{object_id: (i, j)}``; empty when the image shows no object.
+    """
+    out = {}
+    for oid, pix in object_pixels(segmentation).items():
+        if len(pix) < max(1, int(min_pixels)):
+            continue
+        out[oid] = kmeans_center(pix, zeta, random_state=random_state, n_init=n_init, max_points=max_points)
+    return out

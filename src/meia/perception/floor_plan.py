@@ -1,0 +1,111 @@
+"""Floor-plane helpers of the image memory: which floor cells a view sees, and drawing.
+
+Point samples of the floor thin out with distance (at 8 m one pixel row spans ~15 cm of
+floor), so projecting points alone leaves the far floor speckled with unseen cells.
+`visible_floor_cells` goes the other way: it projects each cell's floor point into the
+image and calls the cell seen when the pixel there shows floor - exact occlusion, no gaps.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable, Iterable
+
+import numpy as np
+
+UNSEEN_COLOR = (48, 48, 48)
+"""Floor-plan colour of cells no point has been seen in."""
+MARKER_COLOR = (255, 40, 40)
+TEXT_COLOR = (255, 255, 0)
+TEXT_SHADOW = (0, 0, 0)
+
+
+def visible_floor_cells(depth, rgb, cam_to_world, K, origin, resolution, window, floor_z, max_depth):
+    """Cells whose floor point is visible in one RGB-D view.
+
+    Args:
+        depth: ``(H, W)`` depth image (0 / NaN / inf are holes).
+        rgb: ``(H, W, 3)`` colour image.
+        cam_to_world: 4x4 camera -> world transform of the view.
+        K: `CameraIntrinsics` of the image.
+        origin: world ``(x, y)`` of the grid's corner (cell ``(0, 0)``'s lower-left).
+        resolution: metres per cell.
+        window: ``(row0, row1, col0, col1)`` inclusive cell range to test (bounds the cost).
+        floor_z: ``(low, high)``: a pixel whose world point has ``low <= z < high`` shows floor.
+        max_depth: pixels with larger depth are ignored.
+
+    Returns:
+        ``(rows, cols, z, colours)``: the seen cells, the world height of the floor seen
+        there and its colour (uint8 ``(N, 3)``).
+    """
+    r0, r1, c0, c1 = window
+    rows, cols = np.mgrid[r0:r1 + 1, c0:c1 + 1]
+    rows, cols = rows.reshape(-1), cols.reshape(-1)
+    M = np.asarray(cam_to_world, dtype=float)
+    Rt = M[:3, :3].T
+    world = np.stack([origin[0] + (cols + 0.5) * resolution, origin[1] + (rows + 0.5) * resolution,
+                      np.zeros(len(rows))], axis=1)
+    pc = (world - M[:3, 3]) @ Rt.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        front = pc[:, 2] > 1e-6
+        z = np.where(front, pc[:, 2], 1.0)
+        i = np.rint(pc[:, 0] / z * K.fx + K.cx)
+        j = np.rint(pc[:, 1] / z * K.fy + K.cy)
+    ok = front & (i >= 0) & (i < K.width) & (j >= 0) & (j < K.height)
+    rows, cols, i, j = rows[ok], cols[ok], i[ok].astype(np.int64), j[ok].astype(np.int64)
+    d = np.asarray(depth, dtype=float)[j, i]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(d) & (d > 0) & (d <= max_depth)
+    rows, cols, i, j, d = rows[ok], cols[ok], i[ok], j[ok], d[ok]
+    zw = M[2, 0] * (i - K.cx) / K.fx * d + M[2, 1] * (j - K.cy) / K.fy * d + M[2, 2] * d + M[2, 3]
+    floor = (zw >= floor_z[0]) & (zw < floor_z[1])
+    colours = np.asarray(rgb)[j[floor], i[floor], :3].astype(np.uint8)
+    return rows[floor], cols[floor], zw[floor], colours
+
+
+def _fields(obj) -> tuple[int, str, tuple[float, float, float]]:
+    """``(id, name, position)`` from an `ObjectEntry`-like object or a mapping."""
+    if isinstance(obj, dict):
+        return int(obj["id"]), str(obj["name"]), tuple(obj["position"])
+    return int(obj.id), str(obj.name), tuple(obj.position)
+
+
+def draw_labels(
+    image: np.ndarray,
+    objects: Iterable,
+    to_pixel: Callable[[np.ndarray], np.ndarray],
+    scale: int,
+    path,
+) -> Path:
+    """Scale ``image`` up, mark every object and write ``"id name"`` beside it; save PNG.
+
+    Args:
+        image: ``(H, W, 3)`` uint8 floor plan, one pixel a cell.
+        objects: items with ``id``, ``name`` and world ``position`` (attributes or keys).
+        to_pixel: world ``(N, 2)`` x, y -> ``(N, 2)`` pixel ``(u, v)`` of the scaled image.
+        scale: pixels per cell edge in the output.
+        path: PNG file to write.
+    """
+    from PIL import Image, ImageDraw, ImageFont
+
+    img = Image.fromarray(np.ascontiguousarray(image))
+    scale = max(1, int(scale))
+    if scale > 1:
+        img = img.resize((img.width * scale, img.height * scale), Image.NEAREST)
+    draw = ImageDraw.Draw(img)
+    font = ImageFont.load_default()
+    items = [_fields(o) for o in objects]
+    if items:
+        uv = to_pixel(np.array([[p[0], p[1]] for _, _, p in items], dtype=float))
+        r = max(2, scale)
+        for (oid, name, _), (u, v) in zip(items, uv):
+            if not (np.isfinite(u) and np.isfinite(v)):
+                continue
+            draw.ellipse((u - r, v - r, u + r, v + r), fill=MARKER_COLOR, outline=TEXT_SHADOW)
+            text = f"{oid} {name}"
+            x, y = u + r + 1, v - r - 4
+            for dx, dy in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+                draw.text((x + dx, y + dy), text, fill=TEXT_SHADOW, font=font)
+            draw.text((x, y), text, fill=TEXT_COLOR, font=font)
+    img.save(path)
+    return Path(path)

@@ -1,0 +1,402 @@
+"""Environmental Image Memory (EIM): fused coloured point cloud and its floor-plane projection.
+
+For each RGB-D `Observation` (paper, "Environmental Image Memory"):
+
+1. an Open3D coloured point cloud is built from the depth and RGB with the intrinsics
+   (Eq. 1) and moved into the world with the camera pose (`camera_to_world_matrix`);
+2. it is cropped to the map (grid bounds, a height range, not the robot's own body) and
+   voxel down-sampled (``voxel_size``);
+3. statistical outlier removal drops points whose mean distance to their ``nb_neighbors``
+   nearest neighbours exceeds the global mean of those distances by more than
+   ``std_ratio`` global standard deviations (Open3D ``remove_statistical_outlier``);
+4. the surviving points are fused into the global map.
+
+Everything in steps 1-3 is per frame, and the global map is updated incrementally, so one
+update costs the same however large the map has grown. The map is:
+
+* 2-D floor-plane grids (``resolution`` metres a cell): the height and colour of the
+  highest point per cell up to the top of ``obstacle_band`` (the top-down floor plan; a
+  ceiling would otherwise hide the room), counts of obstacle points (points in
+  ``obstacle_band`` above the floor) and of views that saw the cell's floor (each cell of
+  the view's floor area is projected into the image, see `visible_floor_cells`, so the
+  sparse far floor leaves no holes); from them the occupancy grid and the explored mask;
+* a voxel-hashed colour cloud (a dict from voxel index to a slot of running sums), at most
+  ``max_cloud_points`` voxels, from which `point_cloud` builds an Open3D cloud on demand.
+
+Grid indexing: ``grid[row, col]`` with ``col`` along world x and ``row`` along world y
+(row 0 at the smallest y). Saved images are flipped so world +y points up.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import open3d as o3d
+
+from meia.errors import BadInput
+from meia.perception.floor_plan import UNSEEN_COLOR, draw_labels, visible_floor_cells
+from meia.perception.transforms import camera_to_world_matrix, pixel_to_camera, valid_depth_mask
+from meia.sim.types import Observation
+
+FREE, OCCUPIED, UNKNOWN = 0, 1, -1
+"""Occupancy values (int8): floor seen and no obstacle / obstacle points seen / neither."""
+EIM_FORMAT, EIM_VERSION = "meia-eim", 1
+
+
+def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float = 2.0) -> np.ndarray:
+    """Indices of the points kept by statistical outlier removal (Open3D), sorted.
+
+    Args:
+        points: ``(N, 3)`` points.
+        nb_neighbors: ``n``, the number of nearest neighbours whose mean distance is taken.
+        std_ratio: ``std_r``, the multiple of the global standard deviation allowed above
+            the global mean distance. Lower removes more.
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(pts) <= nb_neighbors:
+        return np.arange(len(pts))
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+    _, ind = pcd.remove_statistical_outlier(nb_neighbors=int(nb_neighbors), std_ratio=float(std_ratio))
+    return np.sort(np.asarray(ind, dtype=np.int64))
+
+
+class EnvironmentalImageMemory:
+    """The fused point cloud, floor plan and occupancy grid of the explored cafe.
+
+    Args:
+        bounds: ``(x_min, x_max, y_min, y_max)`` of the world the grid must cover, metres.
+        margin: extra metres added on every side of ``bounds``.
+        resolution: metres per grid cell.
+        voxel_size: edge (metres) of the per-frame down-sampling and of the global cloud's voxels.
+        nb_neighbors, std_ratio: statistical outlier removal (see `remove_outliers`).
+        obstacle_band: ``(low, high)`` heights above the floor; points inside are obstacles,
+            points below ``low`` are floor. Raise ``low`` if a bumpy floor shows up as obstacles.
+        floor_min_z, cloud_max_z: points below / above these heights are dropped (noise
+            under the floor, the ceiling).
+        max_depth: depths beyond this (metres) are ignored.
+        pixel_stride: use every n-th pixel in both directions (2 keeps a quarter; the
+            voxel grid is usually coarser than the pixels anyway).
+        self_radius: points within this horizontal distance of the robot's base centre are
+            the robot itself and are dropped (0 keeps them).
+        occupied_min_hits: obstacle points a cell needs to be `OCCUPIED` (raise it for noisy depth).
+        max_cloud_points: bound on the global cloud's voxels; new voxels beyond it are dropped.
+    """
+
+    def __init__(
+        self,
+        bounds=(0.0, 20.0, 0.0, 14.0),
+        *,
+        margin: float = 1.0,
+        resolution: float = 0.05,
+        voxel_size: float = 0.05,
+        nb_neighbors: int = 20,
+        std_ratio: float = 2.0,
+        obstacle_band=(0.05, 1.9),
+        floor_min_z: float = -0.1,
+        cloud_max_z: float = 3.0,
+        max_depth: float = 10.0,
+        pixel_stride: int = 2,
+        self_radius: float = 0.3,
+        occupied_min_hits: int = 1,
+        max_cloud_points: int = 2_000_000,
+    ):
+        b = tuple(float(v) for v in bounds)
+        if len(b) != 4 or not (b[0] < b[1] and b[2] < b[3]) or not resolution > 0 or not voxel_size > 0:
+            raise BadInput(f"bad grid: bounds {bounds} (need x_min < x_max, y_min < y_max), resolution {resolution}")
+        self.bounds, self.margin, self.resolution = b, float(margin), float(resolution)
+        self.voxel_size, self.nb_neighbors, self.std_ratio = float(voxel_size), int(nb_neighbors), float(std_ratio)
+        self.obstacle_band = (float(obstacle_band[0]), float(obstacle_band[1]))
+        self.floor_min_z, self.cloud_max_z, self.max_depth = float(floor_min_z), float(cloud_max_z), float(max_depth)
+        self.pixel_stride, self.self_radius = max(1, int(pixel_stride)), float(self_radius)
+        self.occupied_min_hits, self.max_cloud_points = max(1, int(occupied_min_hits)), int(max_cloud_points)
+        self.origin = (b[0] - self.margin, b[2] - self.margin)
+        self.shape = (int(np.ceil((b[3] - b[2] + 2 * self.margin) / self.resolution)),
+                      int(np.ceil((b[1] - b[0] + 2 * self.margin) / self.resolution)))
+        v = self.voxel_size
+        self._vshape = (int(np.ceil(self.shape[1] * self.resolution / v)) + 1,
+                        int(np.ceil(self.shape[0] * self.resolution / v)) + 1,
+                        int(np.ceil((self.cloud_max_z - self.floor_min_z) / v)) + 1)
+        self._pix_cache: dict = {}
+        self.clear()
+
+    # --- state ---------------------------------------------------------------------------
+
+    def clear(self) -> None:
+        """Empty the map."""
+        ny, nx = self.shape
+        self.height = np.full((ny, nx), -np.inf, dtype=np.float32)
+        self.color = np.zeros((ny, nx, 3), dtype=np.uint8)
+        self.floor_hits = np.zeros((ny, nx), dtype=np.int32)
+        self.obstacle_hits = np.zeros((ny, nx), dtype=np.int32)
+        self._slots: dict[int, int] = {}
+        self._keys = np.zeros(0, dtype=np.int64)
+        self._xyz = np.zeros((0, 3))
+        self._rgb = np.zeros((0, 3))
+        self._n = np.zeros(0, dtype=np.int64)
+        self.frames = 0
+
+    def config(self) -> dict:
+        """Constructor arguments (JSON-ready)."""
+        return {"bounds": list(self.bounds), "margin": self.margin, "resolution": self.resolution,
+                "voxel_size": self.voxel_size, "nb_neighbors": self.nb_neighbors, "std_ratio": self.std_ratio,
+                "obstacle_band": list(self.obstacle_band), "floor_min_z": self.floor_min_z,
+                "cloud_max_z": self.cloud_max_z, "max_depth": self.max_depth, "pixel_stride": self.pixel_stride,
+                "self_radius": self.self_radius, "occupied_min_hits": self.occupied_min_hits,
+                "max_cloud_points": self.max_cloud_points}
+
+    def grid_info(self) -> dict:
+        """Grid geometry and summary counts, for ``memory.json``."""
+        return {"format": EIM_FORMAT, "version": EIM_VERSION, "config": self.config(),
+                "origin": list(self.origin), "shape": list(self.shape), "frames": self.frames,
+                "cloud_points": len(self._slots), "coverage": self.coverage()}
+
+    # --- geometry ------------------------------------------------------------------------
+
+    def world_to_cell(self, xy) -> tuple[np.ndarray, np.ndarray]:
+        """World ``(N, 2)`` (or ``(2,)``) x, y to integer ``(rows, cols)``; may fall outside the grid."""
+        xy = np.asarray(xy, dtype=float)
+        single = xy.ndim == 1
+        xy = xy.reshape(-1, 2)
+        cols = np.floor((xy[:, 0] - self.origin[0]) / self.resolution).astype(np.int64)
+        rows = np.floor((xy[:, 1] - self.origin[1]) / self.resolution).astype(np.int64)
+        return (rows[0], cols[0]) if single else (rows, cols)
+
+    def cell_to_world(self, rows, cols) -> np.ndarray:
+        """Centres of cells ``(rows, cols)`` as world x, y: ``(N, 2)`` (``(2,)`` for scalars)."""
+        r, c = np.asarray(rows, dtype=float), np.asarray(cols, dtype=float)
+        xy = np.stack([self.origin[0] + (c.reshape(-1) + 0.5) * self.resolution,
+                       self.origin[1] + (r.reshape(-1) + 0.5) * self.resolution], axis=1)
+        return xy[0] if r.ndim == 0 else xy
+
+    def in_grid(self, rows, cols) -> np.ndarray:
+        """Whether cells lie inside the grid."""
+        rows, cols = np.asarray(rows), np.asarray(cols)
+        return (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
+
+    def world_to_image(self, xy, scale: int = 1) -> np.ndarray:
+        """World x, y to ``(u, v)`` pixel coordinates of the (flipped, scaled) floor-plan image."""
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        u = (xy[:, 0] - self.origin[0]) / self.resolution * scale
+        v = (self.shape[0] - (xy[:, 1] - self.origin[1]) / self.resolution) * scale
+        return np.stack([u, v], axis=1)
+
+    # --- update --------------------------------------------------------------------------
+
+    def frame_cloud(self, obs: Observation) -> o3d.geometry.PointCloud:
+        """Steps 1-3 for one view: the cropped, down-sampled, outlier-free world cloud."""
+        depth = np.asarray(obs.depth, dtype=np.float32)
+        rgb = np.asarray(obs.rgb)
+        if depth.ndim != 2 or rgb.ndim != 3 or rgb.shape[:2] != depth.shape or rgb.shape[2] < 3:
+            raise BadInput(f"rgb {rgb.shape} and depth {depth.shape} must be (H, W, 3) and (H, W)")
+        M = camera_to_world_matrix(obs)
+        s = self.pixel_stride
+        key = (depth.shape, s)
+        if key not in self._pix_cache:
+            jj, ii = np.mgrid[0:depth.shape[0]:s, 0:depth.shape[1]:s]
+            self._pix_cache[key] = (ii, jj)
+        ii, jj = self._pix_cache[key]
+        d = depth[::s, ::s]
+        ok = valid_depth_mask(d, self.max_depth)
+        i, j = ii[ok], jj[ok]
+        colors = rgb[j, i, :3].astype(np.float64) / 255.0
+        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pixel_to_camera(i, j, d[ok], obs.intrinsics)))
+        pcd.colors = o3d.utility.Vector3dVector(colors)
+        pcd.transform(M)
+        pts = np.asarray(pcd.points)
+        rows, cols = self.world_to_cell(pts[:, :2])
+        keep = self.in_grid(rows, cols) & (pts[:, 2] >= self.floor_min_z) & (pts[:, 2] <= self.cloud_max_z)
+        if self.self_radius > 0:
+            base = np.asarray(obs.robot_T, dtype=float).reshape(3)
+            keep &= np.hypot(pts[:, 0] - base[0], pts[:, 1] - base[1]) > self.self_radius
+        pcd = pcd.select_by_index(np.flatnonzero(keep))
+        if len(pcd.points) == 0:
+            return pcd
+        pcd = pcd.voxel_down_sample(self.voxel_size)
+        if len(pcd.points) > self.nb_neighbors:
+            pcd, _ = pcd.remove_statistical_outlier(nb_neighbors=self.nb_neighbors, std_ratio=self.std_ratio)
+        return pcd
+
+    def update(self, obs: Observation) -> int:
+        """Fuse one RGB-D view into the map; returns the number of points fused."""
+        pcd = self.frame_cloud(obs)
+        pts, cols = np.asarray(pcd.points), np.asarray(pcd.colors)
+        self.frames += 1
+        ok = np.all(np.isfinite(pts), axis=1) & np.all(np.isfinite(cols), axis=1)
+        pts, cols = pts[ok], cols[ok]
+        if len(pts):
+            self._fuse_floor(obs, pts)
+            self._fuse_points(pts, cols)
+            self._fuse_cloud(pts, cols)
+        return int(len(pts))
+
+    def _fuse_floor(self, obs: Observation, pts: np.ndarray) -> None:
+        """Floor evidence: every cell of the view's floor window whose floor the image shows."""
+        floor = pts[pts[:, 2] < self.obstacle_band[0]]
+        if len(floor) == 0:
+            return
+        rows, cols = self.world_to_cell(floor[:, :2])
+        window = (max(int(rows.min()) - 2, 0), min(int(rows.max()) + 2, self.shape[0] - 1),
+                  max(int(cols.min()) - 2, 0), min(int(cols.max()) + 2, self.shape[1] - 1))
+        r, c, z, rgb = visible_floor_cells(obs.depth, obs.rgb, camera_to_world_matrix(obs), obs.intrinsics,
+                                           self.origin, self.resolution, window,
+                                           (self.floor_min_z, self.obstacle_band[0]), self.max_depth)
+        if self.self_radius > 0 and len(r):
+            xy = self.cell_to_world(r, c).reshape(-1, 2)
+            far = np.hypot(xy[:, 0] - obs.robot_T[0], xy[:, 1] - obs.robot_T[1]) > self.self_radius
+            r, c, z, rgb = r[far], c[far], z[far], rgb[far]
+        lin = r * self.shape[1] + c
+        self.floor_hits.reshape(-1)[lin] += 1
+        self._merge_top(lin, z, rgb)
+
+    def _fuse_points(self, pts: np.ndarray, cols: np.ndarray) -> None:
+        """Obstacle evidence and the top-down colour from the view's filtered points."""
+        rows, cs = self.world_to_cell(pts[:, :2])
+        ok = self.in_grid(rows, cs)
+        pts, cols, lin = pts[ok], cols[ok], rows[ok] * self.shape[1] + cs[ok]
+        z = pts[:, 2]
+        lo, hi = self.obstacle_band
+        u, c = np.unique(lin[(z >= lo) & (z <= hi)], return_counts=True)
+        self.obstacle_hits.reshape(-1)[u] += c.astype(np.int32)
+        plan = z <= hi
+        self._merge_top(lin[plan], z[plan], np.clip(np.rint(cols[plan] * 255.0), 0, 255).astype(np.uint8))
+
+    def _merge_top(self, lin: np.ndarray, z: np.ndarray, rgb: np.ndarray) -> None:
+        """Keep, per cell, the height and colour of the highest sample seen so far."""
+        if len(lin) == 0:
+            return
+        order = np.lexsort((z, lin))
+        lin, z, rgb = lin[order], z[order], rgb[order]
+        last = np.append(lin[1:] != lin[:-1], True)
+        lin, z, rgb = lin[last], z[last], rgb[last]
+        h, c = self.height.reshape(-1), self.color.reshape(-1, 3)
+        up = z > h[lin]
+        h[lin[up]] = z[up]
+        c[lin[up]] = rgb[up]
+
+    def _voxel_keys(self, pts: np.ndarray) -> np.ndarray:
+        v, (nx, ny, nz) = self.voxel_size, self._vshape
+        k = np.floor((pts - [self.origin[0], self.origin[1], self.floor_min_z]) / v).astype(np.int64)
+        k = np.clip(k, 0, [nx - 1, ny - 1, nz - 1])
+        return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
+
+    def _fuse_cloud(self, pts: np.ndarray, cols: np.ndarray) -> None:
+        keys, inv = np.unique(self._voxel_keys(pts), return_inverse=True)
+        n = len(keys)
+        xyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1)
+        rgb = np.stack([np.bincount(inv, weights=cols[:, a], minlength=n) for a in range(3)], axis=1)
+        cnt = np.bincount(inv, minlength=n)
+        slots, table = np.empty(n, dtype=np.int64), self._slots
+        size = len(table)
+        for idx, k in enumerate(keys.tolist()):
+            s = table.get(k)
+            if s is None:
+                if size >= self.max_cloud_points:
+                    s = -1
+                else:
+                    s = table[k] = size
+                    size += 1
+            slots[idx] = s
+        if size > len(self._n):
+            cap = max(size, 2 * len(self._n), 4096)
+            self._keys, self._xyz, self._rgb, self._n = (
+                np.concatenate([a, np.zeros((cap - len(a),) + a.shape[1:], a.dtype)])
+                for a in (self._keys, self._xyz, self._rgb, self._n))
+        ok = slots >= 0
+        s = slots[ok]
+        self._keys[s] = keys[ok]
+        self._xyz[s] += xyz[ok]
+        self._rgb[s] += rgb[ok]
+        self._n[s] += cnt[ok]
+
+    # --- views ---------------------------------------------------------------------------
+
+    def occupancy(self) -> np.ndarray:
+        """``(rows, cols)`` int8 grid of `FREE`, `OCCUPIED`, `UNKNOWN`."""
+        occ = np.full(self.shape, UNKNOWN, dtype=np.int8)
+        occ[self.floor_hits > 0] = FREE
+        occ[self.obstacle_hits >= self.occupied_min_hits] = OCCUPIED
+        return occ
+
+    def explored(self) -> np.ndarray:
+        """Cells whose floor or obstacles have been seen (bool)."""
+        return (self.floor_hits > 0) | (self.obstacle_hits > 0)
+
+    def coverage(self) -> float:
+        """Fraction of the cells inside ``bounds`` (margin excluded) that are explored."""
+        m = int(round(self.margin / self.resolution))
+        inner = self.explored()[m:self.shape[0] - m, m:self.shape[1] - m]
+        return float(inner.mean()) if inner.size else 0.0
+
+    def floor_plan_image(self) -> np.ndarray:
+        """Top-down colour image ``(rows, cols, 3)`` uint8, world +y up; unseen cells `UNSEEN_COLOR`."""
+        img = self.color.copy()
+        img[~np.isfinite(self.height)] = UNSEEN_COLOR
+        return img[::-1]
+
+    def save_floor_plan(self, path, scale: int = 1) -> Path:
+        """Write the floor plan as PNG, each cell ``scale`` x ``scale`` pixels."""
+        from PIL import Image
+
+        img = Image.fromarray(self.floor_plan_image())
+        if scale > 1:
+            img = img.resize((img.width * scale, img.height * scale), Image.NEAREST)
+        img.save(path)
+        return Path(path)
+
+    def save_labeled_floor_plan(self, path, objects, scale: int = 2) -> Path:
+        """Write the floor plan with each object's id and name drawn at its position.
+
+        Args:
+            path: PNG file to write.
+            objects: `ObjectEntry` items (or mappings with ``id``, ``name``, ``position``).
+            scale: pixels per cell edge (labels need room).
+        """
+        return draw_labels(self.floor_plan_image(), objects, lambda xy: self.world_to_image(xy, scale), scale, path)
+
+    def point_cloud(self) -> o3d.geometry.PointCloud:
+        """The fused global cloud (voxel centroids with mean colours) as a new Open3D cloud."""
+        n = len(self._slots)
+        pcd = o3d.geometry.PointCloud()
+        if n:
+            cnt = self._n[:n, None].astype(float)
+            pcd.points = o3d.utility.Vector3dVector(self._xyz[:n] / cnt)
+            pcd.colors = o3d.utility.Vector3dVector(np.clip(self._rgb[:n] / cnt, 0.0, 1.0))
+        return pcd
+
+    # --- persistence ---------------------------------------------------------------------
+
+    def save_npz(self, path) -> Path:
+        """Write grids, cloud and config to a compressed ``.npz``."""
+        n = len(self._slots)
+        np.savez_compressed(path, config=np.array(json.dumps(self.config())), frames=np.array(self.frames),
+                            height=self.height, color=self.color, floor_hits=self.floor_hits,
+                            obstacle_hits=self.obstacle_hits, keys=self._keys[:n], xyz=self._xyz[:n],
+                            rgb=self._rgb[:n], n=self._n[:n])
+        return Path(path)
+
+    @classmethod
+    def load_npz(cls, path) -> "EnvironmentalImageMemory":
+        """Read a file written by `save_npz`; missing or corrupt files raise `BadInput`."""
+        path = Path(path)
+        if not path.is_file():
+            raise BadInput(f"image memory file not found: {path}")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                mem = cls(**json.loads(str(z["config"])))
+                grids = {k: z[k] for k in ("height", "color", "floor_hits", "obstacle_hits")}
+                for k, g in grids.items():
+                    if g.shape[:2] != mem.shape:
+                        raise ValueError(f"{k} has shape {g.shape}, grid is {mem.shape}")
+                    setattr(mem, k, g.astype(getattr(mem, k).dtype))
+                mem.frames = int(z["frames"])
+                mem._keys, mem._xyz, mem._rgb, mem._n = z["keys"], z["xyz"], z["rgb"], z["n"]
+        except BadInput:
+            raise
+        except Exception as exc:  # zip, pickle, json, key and shape errors all mean a bad file
+            raise BadInput(f"cannot read image memory {path}: {type(exc).__name__}: {exc}") from None
+        if not (len(mem._keys) == len(mem._xyz) == len(mem._rgb) == len(mem._n)):
+            raise BadInput(f"cannot read image memory {path}: cloud arrays differ in length")
+        mem._slots = dict(zip(mem._keys.tolist(), range(len(mem._keys))))
+        return mem

@@ -1,0 +1,350 @@
+"""Environmental Language Memory (ELM): the names and world coordinates of the key items seen.
+
+Each object keeps two position estimates, merged over every view that shows it:
+
+* ``position_paper`` - the paper's method: Algorithm 1's pixel centre, that pixel's depth,
+  Eqs. 1-6; averaged over views. Depth hits the object's *front* surface, so this estimate
+  is biased toward the camera by about half the object's depth.
+* ``position_surface`` (the default ``position``) - every valid pixel of the object is
+  back-projected to the world and kept in a bounded per-object voxel set of surface points
+  accumulated over views; the centre of the robust (trimmed) extent of those points is the
+  estimate. One view sees one side; as more sides are seen the extent closes around the
+  object and the centre converges to the true centre of its bounding box.
+
+Pixels with depth 0, NaN or inf are skipped; objects with too few valid pixels are skipped;
+no NaN ever reaches the memory.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Callable, Mapping
+
+import numpy as np
+
+from meia.errors import BadInput
+from meia.perception.centers import DEFAULT_ZETA, kmeans_center, object_pixels
+from meia.perception.surface import SurfaceVoxels
+from meia.perception.transforms import (
+    apply_matrix, camera_to_world_matrix, pixel_to_camera, pixel_to_world, valid_depth_mask,
+)
+from meia.sim.types import Observation
+
+ELM_FORMAT = "meia-elm"
+ELM_VERSION = 1
+ESTIMATORS = ("surface", "paper")
+
+Labeler = Callable[[int], "tuple[str, str] | None"]
+"""``labeler(object_id) -> (name, category)``, or ``None`` for ids not to remember."""
+
+
+@dataclass
+class ObjectEntry:
+    """One remembered object.
+
+    Attributes:
+        id: the segmentation id.
+        name, category: from the labeler (the world's semantic sensor).
+        position: world ``(x, y, z)``, the memory's chosen estimator.
+        position_paper: the paper's estimate (Algorithm 1 centre pixel + its depth), mean over views.
+        position_surface: centre of the robust extent of the accumulated surface points.
+        size: robust extent ``(dx, dy, dz)`` of those points, metres.
+        observations: number of views that located the object (since it last moved).
+        last_seen: ``frame`` of the last such view.
+    """
+
+    id: int
+    name: str
+    category: str
+    position: tuple[float, float, float]
+    position_paper: tuple[float, float, float]
+    position_surface: tuple[float, float, float]
+    size: tuple[float, float, float]
+    observations: int
+    last_seen: int
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        for k in ("position", "position_paper", "position_surface", "size"):
+            d[k] = [float(v) for v in d[k]]
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> "ObjectEntry":
+        def vec(key):
+            v = [float(x) for x in d[key]]
+            if len(v) != 3 or not all(np.isfinite(v)):
+                raise ValueError(f"{key} must be 3 finite numbers")
+            return tuple(v)
+
+        return cls(
+            id=int(d["id"]), name=str(d["name"]), category=str(d["category"]),
+            position=vec("position"), position_paper=vec("position_paper"),
+            position_surface=vec("position_surface"), size=vec("size"),
+            observations=int(d["observations"]), last_seen=int(d["last_seen"]),
+        )
+
+
+def _label(labeler, oid: int):
+    lab = labeler.get(oid) if isinstance(labeler, Mapping) else labeler(oid)
+    if lab is None:
+        return None
+    name, category = lab
+    return str(name), str(category)
+
+
+class EnvironmentalLanguageMemory:
+    """Object names, categories and world coordinates, updated from segmented RGB-D views.
+
+    Args:
+        estimator: ``"surface"`` (default, robust surface-point centre) or ``"paper"``
+            (Algorithm 1 + centre depth); picks which estimate ``position`` reports.
+        zeta: Algorithm 1's threshold between the two K-Means centres, pixels.
+        min_pixels: objects with fewer valid-depth pixels in a view are not updated from it.
+        max_depth: pixels farther than this (metres) are ignored (depth unreliable far away).
+        voxel_size: initial voxel edge (metres) of each object's surface-point set.
+        max_voxels: bound of each object's set; when exceeded its voxels are doubled in size.
+        trim: fraction of surface points ignored at each end of each axis for the robust extent.
+        moved_threshold: when every point of a new view lies farther than this (metres, on
+            the floor plane) from the object's remembered extent, the object has been moved
+            (a straightened chair, a carried cup): its estimates restart from this view.
+            ``None`` never restarts.
+        random_state, n_init: K-Means seed and restarts (Algorithm 1).
+    """
+
+    def __init__(
+        self,
+        estimator: str = "surface",
+        *,
+        zeta: float = DEFAULT_ZETA,
+        min_pixels: int = 20,
+        max_depth: float = 10.0,
+        voxel_size: float = 0.02,
+        max_voxels: int = 4000,
+        trim: float = 0.02,
+        moved_threshold: float | None = 0.5,
+        random_state: int = 0,
+        n_init: int = 1,
+    ):
+        if estimator not in ESTIMATORS:
+            raise BadInput(f"unknown estimator {estimator!r}; choose one of {', '.join(ESTIMATORS)}")
+        self.estimator = estimator
+        self.zeta = float(zeta)
+        self.min_pixels = int(min_pixels)
+        self.max_depth = float(max_depth)
+        self.voxel_size = float(voxel_size)
+        self.max_voxels = int(max_voxels)
+        self.trim = float(trim)
+        self.moved_threshold = None if moved_threshold is None else float(moved_threshold)
+        self.random_state = int(random_state)
+        self.n_init = int(n_init)
+        self._entries: dict[int, ObjectEntry] = {}
+        self._surfaces: dict[int, SurfaceVoxels] = {}
+
+    # --- queries -----------------------------------------------------------------------
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def __iter__(self):
+        return iter(self.entries())
+
+    def __contains__(self, name: str) -> bool:
+        return self.find(name) is not None
+
+    def entries(self) -> list[ObjectEntry]:
+        """All entries, sorted by id."""
+        return [self._entries[k] for k in sorted(self._entries)]
+
+    def get(self, object_id: int) -> ObjectEntry | None:
+        """The entry of a segmentation id, or ``None``."""
+        return self._entries.get(int(object_id))
+
+    def find(self, name: str) -> ObjectEntry | None:
+        """The entry named ``name`` (names are unique in the cafe), or ``None``."""
+        for e in self.entries():
+            if e.name == name:
+                return e
+        return None
+
+    def by_category(self, category: str) -> list[ObjectEntry]:
+        """Entries of one category, sorted by id."""
+        return [e for e in self.entries() if e.category == category]
+
+    def clear(self) -> None:
+        """Forget everything (single-round EQA empties memory before each question)."""
+        self._entries.clear()
+        self._surfaces.clear()
+
+    def object_table(self, decimals: int = 2) -> str:
+        """A plain-text table ``id name category x y z`` (one object a line) for prompts."""
+        rows = [("id", "name", "category", "x", "y", "z")]
+        for e in self.entries():
+            rows.append((str(e.id), e.name, e.category, *(f"{v:.{decimals}f}" for v in e.position)))
+        widths = [max(len(r[c]) for r in rows) for c in range(6)]
+        lines = ["  ".join(r[c].rjust(widths[c]) if c >= 3 else r[c].ljust(widths[c]) for c in range(6)).rstrip()
+                 for r in rows]
+        return "\n".join(lines)
+
+    # --- update ------------------------------------------------------------------------
+
+    def update(self, obs: Observation, labeler) -> list[int]:
+        """Merge one view into the memory.
+
+        Args:
+            obs: an `Observation`; views without ``segmentation`` change nothing.
+            labeler: ``labeler(object_id) -> (name, category)`` or ``None`` to ignore that id
+                (the world's semantic sensor); a mapping ``{id: (name, category)}`` works too.
+
+        Returns:
+            The ids whose entries were created or updated, sorted.
+        """
+        if obs.segmentation is None:
+            return []
+        seg, depth = np.asarray(obs.segmentation), np.asarray(obs.depth, dtype=float)
+        if seg.shape != depth.shape:
+            raise BadInput(f"segmentation shape {seg.shape} differs from depth shape {depth.shape}")
+        valid = valid_depth_mask(depth, self.max_depth)
+        M = camera_to_world_matrix(obs)
+        updated = []
+        for oid, pix in object_pixels(seg).items():
+            if pix.shape[0] < self.min_pixels:
+                continue
+            ok = valid[pix[:, 1], pix[:, 0]]
+            if int(ok.sum()) < self.min_pixels:
+                continue
+            lab = _label(labeler, oid)
+            if lab is None:
+                continue
+            pv = pix[ok]
+            d = depth[pv[:, 1], pv[:, 0]]
+            surface_pts = apply_matrix(M, pixel_to_camera(pv[:, 0], pv[:, 1], d, obs.intrinsics))
+            paper = self._paper_estimate(pix, pv, d, obs)
+            if not (np.all(np.isfinite(surface_pts)) and np.all(np.isfinite(paper))):
+                continue
+            self._merge(oid, lab, paper, surface_pts, int(obs.frame))
+            updated.append(oid)
+        return sorted(updated)
+
+    def _paper_estimate(self, pix: np.ndarray, pv: np.ndarray, d: np.ndarray, obs: Observation) -> np.ndarray:
+        """Algorithm 1 centre, its depth, Eqs. 1-6.
+
+        When the centre pixel is not one of the object's pixels with a valid depth (a ring
+        shape, a hole in the depth) the nearest such pixel stands in for it.
+        """
+        ci, cj = kmeans_center(pix, self.zeta, random_state=self.random_state, n_init=self.n_init)
+        k = int(np.argmin((pv[:, 0] - ci) ** 2 + (pv[:, 1] - cj) ** 2))
+        if abs(pv[k, 0] - ci) <= 0.5 and abs(pv[k, 1] - cj) <= 0.5:
+            i, j = ci, cj
+        else:
+            i, j = float(pv[k, 0]), float(pv[k, 1])
+        return pixel_to_world(i, j, d[k], obs)
+
+    def _merge(self, oid: int, lab: tuple[str, str], paper: np.ndarray, pts: np.ndarray, frame: int) -> None:
+        surf = self._surfaces.get(oid)
+        old = self._entries.get(oid)
+        if surf is not None and self._moved(surf, pts):
+            surf, old = None, None
+        if surf is None:
+            surf = self._surfaces[oid] = SurfaceVoxels(self.voxel_size, self.max_voxels)
+        surf.add(pts)
+        centre, size = surf.robust_box(self.trim)
+        n = 0 if old is None else old.observations
+        paper_mean = paper if old is None else (np.asarray(old.position_paper) * n + paper) / (n + 1)
+        paper_t = tuple(float(v) for v in paper_mean)
+        surface_t = tuple(float(v) for v in centre)
+        self._entries[oid] = ObjectEntry(
+            id=oid, name=lab[0], category=lab[1],
+            position=surface_t if self.estimator == "surface" else paper_t,
+            position_paper=paper_t, position_surface=surface_t,
+            size=tuple(float(v) for v in size), observations=n + 1,
+            last_seen=max(frame, -1 if old is None else old.last_seen),
+        )
+
+    def _moved(self, surf: SurfaceVoxels, pts: np.ndarray) -> bool:
+        """Whether all of a view's points lie off the remembered extent by > ``moved_threshold``."""
+        if self.moved_threshold is None or len(surf) == 0:
+            return False
+        centre, size = surf.robust_box(self.trim)
+        lo = centre[:2] - size[:2] / 2 - self.moved_threshold
+        hi = centre[:2] + size[:2] / 2 + self.moved_threshold
+        inside = np.all((pts[:, :2] >= lo) & (pts[:, :2] <= hi), axis=1)
+        return not bool(inside.any())
+
+    # --- persistence -------------------------------------------------------------------
+
+    def config(self) -> dict:
+        """The constructor arguments, for saving."""
+        return {"estimator": self.estimator, "zeta": self.zeta, "min_pixels": self.min_pixels,
+                "max_depth": self.max_depth, "voxel_size": self.voxel_size, "max_voxels": self.max_voxels,
+                "trim": self.trim, "moved_threshold": self.moved_threshold,
+                "random_state": self.random_state, "n_init": self.n_init}
+
+    def to_dict(self) -> dict:
+        """JSON-ready ``{"format", "version", "config", "objects"}`` (surface points excluded)."""
+        return {"format": ELM_FORMAT, "version": ELM_VERSION, "config": self.config(),
+                "objects": [e.to_dict() for e in self.entries()]}
+
+    @classmethod
+    def from_dict(cls, d: Mapping, source: str = "language memory") -> "EnvironmentalLanguageMemory":
+        """Rebuild from `to_dict` output; raises `BadInput` naming ``source`` when malformed."""
+        try:
+            if d.get("format") != ELM_FORMAT or int(d.get("version", -1)) != ELM_VERSION:
+                raise ValueError(f"expected format {ELM_FORMAT!r} version {ELM_VERSION}")
+            mem = cls(**d["config"])
+            for item in d["objects"]:
+                e = ObjectEntry.from_dict(item)
+                mem._entries[e.id] = e
+        except BadInput:
+            raise
+        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            raise BadInput(f"{source}: not a valid language memory ({type(exc).__name__}: {exc})") from None
+        return mem
+
+    def save(self, path) -> Path:
+        """Write `to_dict` as JSON to ``path``."""
+        path = Path(path)
+        path.write_text(json.dumps(self.to_dict(), indent=1) + "\n")
+        return path
+
+    @classmethod
+    def load(cls, path) -> "EnvironmentalLanguageMemory":
+        """Read a file written by `save`; a missing or corrupt file raises `BadInput`."""
+        path = Path(path)
+        try:
+            data = json.loads(path.read_text())
+        except FileNotFoundError:
+            raise BadInput(f"language memory file not found: {path}") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise BadInput(f"cannot read language memory {path}: {exc}") from None
+        if not isinstance(data, dict):
+            raise BadInput(f"{path}: not a valid language memory (top level is not an object)")
+        return cls.from_dict(data, source=str(path))
+
+    def surface_arrays(self) -> dict[str, np.ndarray]:
+        """Every object's surface voxels as flat arrays (for ``np.savez``)."""
+        ids = sorted(self._surfaces)
+        parts = [self._surfaces[i] for i in ids]
+        return {
+            "ids": np.asarray(ids, dtype=np.int64),
+            "voxel": np.asarray([p.voxel for p in parts], dtype=float),
+            "lengths": np.asarray([len(p) for p in parts], dtype=np.int64),
+            "sums": np.concatenate([p.sums for p in parts]) if parts else np.zeros((0, 3)),
+            "counts": np.concatenate([p.counts for p in parts]) if parts else np.zeros(0),
+        }
+
+    def load_surface_arrays(self, arrays: Mapping[str, np.ndarray]) -> None:
+        """Restore what `surface_arrays` returned (entries without surface data start afresh)."""
+        ids, voxel, lengths = arrays["ids"], arrays["voxel"], arrays["lengths"]
+        sums, counts = arrays["sums"], arrays["counts"]
+        n = int(np.sum(lengths))
+        if not (len(ids) == len(voxel) == len(lengths)) or n != len(sums) or len(sums) != len(counts):
+            raise ValueError("inconsistent surface arrays")
+        offsets = np.concatenate([[0], np.cumsum(lengths)])
+        self._surfaces = {}
+        for k, oid in enumerate(ids.tolist()):
+            a, b = int(offsets[k]), int(offsets[k + 1])
+            self._surfaces[int(oid)] = SurfaceVoxels.from_arrays(
+                float(voxel[k]), self.max_voxels, sums[a:b], counts[a:b])

@@ -1,0 +1,160 @@
+"""Environmental Image Memory: outlier removal, occupancy from a synthetic view, floor plans, files."""
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from meia.errors import BadInput
+from meia.perception.image_memory import FREE, OCCUPIED, UNKNOWN, EnvironmentalImageMemory, remove_outliers
+
+from .synth import box, render
+
+BOX = box(7, (5.0, 4.0, 0.4), (0.6, 0.6, 0.8), rgb=(220, 30, 30))
+
+
+def test_statistical_outlier_removal_drops_outliers_and_keeps_inliers():
+    rng = np.random.default_rng(0)
+    g = np.arange(0, 1.2, 0.02)
+    x, y = np.meshgrid(g, g)
+    inliers = np.stack([x.ravel(), y.ravel(), 0.002 * rng.normal(size=x.size)], 1)
+    inliers[:, :2] += rng.uniform(-0.004, 0.004, size=(len(inliers), 2))
+    outliers = np.column_stack([rng.uniform(-1, 2.2, 40), rng.uniform(-1, 2.2, 40), rng.uniform(0.5, 2.0, 40)])
+    pts = np.vstack([inliers, outliers])
+    kept = remove_outliers(pts, nb_neighbors=20, std_ratio=2.0)
+    n_in = len(inliers)
+    assert np.sum(kept < n_in) >= 0.95 * n_in
+    assert not np.any(kept >= n_in)
+
+
+def test_occupancy_grid_from_a_box_on_the_floor():
+    eim = EnvironmentalImageMemory()
+    obs = render([BOX], (3.0, 4.0), 0.0, pitch=0.5)
+    n = eim.update(obs)
+    assert n > 1000
+    occ = eim.occupancy()
+
+    def at(x, y):
+        r, c = eim.world_to_cell((x, y))
+        return occ[r, c]
+
+    assert at(5.0, 4.0) == OCCUPIED  # box top seen from above
+    assert at(4.72, 3.9) == OCCUPIED  # its front face
+    assert at(4.6, 3.9) == FREE  # the floor just in front of it
+    assert at(4.4, 4.0) == FREE  # floor between robot and box
+    assert at(3.8, 4.0) == UNKNOWN  # below the lower edge of the image
+    assert at(4.5, 4.4) == FREE
+    assert at(5.8, 4.0) == UNKNOWN  # in the box's shadow
+    assert at(1.5, 4.0) == UNKNOWN  # behind the robot
+    assert at(3.5, 10.0) == UNKNOWN  # outside the field of view
+    assert at(3.0, 4.0) == UNKNOWN  # under the robot: its own footprint is never seen
+    # every occupied cell lies on the box footprint (no phantom obstacles)
+    rows, cols = np.nonzero(occ == OCCUPIED)
+    xy = eim.cell_to_world(rows, cols)
+    assert np.all((xy[:, 0] > 4.65) & (xy[:, 0] < 5.35) & (xy[:, 1] > 3.65) & (xy[:, 1] < 4.35))
+    assert 0.0 < eim.coverage() < 0.2
+    assert np.array_equal(eim.explored(), occ != UNKNOWN)
+    # the floor plan shows the box's colour at its cell, floor colour in front of it
+    img = eim.floor_plan_image()[::-1]
+    r, c = eim.world_to_cell((5.0, 4.0))
+    assert tuple(img[r, c]) == (220, 30, 30)
+    r, c = eim.world_to_cell((4.4, 4.0))
+    assert tuple(img[r, c]) == (200, 200, 200)
+
+
+def test_far_floor_is_free_without_holes_and_occlusion_is_respected():
+    eim = EnvironmentalImageMemory()
+    pole = box(5, (6.02, 7.02, 0.9), (0.1, 0.1, 1.8))
+    eim.update(render([pole], (2.0, 7.0), 0.0))
+    occ = eim.occupancy()
+    xs = np.arange(4.5, 9.5, 0.05) + 0.025
+    for y in (6.2, 7.6):  # far floor, sampled by few pixel rows per cell: still every cell seen
+        rows, cols = eim.world_to_cell(np.stack([xs, np.full_like(xs, y)], 1))
+        assert np.all(occ[rows, cols] == FREE)
+    rows, cols = eim.world_to_cell(np.stack([np.arange(6.3, 8.0, 0.05), np.full(34, 7.02)], 1))
+    assert np.all(occ[rows, cols] == UNKNOWN)  # the floor hidden behind the pole
+    assert occ[eim.world_to_cell((5.98, 7.02))] == OCCUPIED  # its front face
+
+
+def test_fusing_views_grows_explored_area_and_keeps_cloud_bounded():
+    eim = EnvironmentalImageMemory()
+    eim.update(render([BOX], (3.0, 4.0), 0.0))
+    cov1, n1 = eim.coverage(), len(eim.point_cloud().points)
+    eim.update(render([BOX], (3.0, 4.0), 0.0))  # the same view again adds no voxels
+    assert len(eim.point_cloud().points) == n1
+    eim.update(render([BOX], (7.0, 4.0), np.pi))
+    assert eim.coverage() > cov1 + 0.05
+    assert len(eim.point_cloud().points) > n1
+    small = EnvironmentalImageMemory(max_cloud_points=500)
+    small.update(render([BOX], (3.0, 4.0), 0.0))
+    assert len(small.point_cloud().points) == 500
+
+
+def test_package_exports_the_same_occupancy_values():
+    import meia.perception as perception
+
+    assert (perception.FREE, perception.OCCUPIED, perception.UNKNOWN) == (FREE, OCCUPIED, UNKNOWN)
+    assert len({FREE, OCCUPIED, UNKNOWN}) == 3
+    assert perception.EnvironmentalImageMemory is EnvironmentalImageMemory
+
+
+def test_world_cell_conversions():
+    eim = EnvironmentalImageMemory(resolution=0.1, margin=0.5)
+    assert eim.shape == (150, 210)
+    xy = np.array([[0.0, 0.0], [19.97, 13.02], [-0.45, 14.4]])
+    rows, cols = eim.world_to_cell(xy)
+    assert eim.in_grid(rows, cols).all()
+    back = eim.cell_to_world(rows, cols)
+    assert np.all(np.abs(back - xy) <= 0.05 + 1e-9)
+    assert not eim.in_grid(*eim.world_to_cell(np.array([[-0.6, 3.0]])))[0]
+    uv = eim.world_to_image(np.array([[-0.5, -0.5]]), scale=2)
+    np.testing.assert_allclose(uv, [[0.0, 300.0]])
+
+
+def test_holes_nan_and_inf_in_depth_do_not_reach_the_map():
+    obs = render([BOX], (3.0, 4.0), 0.0)
+    d = obs.depth.copy()
+    rng = np.random.default_rng(0)
+    d[rng.random(d.shape) < 0.2] = 0.0
+    d[rng.random(d.shape) < 0.05] = np.nan
+    d[rng.random(d.shape) < 0.05] = np.inf
+    obs.depth = d
+    eim = EnvironmentalImageMemory()
+    assert eim.update(obs) > 500
+    pts = np.asarray(eim.point_cloud().points)
+    assert np.isfinite(pts).all() and len(pts) > 500
+    assert not np.isnan(eim.height).any()
+    obs.depth = np.zeros_like(d)  # nothing valid at all
+    assert eim.update(obs) == 0
+
+
+def test_floor_plan_pngs_and_npz_round_trip(tmp_path):
+    eim = EnvironmentalImageMemory()
+    eim.update(render([BOX], (3.0, 4.0), 0.0))
+    plain = eim.save_floor_plan(tmp_path / "plan.png")
+    objects = [{"id": 7, "name": "box_7", "position": (5.0, 4.0, 0.4)}]
+    labeled = eim.save_labeled_floor_plan(tmp_path / "labeled.png", objects, scale=2)
+    a = np.asarray(Image.open(plain).convert("RGB"))
+    b = np.asarray(Image.open(labeled).convert("RGB"))
+    assert a.shape == (*eim.shape, 3) and b.shape == (2 * eim.shape[0], 2 * eim.shape[1], 3)
+    u, v = eim.world_to_image(np.array([[5.0, 4.0]]), scale=2)[0]
+    assert tuple(b[int(v), int(u)]) == (255, 40, 40)  # the object's marker
+    assert np.any(b[int(v) - 8:int(v) + 4, int(u) + 3:int(u) + 40] == [255, 255, 0])  # its label text
+    eim.save_npz(tmp_path / "eim.npz")
+    back = EnvironmentalImageMemory.load_npz(tmp_path / "eim.npz")
+    for k in ("height", "color", "floor_hits", "obstacle_hits"):
+        assert np.array_equal(getattr(back, k), getattr(eim, k))
+    np.testing.assert_array_equal(np.asarray(back.point_cloud().points), np.asarray(eim.point_cloud().points))
+    assert back.grid_info() == eim.grid_info()
+    back.update(render([BOX], (7.0, 4.0), np.pi))  # a loaded map keeps fusing
+    assert back.coverage() > eim.coverage()
+
+
+def test_bad_npz_and_bad_grid_raise_bad_input(tmp_path):
+    bad = tmp_path / "eim.npz"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(BadInput, match="eim.npz"):
+        EnvironmentalImageMemory.load_npz(bad)
+    with pytest.raises(BadInput, match="not found"):
+        EnvironmentalImageMemory.load_npz(tmp_path / "missing.npz")
+    with pytest.raises(BadInput):
+        EnvironmentalImageMemory(bounds=(5, 1, 0, 3))
