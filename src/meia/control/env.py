@@ -1,0 +1,189 @@
+"""The cafe as a Gymnasium environment: one action = one skill call.
+
+Description:
+    The robot stands at the door of the default cafe with a memory of the room (built by
+    exploration once per environment and copied at every reset). A task is a random set
+    of 1-3 goals (DESIGN section 4) with the anomalies and device states they need. An
+    action is one skill call from a fixed list (``env.unwrapped.actions[k]``); it runs in
+    the physics world.
+
+Observation:
+    ``{"rgb": head camera image (H, W, 3) uint8, "state": float32 vector}``: the state
+    vector is what the robot knows of itself and the devices (held item one-hot, lights,
+    curtains, AC power and temperature, standing at its last ``move_to`` target) plus one
+    flag per goal slot (met or not).
+
+Rewards:
+    +1 for each goal newly met, -0.01 per step, -0.1 for a failed skill.
+
+Success conditions:
+    ``terminated`` when every goal is met; ``truncated`` after ``max_steps`` actions.
+    ``info`` carries ``goals`` (each with ``met``), ``goals_met``, the last step's result.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from meia.control.skills import AT_DISTANCE
+from meia.domain.state import FOOD, STATIONS
+
+MAX_GOALS = 3
+HELD = (None, "coffee", "water", "milk", "bread", "towel", "mop")
+
+
+def action_table(tables) -> list[dict]:
+    """Every skill call an agent may choose, in a fixed order."""
+    acts = [{"skill": "move_to", "args": {"target": t}} for t in list(STATIONS) + list(tables)]
+    acts += [{"skill": s, "args": {}} for s in ("make_coffee", "pour_water", "grab_bread", "grab_milk",
+                                                 "take_towel", "take_mop", "put_back")]
+    for skill in ("place", "wipe_table", "mop_floor", "straighten_chair"):
+        acts += [{"skill": skill, "args": {"target": t}} for t in tables]
+    acts += [{"skill": "control_ac", "args": {"action": a}} for a in ("cooler", "warmer", "on", "off")]
+    acts += [{"skill": "control_curtains", "args": {"state": s}} for s in ("open", "closed")]
+    acts += [{"skill": "control_lights", "args": {"state": s}} for s in ("on", "off")]
+    acts.append({"skill": "say", "args": {"text": "How can I help you?"}})
+    return acts
+
+
+def sample_task(rng: np.random.Generator, tables) -> tuple[dict, list[dict]]:
+    """A random (setup, goals) pair of 1-3 sub-tasks."""
+    setup: dict = {"dirty_tables": [], "spills_near": [], "misplaced_chairs_at": []}
+    goals = []
+    kinds = ["served", "lights", "curtains", "ac", "table_clean", "floor_clean", "chairs_straight"]
+    for kind in rng.choice(kinds, size=int(rng.integers(1, MAX_GOALS + 1)), replace=False):
+        t = str(rng.choice(tables))
+        if kind == "served":
+            goals.append({"predicate": "served", "item": str(rng.choice(FOOD)), "target": t})
+        elif kind == "lights":
+            setup["lights"] = "on"
+            goals.append({"predicate": "lights", "state": "off"})
+        elif kind == "curtains":
+            setup["curtains"] = "open"
+            goals.append({"predicate": "curtains", "state": "closed"})
+        elif kind == "ac":
+            setup["ac"] = {"power": "on", "temperature": 26}
+            goals.append({"predicate": "ac", "change": "cooler"})
+        elif kind == "table_clean":
+            setup["dirty_tables"].append(t)
+            goals.append({"predicate": "table_clean", "target": t})
+        elif kind == "floor_clean":
+            setup["spills_near"].append(t)
+            goals.append({"predicate": "floor_clean", "target": t})
+        else:
+            setup["misplaced_chairs_at"].append(t)
+            goals.append({"predicate": "chairs_straight", "target": t})
+    return setup, goals
+
+
+class CafeEnv(gym.Env):
+    """Gymnasium view of the cafe (see the module docstring)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+
+    def __init__(self, world_seed: int = 0, memory=None, image_size=(80, 60), max_steps: int = 30, render_mode=None):
+        from meia.sim.world import CafeWorld
+
+        self.world_seed = world_seed
+        self.image_size = tuple(image_size)
+        self.max_steps = max_steps
+        self.render_mode = render_mode
+        probe = CafeWorld(world_seed)
+        self.tables = probe.table_names()
+        if memory is None:
+            from meia.control.explore import Explorer
+            from meia.perception.memory import MultimodalMemory
+
+            memory = MultimodalMemory()
+            Explorer(probe, memory).run()
+        probe.close()
+        self._base_memory = memory
+        self.actions = action_table(self.tables)
+        w, h = self.image_size
+        self.action_space = spaces.Discrete(len(self.actions))
+        n_state = len(HELD) + 2 + 2 + 1 + MAX_GOALS
+        self.observation_space = spaces.Dict({
+            "rgb": spaces.Box(0, 255, (h, w, 3), dtype=np.uint8),
+            "state": spaces.Box(0.0, 1.0, (n_state,), dtype=np.float32),
+        })
+        self.world = None
+        self.executor = None
+
+    # ------------------------------------------------------------------ gym API
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        from meia.control.executor import Executor
+        from meia.sim.world import CafeWorld
+
+        if self.world is not None:
+            self.world.close()
+        self.world = CafeWorld(self.world_seed)
+        options = options or {}
+        if "goals" in options:
+            self.setup, self.goals = dict(options.get("setup", {})), list(options["goals"])
+        else:
+            self.setup, self.goals = sample_task(self.np_random, self.tables)
+        self.world.set_up(self.setup)
+        self.memory = copy.deepcopy(self._base_memory)
+        self.executor = Executor(self.world, self.memory)
+        self.steps = 0
+        self._met = self._goal_status()
+        return self._obs(), self._info(None)
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            raise ValueError(f"action {action!r} is not in {self.action_space}")
+        self.steps += 1
+        call = self.actions[int(action)]
+        res = self.executor.runner.run(call["skill"], dict(call["args"]))
+        if res.ok and call["skill"] == "move_to":
+            self.executor.place = call["args"]["target"]
+        met = self._goal_status()
+        reward = float(sum(m and not p for m, p in zip(met, self._met))) - 0.01 - (0.0 if res.ok else 0.1)
+        self._met = met
+        terminated = all(met)
+        truncated = self.steps >= self.max_steps and not terminated
+        return self._obs(), reward, terminated, truncated, self._info(res)
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return self.world.robot.observe("head", 320, 240).rgb
+        return None
+
+    def close(self):
+        if self.world is not None:
+            self.world.close()
+            self.world = None
+
+    # ------------------------------------------------------------------ helpers
+    def _goal_status(self) -> list[bool]:
+        from meia.sim.goals import check_goals
+
+        return [bool(m) for m in check_goals(self.world, self.goals)]
+
+    def _obs(self):
+        w, h = self.image_size
+        rgb = self.world.robot.observe("head", w, h).rgb
+        held = self.world.objects[self.world.held].attrs.get("item", self.world.held) if self.world.held else None
+        vec = np.zeros(self.observation_space["state"].shape, dtype=np.float32)
+        vec[HELD.index(held) if held in HELD else 0] = 1.0
+        k = len(HELD)
+        d = self.world.devices
+        vec[k] = d.lights == "on"
+        vec[k + 1] = d.curtains == "closed"
+        vec[k + 2] = d.ac.power == "on"
+        vec[k + 3] = (d.ac.temperature - 16) / 14.0
+        dist = self.executor.runner.distance_to(self.executor.place)
+        vec[k + 4] = float(dist is not None and dist <= AT_DISTANCE)  # standing at its last move_to target
+        for i, m in enumerate(self._met[:MAX_GOALS]):
+            vec[k + 5 + i] = float(m)
+        return {"rgb": rgb, "state": vec}
+
+    def _info(self, res) -> dict:
+        return {"goals": [{**g, "met": m} for g, m in zip(self.goals, self._met)], "goals_met": int(sum(self._met)),
+                "goals_total": len(self.goals), "setup": copy.deepcopy(self.setup),
+                "last": None if res is None else res.to_dict()}
