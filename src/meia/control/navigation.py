@@ -127,7 +127,7 @@ class Navigator:
         self._bumper = None
 
     # ------------------------------------------------------------------ standing poses
-    def standing_pose(self, name: str, reach: float = 0.55, blocked: np.ndarray | None = None):
+    def standing_pose(self, name: str, reach: float = 0.55, blocked: np.ndarray | None = None, avoid=None):
         """A free pose beside object `name` facing it, chosen by path cost from the robot.
 
         The object's footprint comes from MEM (position and size of its seen surface);
@@ -139,10 +139,14 @@ class Navigator:
             return f"{name} is not in memory"
         footprint = (float(entry.position[0]), float(entry.position[1]),
                      max(float(entry.size[0]) / 2, 0.05), max(float(entry.size[1]) / 2, 0.05))
-        return self.standing_pose_at(footprint, name, reach, blocked)
+        return self.standing_pose_at(footprint, name, reach, blocked, avoid)
 
-    def standing_pose_at(self, footprint, name: str = "the target", reach: float = 0.55, blocked: np.ndarray | None = None):
-        """`standing_pose` for a footprint ``(cx, cy, half_x, half_y)`` given directly (e.g. just seen)."""
+    def standing_pose_at(self, footprint, name: str = "the target", reach: float = 0.55, blocked: np.ndarray | None = None,
+                         avoid=None):
+        """`standing_pose` for a footprint ``(cx, cy, half_x, half_y)`` given directly (e.g. just seen).
+
+        `avoid`: ``(x, y, radius)``, a place not to stand (e.g. to look from another side).
+        """
         from skimage.graph import MCP_Geometric
 
         frame = self.frame()
@@ -156,6 +160,8 @@ class Navigator:
         dy = np.maximum(np.abs(ys - cy) - hy, 0.0)
         dist = np.hypot(dx, dy)
         cand = (~blocked) & (dist >= BASE_RADIUS - 0.02) & (dist <= BASE_RADIUS + reach)
+        if avoid is not None:
+            cand &= np.hypot(xs - avoid[0], ys - avoid[1]) > avoid[2]
         if not cand.any():
             return f"no free spot within reach of {name}"
         rx, ry, _ = self.world.robot.pose
@@ -216,12 +222,26 @@ class Navigator:
                 if not res.ok and math.dist(p, end) < 0.1:
                     return
 
-    def move_to(self, name: str, reach: float = 0.55, look=None, footprint=None) -> NavResult:
-        """Go and stand beside the remembered object `name` (or the given footprint), facing it."""
-        pose = self.standing_pose(name, reach) if footprint is None else self.standing_pose_at(footprint, name, reach)
-        if isinstance(pose, str):
-            return NavResult(False, pose, 0.0, self.world.robot.pose)
-        x, y, yaw, _ = pose
-        res = self.go_to(x, y, yaw, look=look)
+    def move_to(self, name: str, reach: float = 0.55, look=None, footprint=None, avoid=None) -> NavResult:
+        """Go and stand beside the remembered object `name` (or the given footprint), facing it.
+
+        After a bump the standing spot itself is chosen again on the corrected map.
+        """
+        total, res = 0.0, None
+        for attempt in range(self.max_replans + 1):
+            pose = (self.standing_pose(name, reach, avoid=avoid) if footprint is None
+                    else self.standing_pose_at(footprint, name, reach, avoid=avoid))
+            if isinstance(pose, str):
+                return NavResult(False, pose, total, self.world.robot.pose, attempt, {"target": name})
+            x, y, yaw, _ = pose
+            saved, self.max_replans = self.max_replans, 0
+            try:
+                res = self.go_to(x, y, yaw, look=look)
+            finally:
+                self.max_replans = saved
+            total += res.length_m
+            if res.ok or not self.bumps or "blocked" not in res.reason:
+                break
+        res.length_m, res.replans = total, attempt
         res.data["target"] = name
         return res

@@ -29,6 +29,7 @@ PRODUCERS = {
     "grab_milk": ("milk_station", "milk"),
 }
 TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
+CHAIR_YAWS = (0.0, 0.7, -0.7, 1.4, -1.4)
 AC_BUTTONS = {"power": "ac_button_power", "cooler": "ac_button_temp_down", "warmer": "ac_button_temp_up"}
 
 
@@ -239,9 +240,12 @@ class SkillRunner:
         if grip is None or grip.name != tool:
             return SkillResult(skill, False, f"not holding {tool}")
         e = self.memory.language.find(target)
-        seen = visible_names(self.world, self.memory, prefixes)
-        near = {n: p for n, p in seen.items()
-                if math.hypot(p[:, 0].mean() - e.position[0], p[:, 1].mean() - e.position[1]) < 2.0}
+        near = self._mess_near(e, prefixes)
+        if not near:  # look from the other side of the table before giving up
+            x, y, _ = self.world.robot.pose
+            far = 0.8 * (e.size[0] + e.size[1]) + 0.5  # stand on the far side of the table
+            if self.nav.move_to(target, avoid=(x, y, far)).ok:
+                near = self._mess_near(e, prefixes)
         if not near:
             return SkillResult(skill, False, f"nothing to clean at {target}")
         removed = []
@@ -264,6 +268,11 @@ class SkillRunner:
         if not removed:
             return SkillResult(skill, False, f"could not reach the mess at {target} with the {tool}")
         return SkillResult(skill, True, "", {"removed": removed})
+
+    def _mess_near(self, entry, prefixes) -> dict:
+        seen = visible_names(self.world, self.memory, prefixes)
+        return {n: p for n, p in seen.items()
+                if math.hypot(p[:, 0].mean() - entry.position[0], p[:, 1].mean() - entry.position[1]) < 2.0}
 
     def _skill_wipe_table(self, target: str) -> SkillResult:
         return self._clean("wipe_table", target, "towel", ("dirt_",), 0.0)
@@ -315,7 +324,7 @@ class SkillRunner:
         moved = []
         for chair in self.world.chairs_of(target):
             hx, hy, _ = self.world.objects[chair].attrs["home"]  # the seating plan the staff knows
-            pts, _ = locate(self.world, self.memory, chair, yaws=(0.0, 0.7, -0.7))
+            pts, _ = locate(self.world, self.memory, chair, yaws=CHAIR_YAWS)
             if pts is None or math.hypot(pts[:, 0].mean() - hx, pts[:, 1].mean() - hy) < 0.12:
                 continue
             res = self._push_chair(chair, pts)
@@ -343,7 +352,7 @@ class SkillRunner:
             nav = self.nav.move_to(chair, reach=0.25, footprint=(c[0], c[1], 0.15, 0.15))
             if not nav.ok:
                 return nav
-            pts, _ = locate(self.world, self.memory, chair, yaws=(0.0, 0.7, -0.7))
+            pts, _ = locate(self.world, self.memory, chair, yaws=CHAIR_YAWS)
             if pts is None:
                 return SkillResult("straighten_chair", False, f"lost sight of {chair}")
         return res

@@ -41,8 +41,8 @@ class Grip:
     arm: str
     mode: str  # grasp | suction
     constraint: int
-    offset: tuple  # object position in the palm frame
-    orn: tuple  # object orientation in the palm frame
+    offset: tuple  # object position relative to the palm, in the base's heading frame
+    orn: tuple  # object orientation in the base's heading frame
 
 
 class Robot:
@@ -253,13 +253,13 @@ class Robot:
             return ActionResult(False, f"{name} is {gap:.2f} m from the {arm} palm (more than {max_gap} m): reach it first",
                                 {"gap_m": gap})
         self.world.make_dynamic(name)
-        st = self.c.getLinkState(self.body, self.link[f"{arm}_palm"], computeForwardKinematics=True)
-        inv_pos, inv_orn = self.c.invertTransform(st[4], st[5])
-        off_pos, off_orn = self.c.multiplyTransforms(inv_pos, inv_orn, pos, orn)
-        cid = self.c.createConstraint(self.body, self.link[f"{arm}_palm"], obj.body, -1, self.c.JOINT_FIXED, [0, 0, 0],
-                                      parentFramePosition=off_pos, childFramePosition=[0, 0, 0], parentFrameOrientation=off_orn)
-        self.c.changeConstraint(cid, maxForce=200)
-        self.grip = Grip(obj.body, name, arm, mode, cid, tuple(off_pos), tuple(off_orn))
+        # the wrist keeps the object upright: its offset from the palm is held in the base's
+        # heading frame (world axes turned by the base yaw), not in the palm's tilting frame
+        yaw = self.pose[2]
+        offset = _rot_z(-yaw) @ (np.array(pos) - palm)
+        orn_rel = self.c.multiplyTransforms([0, 0, 0], quat_yaw(-yaw), [0, 0, 0], orn)[1]
+        cid = self._attach(arm, obj.body)
+        self.grip = Grip(obj.body, name, arm, mode, cid, tuple(offset), tuple(orn_rel))
         if mode == "grasp":
             self.close_hand(arm, 0.6)
         self.world.held = name
@@ -278,15 +278,30 @@ class Robot:
             self.c.stepSimulation()
         return ActionResult(True, "", {"released": g.name})
 
+    def _attach(self, arm: str, body: int) -> int:
+        """A fixed constraint holding `body` where it is now relative to the palm."""
+        st = self.c.getLinkState(self.body, self.link[f"{arm}_palm"], computeForwardKinematics=True)
+        pos, orn = self.c.getBasePositionAndOrientation(body)
+        inv_pos, inv_orn = self.c.invertTransform(st[4], st[5])
+        off_pos, off_orn = self.c.multiplyTransforms(inv_pos, inv_orn, pos, orn)
+        cid = self.c.createConstraint(self.body, self.link[f"{arm}_palm"], body, -1, self.c.JOINT_FIXED, [0, 0, 0],
+                                      parentFramePosition=off_pos, childFramePosition=[0, 0, 0], parentFrameOrientation=off_orn)
+        self.c.changeConstraint(cid, maxForce=200)
+        return cid
+
     def _carry(self) -> None:
-        """Keep a held object exactly at its palm offset after a kinematic move."""
+        """After a kinematic move, put a held object back at its (upright) offset from the palm."""
         g = self.grip
         if g is None:
             return
-        st = self.c.getLinkState(self.body, self.link[f"{g.arm}_palm"], computeForwardKinematics=True)
-        pos, orn = self.c.multiplyTransforms(st[4], st[5], g.offset, g.orn)
-        self.c.resetBasePositionAndOrientation(g.body, pos, orn)
+        palm, _ = self.link_pose(f"{g.arm}_palm")
+        yaw = self.pose[2]
+        pos = palm + _rot_z(yaw) @ np.array(g.offset)
+        orn = self.c.multiplyTransforms([0, 0, 0], quat_yaw(yaw), [0, 0, 0], g.orn)[1]
+        self.c.resetBasePositionAndOrientation(g.body, pos.tolist(), orn)
         self.c.resetBaseVelocity(g.body, [0, 0, 0], [0, 0, 0])
+        self.c.removeConstraint(g.constraint)
+        g.constraint = self._attach(g.arm, g.body)
 
     # ------------------------------------------------------------------ speech display
     def say(self, text: str) -> ActionResult:
@@ -321,6 +336,11 @@ class Robot:
         if self._texdir is not None:
             self._texdir.cleanup()
             self._texdir = None
+
+
+def _rot_z(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _arm(arm: str) -> str:
