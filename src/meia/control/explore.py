@@ -38,7 +38,7 @@ def look_around(world, memory, cameras=LOOK_CAMERAS, directions: int = 4, width:
     frames = 0
     for k in range(directions):
         robot.set_base_pose(x, y, yaw + 2 * math.pi * k / directions)
-        obs = [mask_held(world, robot.observe(cam, width, height)) for cam in cameras]
+        obs = [robot.observe(cam, width, height) for cam in cameras]
         memory.update(obs, world.describe_id)
         frames += len(obs)
     robot.set_base_pose(x, y, yaw)
@@ -47,23 +47,9 @@ def look_around(world, memory, cameras=LOOK_CAMERAS, directions: int = 4, width:
 
 def look(world, memory, cameras=("head",), width: int = 320, height: int = 240) -> int:
     """One look straight ahead with `cameras`, fed into `memory`."""
-    obs = [mask_held(world, world.robot.observe(cam, width, height)) for cam in cameras]
+    obs = [world.robot.observe(cam, width, height) for cam in cameras]
     memory.update(obs, world.describe_id)
     return len(obs)
-
-
-def mask_held(world, obs):
-    """Blank (depth 0) the pixels of the object the robot holds, so it is not mapped as an obstacle."""
-    if world.held is None or obs.segmentation is None:
-        return obs
-    held_id = world.objects[world.held].id
-    mask = obs.segmentation == held_id
-    if mask.any():
-        obs.depth = obs.depth.copy()
-        obs.depth[mask] = 0.0
-        obs.segmentation = obs.segmentation.copy()
-        obs.segmentation[mask] = -1
-    return obs
 
 
 class Explorer:

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from meia.control.explore import mask_held
 from meia.perception.transforms import pixel_to_world, valid_depth_mask
 
 HEAD_PITCHES = (0.25, 0.55, 0.0, 0.85)
@@ -21,7 +20,7 @@ def head_look(world, memory, pitch: float | None = None, yaw: float = 0.0):
     before = robot.joint_positions()
     if pitch is not None:
         robot.set_joint_positions({"neck_pitch": pitch, "neck_yaw": yaw})
-    obs = mask_held(world, robot.observe("head"))
+    obs = robot.observe("head")
     memory.update(obs, world.describe_id)
     if pitch is not None:
         robot.set_joint_positions({"neck_pitch": before["neck_pitch"], "neck_yaw": before["neck_yaw"]})

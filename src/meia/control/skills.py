@@ -253,8 +253,8 @@ class SkillRunner:
             if name in removed or name not in self.world.objects:
                 continue
             centre = pts.mean(axis=0)
-            if self.distance_to(name) is None or self.distance_to(name) > 0.6:
-                res = self.nav.move_to(name, reach=0.6)
+            if _distance(self.world.robot.pose, pts) > 0.75:
+                res = self.nav.move_to(name, reach=0.6, footprint=footprint(pts))
                 if not res.ok:
                     return SkillResult(skill, False, f"cannot get close to {name}: {res.reason}")
             lo, _ = self.world.aabb(tool)
@@ -324,8 +324,10 @@ class SkillRunner:
         moved = []
         for chair in self.world.chairs_of(target):
             hx, hy, _ = self.world.objects[chair].attrs["home"]  # the seating plan the staff knows
-            pts, _ = locate(self.world, self.memory, chair, yaws=CHAIR_YAWS)
-            if pts is None or math.hypot(pts[:, 0].mean() - hx, pts[:, 1].mean() - hy) < 0.12:
+            pts = self._find_turning(chair)
+            if pts is None:
+                return SkillResult("straighten_chair", False, f"cannot find {chair} of {target}")
+            if math.hypot(pts[:, 0].mean() - hx, pts[:, 1].mean() - hy) < 0.12:
                 continue
             res = self._push_chair(chair, pts)
             if not res.ok:
@@ -335,26 +337,43 @@ class SkillRunner:
             head_look(self.world, self.memory)
             moved.append(chair)
         self.nav.reset_bumper()
-        if not moved and not self.world.chairs_straight(target):
-            return SkillResult("straighten_chair", False, f"could not find the misplaced chairs of {target}")
         return SkillResult("straighten_chair", True, "", {"moved": moved})
+
+    def _find_turning(self, name: str):
+        """Look for `name` with the head, turning the base round if it is not in front."""
+        x, y, yaw = self.world.robot.pose
+        for turn in (0.0, math.pi / 2, -math.pi / 2, math.pi):
+            self.world.robot.set_base_pose(x, y, yaw + turn)
+            pts, _ = locate(self.world, self.memory, name, yaws=CHAIR_YAWS)
+            if pts is not None:
+                return pts
+        self.world.robot.set_base_pose(x, y, yaw)
+        return None
 
     def _push_chair(self, chair: str, pts: np.ndarray):
         """Put a hand on the chair where it is seen now, walking up to it if it is out of reach."""
-        for attempt in range(2):
+        res = None
+        for attempt in range(3):
             rx, ry, _ = self.world.robot.pose
             k = int(np.argmin(np.hypot(pts[:, 0] - rx, pts[:, 1] - ry)))
             grip = np.array([pts[k, 0], pts[k, 1], float(np.clip(pts[k, 2], 0.55, 0.95))])
             res, _ = self._reach(grip)
-            if res.ok or attempt:
+            if res.ok or attempt == 2:
                 return res
+            # walk straight towards the chair as it is seen now (the line of sight is likely
+            # free) and stop 0.75 m short; on a second try plan a spot beside it on the map
+            # (a bump on the way means the robot is already touching close: it looks and tries)
             c = pts[:, :2].mean(axis=0)
-            nav = self.nav.move_to(chair, reach=0.25, footprint=(c[0], c[1], 0.15, 0.15))
-            if not nav.ok:
-                return nav
-            pts, _ = locate(self.world, self.memory, chair, yaws=CHAIR_YAWS)
-            if pts is None:
-                return SkillResult("straighten_chair", False, f"lost sight of {chair}")
+            if attempt == 0:
+                away = np.array([rx, ry]) - c
+                spot = c + away / max(np.linalg.norm(away), 1e-6) * 0.75
+                self.nav.go_to(float(spot[0]), float(spot[1]), math.atan2(c[1] - spot[1], c[0] - spot[0]))
+            else:
+                self.nav.move_to(chair, reach=0.3, footprint=footprint(pts))
+            x, y, _ = self.world.robot.pose
+            self.world.robot.set_base_pose(x, y, math.atan2(c[1] - y, c[0] - x))  # face the chair
+            seen, _ = locate(self.world, self.memory, chair, yaws=CHAIR_YAWS)
+            pts = pts if seen is None else seen
         return res
 
     def _skill_say(self, text: str) -> SkillResult:
@@ -363,6 +382,16 @@ class SkillRunner:
 
 
 PRODUCERS_ITEMS = tuple(item for _, item in PRODUCERS.values())
+
+
+def footprint(pts: np.ndarray) -> tuple[float, float, float, float]:
+    """``(cx, cy, half_x, half_y)`` of seen points on the floor plane."""
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    return ((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, max((hi[0] - lo[0]) / 2, 0.05), max((hi[1] - lo[1]) / 2, 0.05))
+
+
+def _distance(pose, pts: np.ndarray) -> float:
+    return float(np.min(np.hypot(pts[:, 0] - pose[0], pts[:, 1] - pose[1])))
 
 
 def display_is_off(obs, display_id: int) -> bool:

@@ -4,7 +4,8 @@
 * key objects: tables and stations (DESIGN section 2) found;
 * coverage: explored share of the reachable floor, i.e. of the truly free cells connected to
   the robot's start through free cells (in the memory's own grid frame);
-* occupancy IoU: occupied cells of the memory vs the true layout.
+* occupancy IoU: occupied cells of the memory vs the true layout (shapes rasterised at their
+  poses), over the explored cells inside the room's bounds.
 """
 
 from __future__ import annotations
@@ -27,6 +28,14 @@ def true_grid(world, eim) -> np.ndarray:
     rows, cols = eim.shape
     res = eim.resolution
     return world.occupancy(res, band=eim.obstacle_band, bounds=((x0, x0 + cols * res), (y0, y0 + rows * res)))
+
+
+def inside_bounds(eim) -> np.ndarray:
+    """Cells inside the map's declared bounds (the room), without the margin beyond the walls."""
+    x = eim.origin[0] + (np.arange(eim.shape[1]) + 0.5) * eim.resolution
+    y = eim.origin[1] + (np.arange(eim.shape[0]) + 0.5) * eim.resolution
+    bx0, bx1, by0, by1 = eim.bounds
+    return ((y >= by0) & (y <= by1))[:, None] & ((x >= bx0) & (x <= bx1))[None, :]
 
 
 def reachable_floor(world, eim) -> np.ndarray:
@@ -61,7 +70,7 @@ def score_memory(world, memory) -> dict:
 
     occ_mem = eim.occupancy() == OCCUPIED
     occ_true = true_grid(world, eim)
-    seen = explored
+    seen = explored & inside_bounds(eim)
     inter = (occ_mem & occ_true & seen).sum()
     union = ((occ_mem | occ_true) & seen).sum()
 

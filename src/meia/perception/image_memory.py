@@ -81,6 +81,8 @@ class EnvironmentalImageMemory:
         self_radius: points within this horizontal distance of the robot's base centre are
             the robot itself and are dropped (0 keeps them).
         occupied_min_hits: obstacle points a cell needs to be `OCCUPIED` (raise it for noisy depth).
+        close_gaps: fill one-cell gaps between obstacle cells (morphological closing) in
+            `occupancy`; turn off to see the raw evidence.
         max_cloud_points: bound on the global cloud's voxels; new voxels beyond it are dropped.
     """
 
@@ -100,6 +102,7 @@ class EnvironmentalImageMemory:
         pixel_stride: int = 2,
         self_radius: float = 0.3,
         occupied_min_hits: int = 1,
+        close_gaps: bool = True,
         max_cloud_points: int = 2_000_000,
     ):
         b = tuple(float(v) for v in bounds)
@@ -111,6 +114,7 @@ class EnvironmentalImageMemory:
         self.floor_min_z, self.cloud_max_z, self.max_depth = float(floor_min_z), float(cloud_max_z), float(max_depth)
         self.pixel_stride, self.self_radius = max(1, int(pixel_stride)), float(self_radius)
         self.occupied_min_hits, self.max_cloud_points = max(1, int(occupied_min_hits)), int(max_cloud_points)
+        self.close_gaps = bool(close_gaps)
         self.origin = (b[0] - self.margin, b[2] - self.margin)
         self.shape = (int(np.ceil((b[3] - b[2] + 2 * self.margin) / self.resolution)),
                       int(np.ceil((b[1] - b[0] + 2 * self.margin) / self.resolution)))
@@ -119,6 +123,7 @@ class EnvironmentalImageMemory:
                         int(np.ceil(self.shape[0] * self.resolution / v)) + 1,
                         int(np.ceil((self.cloud_max_z - self.floor_min_z) / v)) + 1)
         self._pix_cache: dict = {}
+        self._dense = np.zeros((0, 3))
         self.clear()
 
     # --- state ---------------------------------------------------------------------------
@@ -144,7 +149,7 @@ class EnvironmentalImageMemory:
                 "obstacle_band": list(self.obstacle_band), "floor_min_z": self.floor_min_z,
                 "cloud_max_z": self.cloud_max_z, "max_depth": self.max_depth, "pixel_stride": self.pixel_stride,
                 "self_radius": self.self_radius, "occupied_min_hits": self.occupied_min_hits,
-                "max_cloud_points": self.max_cloud_points}
+                "close_gaps": self.close_gaps, "max_cloud_points": self.max_cloud_points}
 
     def grid_info(self) -> dict:
         """Grid geometry and summary counts, for ``memory.json``."""
@@ -211,12 +216,15 @@ class EnvironmentalImageMemory:
             base = np.asarray(obs.robot_T, dtype=float).reshape(3)
             keep &= np.hypot(pts[:, 0] - base[0], pts[:, 1] - base[1]) > self.self_radius
         pcd = pcd.select_by_index(np.flatnonzero(keep))
+        self._dense = np.zeros((0, 3))
         if len(pcd.points) == 0:
             return pcd
-        pcd = pcd.voxel_down_sample(self.voxel_size)
         if len(pcd.points) > self.nb_neighbors:
             pcd, _ = pcd.remove_statistical_outlier(nb_neighbors=self.nb_neighbors, std_ratio=self.std_ratio)
-        return pcd
+        # the outlier-free points at pixel density give the obstacle evidence; the map's cloud
+        # and top-down colour take the voxel down-sampled cloud
+        self._dense = np.asarray(pcd.points).copy()
+        return pcd.voxel_down_sample(self.voxel_size)
 
     def update(self, obs: Observation) -> int:
         """Fuse one RGB-D view into the map; returns the number of points fused."""
@@ -228,6 +236,7 @@ class EnvironmentalImageMemory:
         if len(pts):
             self._fuse_floor(obs, pts)
             self._fuse_points(pts, cols)
+            self._fuse_obstacles(self._dense)
             self._fuse_cloud(pts, cols)
         return int(len(pts))
 
@@ -256,11 +265,21 @@ class EnvironmentalImageMemory:
         ok = self.in_grid(rows, cs)
         pts, cols, lin = pts[ok], cols[ok], rows[ok] * self.shape[1] + cs[ok]
         z = pts[:, 2]
+        hi = self.obstacle_band[1]
+        plan = z <= hi
+        self._merge_top(lin[plan], z[plan], np.clip(np.rint(cols[plan] * 255.0), 0, 255).astype(np.uint8))
+
+    def _fuse_obstacles(self, pts: np.ndarray) -> None:
+        """Obstacle evidence: outlier-free points (before down-sampling) inside the obstacle band."""
+        if len(pts) == 0:
+            return
+        rows, cs = self.world_to_cell(pts[:, :2])
+        ok = self.in_grid(rows, cs)
+        z = pts[ok, 2]
+        lin = rows[ok] * self.shape[1] + cs[ok]
         lo, hi = self.obstacle_band
         u, c = np.unique(lin[(z >= lo) & (z <= hi)], return_counts=True)
         self.obstacle_hits.reshape(-1)[u] += c.astype(np.int32)
-        plan = z <= hi
-        self._merge_top(lin[plan], z[plan], np.clip(np.rint(cols[plan] * 255.0), 0, 255).astype(np.uint8))
 
     def _merge_top(self, lin: np.ndarray, z: np.ndarray, rgb: np.ndarray) -> None:
         """Keep, per cell, the height and colour of the highest sample seen so far."""
@@ -316,7 +335,14 @@ class EnvironmentalImageMemory:
         """``(rows, cols)`` int8 grid of `FREE`, `OCCUPIED`, `UNKNOWN`."""
         occ = np.full(self.shape, UNKNOWN, dtype=np.int8)
         occ[self.floor_hits > 0] = FREE
-        occ[self.obstacle_hits >= self.occupied_min_hits] = OCCUPIED
+        obstacle = self.obstacle_hits >= self.occupied_min_hits
+        if self.close_gaps:
+            # fill one-cell gaps between obstacle samples (under a table top the floor shows
+            # between sparse top points, but the space is not passable)
+            from scipy import ndimage
+
+            obstacle = ndimage.binary_closing(obstacle, structure=np.ones((3, 3), bool)) | obstacle
+        occ[obstacle] = OCCUPIED
         return occ
 
     def explored(self) -> np.ndarray:

@@ -162,17 +162,24 @@ class Robot:
         view = self.c.computeViewMatrix(eye.tolist(), (eye + fwd).tolist(), (-down).tolist())
         proj = self.c.computeProjectionMatrixFOV(spec.vfov_deg, width / height, spec.near, spec.far)
         light = self.world.lighting()
-        flags = self.c.ER_NO_SEGMENTATION_MASK if camera != "head" else 0
         _, _, rgba, zbuf, seg = self.c.getCameraImage(
-            int(width), int(height), view, proj, renderer=self.c.ER_TINY_RENDERER, shadow=0, flags=flags, **light)
+            int(width), int(height), view, proj, renderer=self.c.ER_TINY_RENDERER, shadow=0, **light)
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(height, width, 4)[:, :, :3].copy()
         z = np.asarray(zbuf, dtype=np.float64).reshape(height, width)
         n, f = spec.near, spec.far
         depth = (f * n / (f - (f - n) * z)).astype(np.float32)
         depth[z >= 1.0 - 1e-7] = 0.0  # nothing hit within the far plane: a hole
+        # self-filtering: the robot knows its own body and what it holds (its kinematic model),
+        # so those pixels carry no depth and no label; they are not the room
+        raw = np.asarray(seg, dtype=np.int64).reshape(height, width)
+        own = raw == self.body
+        if self.grip is not None:
+            own |= raw == self.grip.body
+        depth[own] = 0.0
         segmentation = None
         if camera == "head":
-            segmentation = self.world.body_ids_to_object_ids(np.asarray(seg, dtype=np.int64).reshape(height, width))
+            segmentation = self.world.body_ids_to_object_ids(raw)
+            segmentation[own] = NO_OBJECT
         base_pos, base_orn = self.c.getBasePositionAndOrientation(self.body)
         r_base = np.array(self.c.getMatrixFromQuaternion(base_orn)).reshape(3, 3)
         # camera -> ginger extrinsics (paper Eq. 2) in the left-handed ginger frame

@@ -64,7 +64,8 @@ class Observation:
         camera: ``"head"``, ``"chest"`` or ``"waist"``.
         rgb: ``(H, W, 3)`` uint8.
         depth: ``(H, W)`` float32 metres along the optical axis; ``0.0`` marks a pixel
-            with no valid return (treat it as a hole and skip it).
+            with no valid return (treat it as a hole and skip it). Pixels showing the robot's
+            own body or the object in its hand are self-filtered to 0 as well.
         segmentation: ``(H, W)`` int32 object ids (``NO_OBJECT`` where none), head only;
             ``None`` for the other cameras. Map ids to names with ``CafeWorld.describe_id``.
         intrinsics: the image's `CameraIntrinsics`.

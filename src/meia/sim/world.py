@@ -327,19 +327,41 @@ class CafeWorld:
 
     # ------------------------------------------------------------------ ground-truth layout (evaluation, sim motion)
     def occupancy(self, resolution: float = 0.05, band=(0.05, 1.9), bounds=((-0.5, 20.5), (-0.5, 14.5))) -> "np.ndarray":
-        """True occupancy grid (bool, [row=y, col=x]) from object bounding boxes in a height band."""
+        """True occupancy grid (bool, [row=y, col=x]): the floor-plane footprint of every shape in a height band.
+
+        Each part of each body is rasterised as what it is (a turned rectangle for a box,
+        a disc for a cylinder or sphere), at the body's current pose.
+        """
         (x0, x1), (y0, y1) = bounds
         nx, ny = int(round((x1 - x0) / resolution)), int(round((y1 - y0) / resolution))
         grid = np.zeros((ny, nx), dtype=bool)
         for obj in self.objects.values():
             if obj.name in ("floor", "ceiling") or obj.name == self.held:
                 continue
-            lo, hi = self.client.getAABB(obj.body)
-            if hi[2] < band[0] or lo[2] > band[1]:
-                continue
-            c0, c1 = int(math.floor((lo[0] - x0) / resolution)), int(math.ceil((hi[0] - x0) / resolution))
-            r0, r1 = int(math.floor((lo[1] - y0) / resolution)), int(math.ceil((hi[1] - y0) / resolution))
-            grid[max(r0, 0):max(min(r1, ny), 0), max(c0, 0):max(min(c1, nx), 0)] = True
+            pos, orn = self.client.getBasePositionAndOrientation(obj.body)
+            yaw = self.client.getEulerFromQuaternion(orn)[2]
+            c, s_ = math.cos(yaw), math.sin(yaw)
+            for shape, (w, d, h), (ox, oy, oz), _ in obj.attrs["parts"]:
+                zc = pos[2] + oz
+                if shape == "sphere":
+                    h = min(w, d, h)
+                if zc + h / 2 < band[0] or zc - h / 2 > band[1]:
+                    continue
+                px, py = pos[0] + c * ox - s_ * oy, pos[1] + s_ * ox + c * oy
+                r = math.hypot(w, d) / 2
+                c0, c1 = max(int((px - r - x0) / resolution), 0), min(int((px + r - x0) / resolution) + 1, nx)
+                r0, r1 = max(int((py - r - y0) / resolution), 0), min(int((py + r - y0) / resolution) + 1, ny)
+                if c0 >= c1 or r0 >= r1:
+                    continue
+                gx = x0 + (np.arange(c0, c1) + 0.5) * resolution - px
+                gy = y0 + (np.arange(r0, r1) + 0.5) * resolution - py
+                X, Y = np.meshgrid(gx, gy)
+                if shape == "box":
+                    u, v = c * X + s_ * Y, -s_ * X + c * Y
+                    inside = (np.abs(u) <= w / 2 + resolution / 2) & (np.abs(v) <= d / 2 + resolution / 2)
+                else:
+                    inside = X ** 2 + Y ** 2 <= (min(w, d) / 2 + resolution / 2) ** 2
+                grid[r0:r1, c0:c1] |= inside
         return grid
 
     NAV_BOUNDS = ((-0.5, 20.5), (-0.5, 14.5))

@@ -1,0 +1,132 @@
+"""Each skill has a measurable effect in the physics world; failures come with reasons."""
+
+import math
+
+import numpy as np
+import pytest
+
+from meia.control.skills import AT_DISTANCE, SkillRunner
+from meia.sim.goals import check_goals, items_on_table
+from meia.sim.world import CafeWorld
+
+
+@pytest.fixture()
+def cafe(memory_copy):
+    worlds = []
+
+    def make(setup=None):
+        w = CafeWorld(0)
+        w.set_up(setup or {})
+        worlds.append(w)
+        return w, SkillRunner(w, memory_copy)
+
+    yield make
+    for w in worlds:
+        w.close()
+
+
+def run(sr, *steps):
+    out = []
+    for skill, args in steps:
+        res = sr.run(skill, args)
+        assert res.ok, f"{skill}{args}: {res.reason}"
+        out.append(res)
+    return out
+
+
+def near(world, name, tol=AT_DISTANCE):
+    lo, hi = world.aabb(name)
+    x, y, _ = world.robot.pose
+    return math.hypot(max(lo[0] - x, 0, x - hi[0]), max(lo[1] - y, 0, y - hi[1])) <= tol
+
+
+def test_move_to_stands_next_to_the_target(cafe):
+    w, sr = cafe()
+    before = w.robot.path_length_m
+    (res,) = run(sr, ("move_to", {"target": "table_7"}))
+    assert near(w, "table_7") and res.data["length_m"] > 3 and w.robot.path_length_m > before
+
+
+@pytest.mark.parametrize("skill,station,item", [
+    ("make_coffee", "coffee_machine", "coffee"), ("pour_water", "kettle", "water"),
+    ("grab_bread", "bread_cabinet", "bread"), ("grab_milk", "milk_station", "milk"),
+])
+def test_producers_make_and_hold_an_item_that_is_then_served(cafe, skill, station, item):
+    w, sr = cafe()
+    run(sr, ("move_to", {"target": station}), (skill, {}))
+    assert w.held is not None and w.objects[w.held].attrs["item"] == item
+    held = w.held
+    p0 = w.position(held)
+    run(sr, ("move_to", {"target": "table_3"}))
+    assert np.linalg.norm(w.position(held)[:2] - p0[:2]) > 3  # carried across the room
+    assert items_on_table(w, "table_3")[item] == 0
+    run(sr, ("place", {"target": "table_3"}))
+    assert w.held is None and items_on_table(w, "table_3")[item] == 1
+
+
+def test_towel_wipes_the_dirt_off_and_goes_back(cafe):
+    w, sr = cafe({"dirty_tables": ["table_6"]})
+    goal = [{"predicate": "table_clean", "target": "table_6"}]
+    assert check_goals(w, goal) == [False]
+    run(sr, ("move_to", {"target": "towel_rack"}), ("take_towel", {}))
+    assert w.held == "towel"
+    run(sr, ("move_to", {"target": "table_6"}), ("wipe_table", {"target": "table_6"}))
+    assert check_goals(w, goal) == [True]
+    run(sr, ("move_to", {"target": "towel_rack"}), ("put_back", {}))
+    assert w.held is None and near(w, "towel_rack") and np.linalg.norm(w.position("towel")[:2] - np.array([0.22, 9.6])) < 0.5
+
+
+def test_mop_removes_the_spill(cafe):
+    w, sr = cafe({"spills_near": ["table_8"]})
+    goal = [{"predicate": "floor_clean", "target": "table_8"}]
+    assert check_goals(w, goal) == [False]
+    run(sr, ("move_to", {"target": "mop_station"}), ("take_mop", {}), ("move_to", {"target": "table_8"}),
+        ("mop_floor", {"target": "table_8"}))
+    assert check_goals(w, goal) == [True]
+    run(sr, ("move_to", {"target": "mop_station"}), ("put_back", {}))
+    assert w.held is None
+
+
+def test_chairs_return_to_their_places(cafe):
+    w, sr = cafe({"misplaced_chairs_at": ["table_10"]})
+    assert not w.chairs_straight("table_10")
+    run(sr, ("move_to", {"target": "table_10"}), ("straighten_chair", {"target": "table_10"}))
+    assert w.chairs_straight("table_10")
+
+
+def test_ac_panel_buttons_are_found_in_the_image_and_pressed(cafe):
+    w, sr = cafe({"ac": {"power": "on", "temperature": 25}})
+    run(sr, ("move_to", {"target": "ac_panel"}))
+    (res,) = run(sr, ("control_ac", {"action": "cooler"}))
+    assert res.data["pressed"] == ["ac_button_temp_down"] and w.devices.ac.temperature == 24
+    run(sr, ("control_ac", {"action": "warmer"}), ("control_ac", {"action": "warmer"}))
+    assert w.devices.ac.temperature == 26
+    run(sr, ("control_ac", {"action": "off"}))
+    assert w.devices.ac.power == "off"
+    (res,) = run(sr, ("control_ac", {"action": "on"}))
+    assert w.devices.ac.power == "on" and res.data["pressed"] == ["ac_button_power"]
+
+
+def test_lights_and_curtains_switch(cafe):
+    w, sr = cafe({"lights": "on", "curtains": "open"})
+    run(sr, ("move_to", {"target": "light_switch"}), ("control_lights", {"state": "off"}))
+    assert w.devices.lights == "off"
+    run(sr, ("move_to", {"target": "curtains"}), ("control_curtains", {"state": "closed"}))
+    assert w.devices.curtains_cover_windows() > 0.9
+
+
+def test_say_shows_on_the_display(cafe):
+    w, sr = cafe()
+    run(sr, ("say", {"text": "Your coffee is on its way."}))
+    assert w.robot.speech_log[-1]["text"] == "Your coffee is on its way."
+
+
+def test_failing_skills_give_reasons(cafe):
+    w, sr = cafe()
+    assert "not at coffee_machine" in sr.run("make_coffee", {}).reason
+    assert "not at ac_panel" in sr.run("control_ac", {"action": "cooler"}).reason
+    assert "not in memory" in sr.run("move_to", {"target": "unicorn_1"}).reason
+    run(sr, ("move_to", {"target": "kettle"}), ("pour_water", {}))
+    assert "hand full" in sr.run("pour_water", {}).reason
+    assert "not at table_1" in sr.run("wipe_table", {"target": "table_1"}).reason
+    assert "not holding a tool" in sr.run("put_back", {}).reason
