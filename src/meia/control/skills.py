@@ -253,8 +253,8 @@ class SkillRunner:
             if name in removed or name not in self.world.objects:
                 continue
             centre = pts.mean(axis=0)
-            if _distance(self.world.robot.pose, pts) > 0.75:
-                res = self.nav.move_to(name, reach=0.6, footprint=footprint(pts))
+            if _distance(self.world.robot.pose, pts) > 0.6:
+                res = self.nav.move_to(name, reach=0.3, footprint=footprint(pts))
                 if not res.ok:
                     return SkillResult(skill, False, f"cannot get close to {name}: {res.reason}")
             lo, _ = self.world.aabb(tool)
