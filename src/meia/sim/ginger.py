@@ -150,8 +150,14 @@ class Robot:
         pos, rot = self.link_pose(CAMERA_SPECS[camera].link)
         return pos, rot @ OPTICAL_IN_LINK
 
-    def observe(self, camera: str = "head", width: int = 320, height: int = 240) -> Observation:
-        """Render one RGB-D image (and segmentation on the head) with its calibration."""
+    def observe(self, camera: str = "head", width: int = 320, height: int = 240,
+                ground_truth_labels: bool = False) -> Observation:
+        """Render one RGB-D image (and segmentation on the head) with its calibration.
+
+        `ground_truth_labels` attaches the segmentation to the chest and waist images too:
+        for evaluating perception against the simulator only (the robot's own chest and
+        waist cameras have no segmentation, as in the paper).
+        """
         if camera not in CAMERAS:
             raise BadInput(f"unknown camera {camera!r}; cameras are {', '.join(CAMERAS)}")
         if not (16 <= int(width) <= 2048 and 16 <= int(height) <= 2048):
@@ -177,7 +183,7 @@ class Robot:
             own |= raw == self.grip.body
         depth[own] = 0.0
         segmentation = None
-        if camera == "head":
+        if camera == "head" or ground_truth_labels:
             segmentation = self.world.body_ids_to_object_ids(raw)
             segmentation[own] = NO_OBJECT
         base_pos, base_orn = self.c.getBasePositionAndOrientation(self.body)

@@ -47,7 +47,7 @@ DARK = (0.15, 0.16, 0.2, 1.0)
 class CameraSpec:
     link: str
     vfov_deg: float
-    near: float = 0.05
+    near: float = 0.15
     far: float = 25.0
 
 
@@ -148,7 +148,7 @@ FLIP_Y = np.diag([1.0, -1.0, 1.0])
 def intrinsics_for(width: int, height: int, vfov_deg: float) -> CameraIntrinsics:
     """Pinhole intrinsics of an OpenGL camera; pixel (i, j) is sampled at its centre."""
     fy = (height / 2.0) / math.tan(math.radians(vfov_deg) / 2.0)
-    return CameraIntrinsics(width, height, fy, fy, width / 2.0 - 0.5, height / 2.0 - 0.5)
+    return CameraIntrinsics(width, height, fy, fy, width / 2.0, height / 2.0 - 1.0)
 
 
 def quat_yaw(yaw: float) -> list[float]:
