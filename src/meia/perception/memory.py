@@ -9,7 +9,7 @@ Saved as a directory::
 
     memory.json              ELM objects, metadata, grid info (format "meia-memory", version 1)
     floor_plan.png           top-down colour floor plan (world +y up)
-    floor_plan_labeled.png   the same with object ids and names
+    floor_plan_labeled.png   the same with ids and names of the landmarks (tables, stations, furniture)
     image_memory.npz         EIM grids and cloud (to resume updating)
     language_surface.npz     per-object surface voxels (to resume updating)
 """
@@ -115,12 +115,21 @@ class MultimodalMemory:
 
     # --- persistence ---------------------------------------------------------------------
 
+    LANDMARK_CATEGORIES = ("table", "equipment", "sofa", "shelf", "anomaly", "item")
+    LANDMARK_NAMES = ("door", "bar")
+
+    def landmarks(self) -> list:
+        """The entries worth a label on the floor plan (tables, stations, furniture, messes, items);
+        labelling all ~600 objects would bury the map."""
+        return [e for e in self.language.entries()
+                if e.category in self.LANDMARK_CATEGORIES or e.name in self.LANDMARK_NAMES]
+
     def save(self, directory) -> Path:
         """Write the memory directory (see the module docstring); returns ``memory.json``'s path."""
         d = Path(directory)
         d.mkdir(parents=True, exist_ok=True)
         self.image.save_floor_plan(d / FLOOR_PLAN_FILE)
-        self.image.save_labeled_floor_plan(d / LABELED_FLOOR_PLAN_FILE, self.language.entries())
+        self.image.save_labeled_floor_plan(d / LABELED_FLOOR_PLAN_FILE, self.landmarks())
         self.image.save_npz(d / IMAGE_FILE)
         np.savez_compressed(d / SURFACE_FILE, **self.language.surface_arrays())
         path = d / MEMORY_FILE
