@@ -200,7 +200,13 @@ class Navigator:
                 return NavResult(False, f"unreachable: no path on the map to ({x:.2f}, {y:.2f})", total,
                                  self.world.robot.pose, attempt)
             start = self.world.robot.pose
-            res = self.world.robot.drive_path(path, final_yaw=yaw, is_free=self.bumper())
+            touch = self.bumper()
+
+            def free(px, py, sx=start[0], sy=start[1]):
+                # leaving the spot it stands on is always allowed (a chair may have been put back beside it)
+                return math.hypot(px - sx, py - sy) < 0.3 or touch(px, py)
+
+            res = self.world.robot.drive_path(path, final_yaw=yaw, is_free=free)
             total += res.data.get("length_m", 0.0)
             self._mark_path(start, path, res)
             if res.ok:

@@ -254,7 +254,10 @@ class SkillRunner:
                 continue
             centre = pts.mean(axis=0)
             if _distance(self.world.robot.pose, pts) > 0.6:
-                res = self.nav.move_to(name, reach=0.3, footprint=footprint(pts))
+                for reach in (0.3, 0.45, 0.6):  # as close as the room allows
+                    res = self.nav.move_to(name, reach=reach, footprint=footprint(pts))
+                    if res.ok:
+                        break
                 if not res.ok:
                     return SkillResult(skill, False, f"cannot get close to {name}: {res.reason}")
             lo, _ = self.world.aabb(tool)
@@ -355,10 +358,13 @@ class SkillRunner:
         res = None
         for attempt in range(3):
             rx, ry, _ = self.world.robot.pose
-            k = int(np.argmin(np.hypot(pts[:, 0] - rx, pts[:, 1] - ry)))
-            grip = np.array([pts[k, 0], pts[k, 1], float(np.clip(pts[k, 2], 0.55, 0.95))])
-            res, _ = self._reach(grip)
-            if res.ok or attempt == 2:
+            order = np.argsort(np.hypot(pts[:, 0] - rx, pts[:, 1] - ry))
+            for k in order[:: max(1, len(order) // 40)][:6]:  # the nearest parts of the chair first
+                grip = np.array([pts[k, 0], pts[k, 1], float(np.clip(pts[k, 2], 0.5, 0.95))])
+                res, _ = self._reach(grip)
+                if res.ok:
+                    return res
+            if attempt == 2:
                 return res
             # walk straight towards the chair as it is seen now (the line of sight is likely
             # free) and stop 0.75 m short; on a second try plan a spot beside it on the map
