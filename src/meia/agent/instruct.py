@@ -1,0 +1,282 @@
+"""`InstructionAgent`: one guest instruction from words to a checked, executed plan.
+
+    agent = InstructionAgent(make_model("builtin"), world, memory)
+    result = agent.handle("Could I get a latte here? It's way too bright.", "table_3")
+
+The loop (paper: summary by a fast LLM, decomposition and planning by a strong LLM, grounded in MEM):
+
+1. summary role: guest words + table -> goal dicts (checked by `meia.domain.parse_goals`);
+2. plan role: goals + MEM (object table, labelled floor plan) + skills + current state + feedback
+   -> steps;
+3. domain validation from the current state with the memory's names as the known names; an
+   unparsable reply, an invalid plan, or a valid plan that misses goals gets ONE repair call with the
+   problems sent back; a reply still unparsable or invalid is reported and never executed;
+4. execution with `Executor` (which validates again before anything moves); on a failed step or
+   goals not met in the world, the agent re-plans from the current world state with the failure as
+   feedback, at most ``max_replans`` times.
+
+Every model call goes through a `Transcript` (``role`` = "summary" or "plan"). The result dict:
+``{instruction, guest_table, model, summary_model, goals, unknown, summary_attempts, plan, attempts,
+steps, goals_met, goals_total, goals_checked, success, error, calls}`` (``attempts``: one entry per
+planning call, with its plan, parse error, validator errors, and what ran); with ``expected_goals``
+(an instruction case's gold goals) ``goals_met``/``goals_total`` count those in the world, otherwise
+the understood ones.
+Every string in it is passed through secret redaction.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from typing import Any, Sequence
+
+from meia.agent.roles import PlanRole, RoleError, SummaryRole, accepts_payload, ask
+from meia.control.executor import Executor
+from meia.domain import CafeDomain, CafeState, classify_goal_failures, parse_goals, validate_plan
+from meia.errors import BadInput
+from meia.models.base import ChatModel, ModelError, one_line, redact_obj
+from meia.models.transcript import Transcript
+from meia.sim.goals import check_goals
+
+MAX_ERRORS_SHOWN = 12
+
+
+def floor_plan_png(memory) -> bytes | None:
+    """The memory's labelled floor plan (object ids and names drawn on it) as PNG bytes."""
+    image = memory.image
+    if getattr(image, "color", None) is None:
+        return None
+    fd, path = tempfile.mkstemp(suffix=".png", prefix="meia-plan-")
+    os.close(fd)
+    try:
+        image.save_labeled_floor_plan(path, memory.language.entries())
+        with open(path, "rb") as fh:
+            return fh.read()
+    finally:
+        os.unlink(path)
+
+
+def status_text(s: CafeState) -> str:
+    """The current state as the planner reads it."""
+    hand = f"holding {s.held}" if s.held else "hand empty"
+    served = ", ".join(f"{n} x {it} on {tb}" for it, tb, n in s.served) or "nothing"
+    return "\n".join([
+        f"- robot: at {s.place}, {hand}",
+        f"- lights {s.lights}; curtains {s.curtains}; AC {s.ac_power} at {s.temperature} degrees "
+        f"(it was {s.ac_initial[0]} at {s.ac_initial[1]} when the guest spoke)",
+        f"- dirty tables: {', '.join(sorted(s.dirty_tables)) or 'none'}; spills near: "
+        f"{', '.join(sorted(s.spills)) or 'none'}; misplaced chairs at: {', '.join(sorted(s.misplaced_chairs)) or 'none'}",
+        f"- already served: {served}",
+    ])
+
+
+def plan_problems(domain: CafeDomain, state: CafeState, steps, goals, known) -> tuple[list[str], list[str], list[dict]]:
+    """The gate between a model's plan and the robot: (blocking problems, goal shortfalls, validator errors).
+
+    Blocking: the plan does not execute symbolically from `state` with only the `known` names (unknown
+    skill or object, bad argument, missing step, wrong order); such a plan is never executed.
+    Shortfalls: every step executes but some goals stay unmet (the plan is safe; it gets one repair).
+    """
+    report = validate_plan(domain, state, steps, goals, known=known)
+    if not report.valid:
+        blocking = [e for e in report.errors if e["type"] != "redundant_step"] or report.errors
+        return [f"step {e['step']}: {e['type']}: {e['detail']}" for e in blocking], [], report.errors
+    shortfall = [f"goal {f['goal']} not met: {f['detail']}"
+                 for f in classify_goal_failures(domain, state, steps, goals, known=known)]
+    return [], shortfall, report.errors
+
+
+def _cut(errors: Sequence[dict]) -> list[dict]:
+    return [{**e, "detail": one_line(str(e.get("detail", "")), 300)} for e in errors[:MAX_ERRORS_SHOWN]]
+
+
+class InstructionAgent:
+    """Summary -> plan -> validate (one repair) -> execute -> bounded re-planning; see the module doc.
+
+    Args:
+        model: the `ChatModel` of the plan role (and of the summary role unless `summary_model`).
+        world, memory: the cafe and the robot's explored `MultimodalMemory`.
+        transcript: records every call (an in-memory one is made when None).
+        max_replans: re-planning rounds after an execution failure.
+        summary_model: a separate (e.g. faster) model for the dialogue summary.
+        executor: the `Executor` to use (one is built on `world` and `memory` when None).
+        send_floor_plan: attach the labelled floor plan image to planning calls (of models that read
+            prompts; the payload-driven builtin gets none).
+    """
+
+    def __init__(self, model: ChatModel, world, memory, transcript: Transcript | None = None, max_replans: int = 2,
+                 *, summary_model: ChatModel | None = None, executor: Executor | None = None,
+                 send_floor_plan: bool = True):
+        if not isinstance(max_replans, int) or isinstance(max_replans, bool) or max_replans < 0:
+            raise BadInput(f"max_replans must be an integer >= 0, got {max_replans!r}")
+        self.world = world
+        self.memory = memory
+        self.transcript = transcript if transcript is not None else Transcript()
+        self.model = model
+        self.summary_model = summary_model or model
+        self.planner = self.transcript.wrap(model, role="plan")
+        self.summariser = self.transcript.wrap(self.summary_model, role="summary")
+        self.executor = executor or Executor(world, memory)
+        self.max_replans = max_replans
+        self.send_floor_plan = send_floor_plan
+        self._png: bytes | None = None
+        self._png_key: tuple | None = None
+
+    # ------------------------------------------------------------------ public
+    def handle(self, instruction: str, guest_table: str | None = None, expected_goals: Sequence[dict] | None = None) -> dict:
+        """Understand, plan, check and carry out `instruction` said by the guest at `guest_table`."""
+        if not isinstance(instruction, str) or not instruction.strip():
+            raise BadInput("the instruction is empty: say what the guest wants")
+        domain = self.executor.domain()
+        if guest_table is not None:
+            domain.require_table(guest_table, "guest table")
+        if expected_goals is not None:
+            expected_goals = [g.to_dict() for g in parse_goals(domain, expected_goals)]
+        calls_before = len(self.transcript)
+        result: dict[str, Any] = {
+            "instruction": instruction, "guest_table": guest_table, "model": self.model.name,
+            "summary_model": self.summary_model.name, "goals": [], "unknown": [], "summary_attempts": [], "plan": [],
+            "attempts": [],
+            "steps": [], "goals_met": 0, "goals_total": 0, "goals_checked": [], "success": False, "error": None,
+        }
+        try:
+            self._run(instruction, guest_table, domain, result)
+        except ModelError as exc:
+            result["error"] = f"{exc.__class__.__name__}: {exc}"
+        checked = expected_goals if expected_goals is not None else result["goals"]
+        met = check_goals(self.world, checked) if checked else []
+        result["goals_checked"] = [{**g, "met": bool(m)} for g, m in zip(checked, met)]
+        result["goals_met"], result["goals_total"] = int(sum(met)), len(checked)
+        result["success"] = bool(checked) and all(met) and result["error"] is None
+        entries = self.transcript.entries[calls_before:]
+        result["calls"] = {"count": len(entries), "errors": sum(e["error"] is not None for e in entries),
+                           "total_tokens": sum(int(e["usage"].get("total_tokens", 0)) for e in entries)}
+        secrets = [*self.model.secrets(), *self.summary_model.secrets()]
+        return redact_obj(result, extra=secrets)
+
+    def _floor_plan(self) -> bytes | None:
+        """The labelled floor plan for the planner, re-drawn only after the memory changed.
+
+        Not drawn for a payload-driven planner (the builtin reasoner never looks at images)."""
+        if not self.send_floor_plan or accepts_payload(self.planner):
+            return None
+        key = (len(self.memory.update_ms), len(self.memory.language))
+        if self._png_key != key:
+            self._png, self._png_key = floor_plan_png(self.memory), key
+        return self._png
+
+    # ------------------------------------------------------------------ stages
+    def _run(self, instruction: str, guest_table: str | None, domain: CafeDomain, result: dict) -> None:
+        summary_role = SummaryRole(domain)
+        inputs = {"dialogue": instruction, "guest_table": guest_table}
+        summary, problem = self._call_with_repair(summary_role, self.summariser, inputs, result, None)
+        if summary is None:
+            result["error"] = f"the summary could not be used after one repair: {problem}"
+            return
+        result["goals"], result["unknown"] = summary.goals, summary.unknown
+        if not summary.goals:
+            extra = f" (not understood: {'; '.join(summary.unknown)})" if summary.unknown else ""
+            result["error"] = "no request the robot can carry out was understood" + extra
+            return
+        feedback: list[str] = []
+        for round_ in range(self.max_replans + 1):
+            steps, problem = self._plan(summary.goals, instruction, feedback, result, round_)
+            if steps is None:
+                result["error"] = problem
+                return
+            result["plan"] = steps
+            rep = self.executor.run(steps, summary.goals)
+            attempt = result["attempts"][-1]
+            attempt.update(executed=rep.executed, steps=rep.steps, goals_met=rep.goals_met)
+            result["steps"] += [{"skill": s["skill"], "args": dict(steps[i].get("args") or {}) if i < len(steps) else {},
+                                 "ok": s["ok"], "reason": s["reason"], "attempt": attempt["attempt"]}
+                                for i, s in enumerate(rep.steps)]
+            if not rep.executed:
+                result["error"] = "the executor refused the plan: " + "; ".join(
+                    f"step {e['step']}: {e['type']}" for e in rep.validation["errors"][:5])
+                return
+            if rep.success:
+                return
+            failure = self._failure(rep, steps)
+            feedback.append(f"attempt {attempt['attempt']}: {failure}")
+            if round_ == self.max_replans:
+                result["error"] = f"execution failed after {self.max_replans} re-plan(s): {failure}"
+
+    def _plan(self, goals: list[dict], instruction: str, feedback: list[str], result: dict, round_: int):
+        """One planning call (+ one repair): (validated steps, None) or (None, why not)."""
+        domain = self.executor.domain()
+        state = self.executor.state()
+        remembered = {e.name for e in self.memory.language.entries()}
+        known = sorted(n for n in domain.known if n in remembered)
+        inputs = {"instruction": instruction, "goals": goals, "status": status_text(state), "state": state.to_dict(),
+                  "object_table": self.memory.object_table(), "known": known, "feedback": list(feedback),
+                  "floor_plan": self._floor_plan()}
+
+        def check(reply) -> tuple[list[str], list[str], list[dict]]:
+            if reply.cannot and not reply.steps:
+                return [], [], []
+            return plan_problems(domain, state, reply.steps, goals, known)
+
+        plan, problem = self._call_with_repair(PlanRole(domain), self.planner, inputs, result, check,
+                                               kind="plan" if round_ == 0 else "replan")
+        if plan is None:
+            return None, f"the plan was rejected after one repair round and not executed: {problem}"
+        if plan.cannot and not plan.steps:
+            return None, f"the planner cannot carry out the requests: {plan.cannot}"
+        return plan.steps, None
+
+    def _call_with_repair(self, role, model, inputs, result, check=None, kind: str | None = None):
+        """Ask, parse and check; on a problem ask once more, sending it back. Returns (object, None) or
+        (None, problem). A plan whose steps all execute but that misses goals is repaired once and then
+        accepted; an unparsable or invalid reply after the repair is rejected."""
+        messages, images = role.messages(inputs)
+        is_plan = role.name == "plan"
+        reply_text, problems, accepted = "", [], None
+        for call in range(2):
+            if call == 1:
+                messages = role.repair_messages(messages, reply_text, problems)
+                if is_plan:
+                    inputs = {**inputs, "feedback": [*inputs["feedback"], *problems]}
+            bucket = result["attempts"] if is_plan else result["summary_attempts"]
+            attempt = {"attempt": len(bucket) + 1, "role": role.name,
+                       "kind": (kind or role.name) + ("-repair" if call else ""),
+                       "parse_error": None, "valid": False, "problems": []}
+            if is_plan:
+                attempt.update(plan=None, errors=[], executed=False)
+            bucket.append(attempt)
+            reply, _, _ = ask(role, model, inputs, messages, images)
+            reply_text = reply.text
+            try:
+                parsed = role.parse(reply_text)
+            except RoleError as exc:
+                problems = [str(exc)]
+                attempt["parse_error"] = str(exc)
+                continue
+            blocking, shortfall, errors = check(parsed) if check is not None else ([], [], [])
+            problems = blocking + shortfall
+            attempt.update(valid=not blocking, problems=[one_line(p, 300) for p in problems[:MAX_ERRORS_SHOWN]])
+            if is_plan:
+                attempt.update(plan=parsed.steps, errors=_cut(errors), cannot=parsed.cannot)
+            if not blocking:
+                accepted = parsed
+                if not shortfall:
+                    return parsed, None
+        if accepted is not None:
+            return accepted, None
+        return None, "; ".join(one_line(p, 200) for p in problems[:4])
+
+    @staticmethod
+    def _failure(rep, steps) -> str:
+        """What went wrong in one execution, for the re-planning feedback."""
+        for i, s in enumerate(rep.steps):
+            if not s["ok"]:
+                step = steps[i] if i < len(steps) else {}
+                return (f"step {i} {s['skill']}({', '.join(f'{k}={v}' for k, v in (step.get('args') or {}).items())}) "
+                        f"failed in the world: {s['reason']}; steps after it were not run")
+        unmet = [g for g in rep.goals if not g["met"]]
+        shown = ", ".join(f"{g['predicate']}({', '.join(str(v) for k, v in g.items() if k not in ('predicate', 'met'))})"
+                          for g in unmet)
+        return f"every step ran but these goals are not met in the world: {shown}"
+
+
+__all__ = ["InstructionAgent", "floor_plan_png", "plan_problems", "status_text"]

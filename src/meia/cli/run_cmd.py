@@ -1,0 +1,258 @@
+"""``meia run``: understand, plan, check and execute one instruction, or a file of instruction cases.
+
+    meia run "Could I get a latte here? It's too bright." --table table_3 [--model M] [--json]
+    meia run --cases cases.jsonl [--model M] [--memory DIR] [--json]
+
+One instruction: the robot explores the cafe (or loads ``--memory``), then `InstructionAgent`
+handles the words; ``--out DIR`` gets ``transcript.jsonl`` (every model call, secrets redacted) and
+``result.json``. Cases (DESIGN section 4, one JSON object a line): the memory is built once (or
+loaded) and deep-copied per case; each case runs in a fresh ``CafeWorld(seed)`` with its ``setup``
+and is scored on its own gold ``goals`` in the world. A case that cannot be read (bad JSON, unknown
+key, bad setup) is reported with its error and the rest still run; such cases are counted in
+``cases_invalid`` and left out of ESR(a) (cases with all goals met / cases run) and ESR(b) (goals met
+/ goals of the cases run); a case that crashes inside the agent counts as run and failed, with the
+error in its row. With ``--base-url`` and no key in ``--api-key-env`` the placeholder key "none" is
+sent (local servers such as vLLM, Ollama or llama.cpp need none). The model string is reported as
+the backend names it (``builtin`` for the offline reasoner, which is not an LLM).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import sys
+from pathlib import Path
+
+import typer
+
+from meia.cli import app, emit
+from meia.errors import BadInput
+
+CASE_KEYS = ("id", "kind", "instruction", "context", "setup", "goals")
+
+
+def build_model(spec: str, base_url: str | None, api_key_env: str, timeout: float):
+    """The `ChatModel` for `spec`; LLM settings are refused for the builtin reasoner."""
+    from meia.models import make_model
+
+    backend = spec.strip().partition(":")[0].lower() if isinstance(spec, str) else ""
+    if backend == "builtin":
+        if base_url:
+            raise BadInput("--base-url is for openai:<model> backends; the builtin reasoner runs offline")
+        return make_model(spec)
+    kwargs = {"api_key_env": api_key_env, "timeout": timeout}
+    if base_url:
+        kwargs["base_url"] = base_url
+    if backend == "openai" and base_url:
+        kwargs["allow_no_key"] = True
+    return make_model(spec, **kwargs)
+
+
+def memory_for(world, memory_dir: Path | None):
+    """Load `memory_dir`, or explore `world` from the door and put the robot back at the start."""
+    from meia.cli.explore_cmd import explore_world
+    from meia.perception.memory import MultimodalMemory
+    from meia.sim.layout import START_POSE
+
+    if memory_dir is not None:
+        return MultimodalMemory.load(memory_dir)
+    memory, _ = explore_world(world)
+    world.robot.set_base_pose(*START_POSE)
+    world.robot.path_length_m = 0.0
+    return memory
+
+
+def read_cases(path: Path) -> list[tuple[int, dict | None, str | None]]:
+    """(line number, parsed line or None, error or None) for every non-empty line; unreadable file -> BadInput."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise BadInput(f"cannot read cases file {str(path)!r}: {getattr(exc, 'strerror', None) or exc}") from None
+    out = []
+    for n, line in enumerate(text.splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            case = json.loads(line)
+        except json.JSONDecodeError as exc:
+            out.append((n, None, f"line {n}: not valid JSON ({exc.msg} at column {exc.colno})"))
+            continue
+        error = None
+        if not isinstance(case, dict):
+            error = f"line {n}: a case must be a JSON object"
+        elif set(case) - set(CASE_KEYS):
+            extra = ", ".join(sorted(set(case) - set(CASE_KEYS)))
+            error = f"line {n}: unknown key(s) {extra} (allowed: {', '.join(CASE_KEYS)})"
+        elif not isinstance(case.get("instruction"), str) or not case["instruction"].strip():
+            error = f"line {n}: 'instruction' must be a non-empty string"
+        elif not isinstance(case.get("goals", []), list) or not isinstance(case.get("context", {}), dict) \
+                or not isinstance(case.get("setup", {}), dict):
+            error = f"line {n}: 'goals' must be a list, 'context' and 'setup' objects"
+        out.append((n, case, error))
+    if not out:
+        raise BadInput(f"cases file {str(path)!r} holds no cases")
+    return out
+
+
+def run_case(model, summary_model, memory, seed: int, case: dict, transcript, max_replans: int, send_image: bool) -> dict:
+    """One case in a fresh world; returns its row (errors from bad case data are in ``error``)."""
+    from meia.agent.instruct import InstructionAgent
+    from meia.sim.world import CafeWorld
+
+    world = CafeWorld(seed)
+    with world:
+        world.set_up(case.get("setup") or {})
+        agent = InstructionAgent(model, world, copy.deepcopy(memory), transcript, max_replans,
+                                 summary_model=summary_model, send_floor_plan=send_image)
+        res = agent.handle(case["instruction"], (case.get("context") or {}).get("guest_table"),
+                           expected_goals=case.get("goals", []))
+    return {"success": res["success"], "goals_met": res["goals_met"], "goals_total": res["goals_total"],
+            "plan": res["plan"], "error": res["error"], "understood": res["goals"],
+            "replans": sum(a["kind"].startswith("replan") and not a["kind"].endswith("repair") for a in res["attempts"])}
+
+
+def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcript, max_replans: int,
+              send_image: bool, limit: int | None, quiet: bool) -> dict:
+    from meia.sim.world import CafeWorld
+
+    rows = read_cases(path)
+    if limit is not None:
+        rows = rows[:limit]
+    with CafeWorld(seed) as world:
+        memory = memory_for(world, memory_dir)
+    cases = []
+    progress = None
+    if not quiet and sys.stderr.isatty():
+        from rich.console import Console
+        from rich.progress import Progress
+
+        progress = Progress(transient=True, console=Console(stderr=True))
+        progress.start()
+        task = progress.add_task("cases", total=len(rows))
+    try:
+        for n, case, error in rows:
+            row = {"id": f"line-{n}", "kind": None, "success": False, "goals_met": 0, "goals_total": 0,
+                   "plan": [], "error": error, "valid_case": error is None}
+            if isinstance(case, dict):
+                row["id"], row["kind"] = str(case.get("id", row["id"])), case.get("kind")
+            if error is None:
+                try:
+                    row.update(run_case(model, summary_model, memory, seed, case, transcript, max_replans, send_image))
+                except BadInput as exc:
+                    row.update(error=f"bad case: {exc}", valid_case=False)
+                except Exception as exc:  # noqa: BLE001 - one broken case must not stop the benchmark
+                    row.update(error=f"internal error: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}")
+            cases.append(row)
+            if progress is not None:
+                progress.advance(task)
+    finally:
+        if progress is not None:
+            progress.stop()
+    run = [c for c in cases if c["valid_case"]]
+    total = sum(c["goals_total"] for c in run)
+    return {"model": model.name, "summary_model": summary_model.name if summary_model else model.name,
+            "cases_file": str(path), "cases": cases, "cases_run": len(run), "cases_invalid": len(cases) - len(run),
+            "esr_a": round(sum(c["success"] for c in run) / len(run), 4) if run else 0.0,
+            "esr_b": round(sum(c["goals_met"] for c in run) / total, 4) if total else 0.0}
+
+
+def _step_text(step: dict) -> str:
+    args = ", ".join(f"{k}={v}" for k, v in (step.get("args") or {}).items())
+    return f"{step.get('skill')}({args})"
+
+
+@app.command("run")
+def run(
+    instruction: str = typer.Argument(None, help="what the guest says (omit with --cases)"),
+    table: str = typer.Option(None, "--table", help="the speaking guest's table ('here', 'my table')"),
+    model: str = typer.Option("builtin", "--model", help="builtin (offline reasoner) or openai:<model>"),
+    summary_model: str = typer.Option(None, "--summary-model", help="a separate model for the dialogue summary"),
+    base_url: str = typer.Option(None, "--base-url", help="OpenAI-compatible server, e.g. http://127.0.0.1:8000/v1"),
+    api_key_env: str = typer.Option("OPENAI_API_KEY", "--api-key-env", help="environment variable holding the API key"),
+    timeout: float = typer.Option(60.0, "--timeout", help="seconds to wait for one model reply"),
+    memory: Path = typer.Option(None, "--memory", help="a saved memory folder (from meia explore) instead of exploring"),
+    seed: int = typer.Option(0, help="world seed"),
+    out: Path = typer.Option(None, "--out", help="folder for transcript.jsonl and result.json"),
+    cases: Path = typer.Option(None, "--cases", help="a .jsonl file of instruction cases to run"),
+    limit: int = typer.Option(None, "--limit", help="run only the first N cases"),
+    max_replans: int = typer.Option(2, "--max-replans", help="re-planning rounds after an execution failure"),
+    no_image: bool = typer.Option(False, "--no-image", help="do not send the floor plan image to the planner"),
+    as_json: bool = typer.Option(False, "--json", help="print JSON"),
+) -> None:
+    """Plan and execute one instruction, or run a file of instruction cases and report ESR."""
+    from meia.sim.layout import check_seed
+    from meia.models.transcript import Transcript
+
+    if cases is None and instruction is None:
+        raise BadInput("give an INSTRUCTION (what the guest says) or --cases FILE.jsonl")
+    if cases is not None and instruction is not None:
+        raise BadInput("give either an INSTRUCTION or --cases, not both")
+    if cases is not None and table is not None:
+        raise BadInput("--table is for one INSTRUCTION; each case names its guest table in 'context'")
+    if instruction is not None and not instruction.strip():
+        raise BadInput("the instruction is empty: say what the guest wants")
+    if limit is not None and limit < 1:
+        raise BadInput(f"bad --limit {limit}: must be >= 1")
+    if max_replans < 0:
+        raise BadInput(f"bad --max-replans {max_replans}: must be >= 0")
+    if timeout <= 0:
+        raise BadInput(f"bad --timeout {timeout}: must be > 0")
+    check_seed(seed)
+    if cases is not None:
+        read_cases(cases)  # an unreadable file is bad input before anything is built
+    chat = build_model(model, base_url, api_key_env, timeout)
+    summary_chat = build_model(summary_model, base_url, api_key_env, timeout) if summary_model else None
+    transcript = Transcript(Path(out) / "transcript.jsonl" if out is not None else None)
+    if cases is not None:
+        result = run_cases(cases, chat, summary_chat, memory, seed, transcript, max_replans, not no_image, limit, as_json)
+    else:
+        result = run_one(instruction, table, chat, summary_chat, memory, seed, transcript, max_replans, not no_image)
+    if out is not None:
+        Path(out).mkdir(parents=True, exist_ok=True)
+        (Path(out) / "result.json").write_text(json.dumps(result, indent=2) + "\n")
+    emit(result, as_json, _human_cases if cases is not None else _human_one)
+
+
+def run_one(instruction, table, chat, summary_chat, memory_dir, seed, transcript, max_replans, send_image) -> dict:
+    from meia.agent.instruct import InstructionAgent
+    from meia.sim.world import CafeWorld
+
+    with CafeWorld(seed) as world:
+        if table is not None:
+            world.check_table(table)
+        mem = memory_for(world, memory_dir)
+        agent = InstructionAgent(chat, world, mem, transcript, max_replans, summary_model=summary_chat,
+                                 send_floor_plan=send_image)
+        return agent.handle(instruction, table)
+
+
+def _human_one(r: dict) -> None:
+    typer.echo(f"model: {r['model']}" + (f" (summary: {r['summary_model']})" if r["summary_model"] != r["model"] else ""))
+    typer.echo("understood: " + (", ".join(json.dumps(g) for g in r["goals"]) or "nothing"))
+    if r["unknown"]:
+        typer.echo("not understood: " + "; ".join(r["unknown"]))
+    for a in r["attempts"]:
+        state = "valid" if a["valid"] else "REJECTED"
+        parse = f", parse error: {a['parse_error']}" if a["parse_error"] else ""
+        typer.echo(f"attempt {a['attempt']} ({a['kind']}): {state}{parse}")
+        for p in a.get("problems", [])[:5]:
+            typer.echo(f"    {p}")
+    typer.echo("plan:")
+    for i, s in enumerate(r["plan"]):
+        typer.echo(f"  {i}: {_step_text(s)}")
+    typer.echo("executed:")
+    for s in r["steps"]:
+        typer.echo(f"  [{s['attempt']}] {s['skill']}: {'ok' if s['ok'] else 'FAILED: ' + s['reason']}")
+    typer.echo(f"goals met {r['goals_met']}/{r['goals_total']}: {'success' if r['success'] else 'not done'}")
+    if r["error"]:
+        typer.echo(f"error: {r['error']}")
+
+
+def _human_cases(r: dict) -> None:
+    typer.echo(f"model: {r['model']}")
+    for c in r["cases"]:
+        mark = "ok  " if c["success"] else "FAIL"
+        typer.echo(f"  {mark} {c['id']}: goals {c['goals_met']}/{c['goals_total']}, {len(c['plan'])} steps"
+                   + (f" - {c['error']}" if c["error"] else ""))
+    typer.echo(f"ESR(a) {r['esr_a']:.3f}  ESR(b) {r['esr_b']:.3f}  over {r['cases_run']} cases"
+               + (f" ({r['cases_invalid']} invalid)" if r["cases_invalid"] else ""))
