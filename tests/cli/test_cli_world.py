@@ -35,12 +35,17 @@ def test_bad_input_exits_2_with_one_line(args, needle):
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in p.stderr
 
 
-def test_demo_writes_images_and_summary(tmp_path):
-    p = meia("demo", "--out", str(tmp_path), "--width", "160", "--height", "120", "--json")
+def test_demo_explores_and_serves_a_round_end_to_end(tmp_path):
+    p = meia("demo", "--out", str(tmp_path), "--rounds", "2", "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
-    assert all(s["reached"] for s in d["stops"])
-    assert (tmp_path / "summary.json").exists()
-    for s in d["stops"]:
-        for f in s["files"]:
-            assert (tmp_path / f).stat().st_size > 100
+    assert d["model"] == "builtin" and d["rounds"] == 2 and d["esr"] == 1.0
+    assert d["explore"]["key_objects_found"] == d["explore"]["key_objects_total"]
+    for f in ("floor_plan.png", "floor_plan_labeled.png", "memory.json", "rounds.json", "transcript.jsonl",
+              "report.md", "summary.json", "round_1_end_head_rgb.png"):
+        assert (tmp_path / f).stat().st_size > 0, f
+    rounds = json.loads((tmp_path / "rounds.json").read_text())
+    assert all(r["success"] and r["plan"] and all(s["ok"] for s in r["steps"]) for r in rounds)
+    assert "builtin" in (tmp_path / "report.md").read_text()
+    bad = meia("demo", "--rounds", "0")
+    assert bad.returncode == 2 and "--rounds" in bad.stderr

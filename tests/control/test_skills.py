@@ -130,3 +130,17 @@ def test_failing_skills_give_reasons(cafe):
     assert "hand full" in sr.run("pour_water", {}).reason
     assert "not at table_1" in sr.run("wipe_table", {"target": "table_1"}).reason
     assert "not holding a tool" in sr.run("put_back", {}).reason
+
+
+def test_ac_state_is_read_from_the_panel_image_in_the_dark(cafe):
+    from meia.control.skills import display_is_off
+
+    w, sr = cafe({"lights": "off", "ac": {"power": "on", "temperature": 26}})
+    run(sr, ("move_to", {"target": "ac_panel"}))
+    obs = w.robot.observe("head")
+    ids = w.objects["ac_display"].id, w.objects["ac_panel"].id
+    assert not display_is_off(obs, *ids)
+    (res,) = run(sr, ("control_ac", {"action": "cooler"}))
+    assert res.data["pressed"] == ["ac_button_temp_down"] and w.devices.ac.as_dict()["temperature"] == 25
+    w.devices.press("ac_button_power")
+    assert display_is_off(w.robot.observe("head"), *ids)

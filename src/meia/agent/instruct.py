@@ -49,7 +49,7 @@ def floor_plan_png(memory) -> bytes | None:
     fd, path = tempfile.mkstemp(suffix=".png", prefix="meia-plan-")
     os.close(fd)
     try:
-        image.save_labeled_floor_plan(path, memory.language.entries())
+        image.save_labeled_floor_plan(path, memory.landmarks())
         with open(path, "rb") as fh:
             return fh.read()
     finally:

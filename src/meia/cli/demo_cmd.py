@@ -1,72 +1,134 @@
-"""``meia demo``: the main job (for now: the cafe seen from the robot's cameras)."""
+"""``meia demo``: the main job. The robot explores the cafe, then serves rounds of guest requests.
+
+Each round sets up the cafe (a mess, a device state), a guest at a table says what they want in
+everyday words, and the agent summarises, plans, validates and carries the plan out in the
+physics world. Everything lands in the output folder: the floor plans and memory from
+exploration, each round's plan and step results, the model transcript, camera images and a
+Markdown report. (Guests arriving and seating guidance are not part of the demo yet.)
+"""
 
 from __future__ import annotations
 
 import json
-import math
 import time
 from pathlib import Path
 
 import typer
 
 from meia.cli import app, emit
+from meia.errors import BadInput
 
-TOUR = (
-    ("door", (2.0, 1.0, math.pi / 2)),
-    ("dining_room", (6.5, 4.6, 0.0)),
-    ("bar", (4.5, 11.6, math.pi / 2)),
-    ("ac_panel", (19.3, 6.4, 0.0)),
+ROUNDS = (
+    {"table": "table_3", "setup": {"lights": "on"},
+     "say": "Could I get a latte here? And it's way too bright in here."},
+    {"table": "table_7", "setup": {"spills_near": ["table_7"]},
+     "say": "Someone knocked a drink over by our table. Oh, and two waters please."},
+    {"table": "table_5", "setup": {"dirty_tables": ["table_5"], "ac": {"power": "on", "temperature": 26}},
+     "say": "It's roasting in here, and our table is sticky."},
+    {"table": "table_10", "setup": {"misplaced_chairs_at": ["table_10"], "curtains": "open"},
+     "say": "The sun is right in my eyes. Also somebody left our chairs all over the place."},
+    {"table": "table_1", "setup": {"lights": "off"},
+     "say": "It's too dark to read the menu. A glass of milk and some bread for me, please."},
 )
 
 
 @app.command()
 def demo(
     out: Path = typer.Option(Path("out/demo"), help="output folder"),
+    rounds: int = typer.Option(len(ROUNDS), help=f"rounds of guest requests (1..{len(ROUNDS)})"),
     seed: int = typer.Option(0, help="world seed"),
-    width: int = typer.Option(320, help="image width"),
-    height: int = typer.Option(240, help="image height"),
+    model: str = typer.Option("builtin", help="model: builtin (offline) or openai:<model>"),
+    base_url: str = typer.Option(None, "--base-url", help="OpenAI-compatible server for openai:<model>"),
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
-    """Build the cafe, drive the robot round it and write what its cameras see."""
-    from meia.cli.world_cmds import world_info
+    """Explore the cafe, then serve rounds of guest requests end to end; write a report."""
+    from meia.agent.instruct import InstructionAgent
+    from meia.cli.explore_cmd import explore_world
+    from meia.cli.run_cmd import build_model
+    from meia.eval.memory_eval import score_memory
+    from meia.models.transcript import Transcript
     from meia.sim.layout import check_seed
     from meia.sim.render import save_observation
     from meia.sim.world import CafeWorld
 
     check_seed(seed)
+    if not 1 <= rounds <= len(ROUNDS):
+        raise BadInput(f"bad --rounds {rounds}: choose 1..{len(ROUNDS)}")
+    chat = build_model(model, base_url, "OPENAI_API_KEY", 60.0)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    world = CafeWorld(seed)
-    build_s = time.perf_counter() - t0
-    stops = []
-    with world:
-        world.robot.say("Hello! I am the cafe robot. Let me look around.")
-        for name, pose in TOUR:
-            res = world.move_robot(*pose)
-            files = []
-            for cam in ("head", "chest", "waist"):
-                files += save_observation(world.robot.observe(cam, width, height), out, f"{name}_{cam}")
-            stops.append({"stop": name, "reached": res.ok, "reason": res.reason, "pose": world.robot.pose, "files": files})
-        # devices: lights off and curtains closed, seen from the dining room
-        world.move_robot(*TOUR[1][1])
-        world.devices.set_lights("off")
-        world.devices.set_curtains("closed")
-        save_observation(world.robot.observe("head", width, height), out, "dining_room_lights_off_curtains_closed")
-        summary = {
-            "model": "none (world tour; no planning)",
-            "world": world_info(world),
-            "build_seconds": round(build_s, 3),
-            "stops": stops,
-            "path_m": round(world.robot.path_length_m, 3),
-            "speech": world.robot.speech_log,
-            "devices": world.devices.state(),
-        }
+    transcript = Transcript(out / "transcript.jsonl")
+    results = []
+    with CafeWorld(seed) as world:
+        world.robot.say("Good morning! Let me have a look around the cafe first.")
+        memory, rep = explore_world(world)
+        memory.save(out)
+        explore = {**score_memory(world, memory), "viewpoints": rep.viewpoints, "frames": rep.frames,
+                   "path_m": round(rep.path_m, 1), "seconds": round(rep.seconds, 1)}
+        agent = InstructionAgent(chat, world, memory, transcript)
+        for k, rnd in enumerate(ROUNDS[:rounds], 1):
+            world.set_up(rnd["setup"])
+            start_cm = world.robot.path_length_m * 100
+            r = agent.handle(rnd["say"], rnd["table"])
+            save_observation(world.robot.observe("head"), out, f"round_{k}_end_head")
+            results.append({"round": k, "table": rnd["table"], "guest_says": rnd["say"], "setup": rnd["setup"],
+                            "goals": r.get("goals"), "plan": r.get("plan"), "steps": r.get("steps"),
+                            "goals_met": r.get("goals_met"), "goals_total": r.get("goals_total"),
+                            "success": bool(r.get("success")), "error": r.get("error"),
+                            "replans": max(0, len(r.get("attempts") or []) - 1),
+                            "path_cm": round(world.robot.path_length_m * 100 - start_cm, 1)})
+        speech = list(world.robot.speech_log)
+    esr = sum(r["success"] for r in results) / len(results)
+    (out / "rounds.json").write_text(json.dumps(results, indent=2))
+    report = out / "report.md"
+    report.write_text(_report(results, explore, chat.name, esr))
+    summary = {"model": chat.name, "rounds": len(results), "esr": round(esr, 3), "report": str(report),
+               "explore": {k: explore[k] for k in ("key_objects_found", "key_objects_total", "median_error_m",
+                                                   "p90_error_m", "coverage", "frames", "seconds")},
+               "results": [{k: r[k] for k in ("round", "table", "success", "goals_met", "goals_total", "error")}
+                           for r in results],
+               "speech": speech, "seconds": round(time.perf_counter() - t0, 1), "out": str(out)}
     (out / "summary.json").write_text(json.dumps(summary, indent=2))
 
     def human(s):
-        typer.echo(f"cafe: {s['world']['objects']} objects, built in {s['build_seconds']} s")
-        for st in s["stops"]:
-            typer.echo(f"  {st['stop']}: {'reached' if st['reached'] else 'not reached: ' + st['reason']}, {len(st['files'])} images")
-        typer.echo(f"wrote {out}/summary.json and the images")
+        typer.echo(f"model: {s['model']}")
+        e = s["explore"]
+        typer.echo(f"explored: {e['key_objects_found']}/{e['key_objects_total']} tables and stations, "
+                   f"median error {e['median_error_m']} m, coverage {e['coverage']} ({e['frames']} frames, {e['seconds']} s)")
+        for r in results:
+            typer.echo(f"round {r['round']} at {r['table']}: \"{r['guest_says']}\"")
+            typer.echo(f"  plan: {' -> '.join(_step(s) for s in (r['plan'] or []))}")
+            typer.echo(f"  {'done' if r['success'] else 'FAILED: ' + str(r['error'])} "
+                       f"({r['goals_met']}/{r['goals_total']} goals, {r['path_cm']} cm)")
+        typer.echo(f"ESR {s['esr']} over {s['rounds']} rounds; report: {s['report']}")
 
     emit(summary, as_json, human)
+
+
+def _step(s: dict) -> str:
+    args = ",".join(str(v) for v in (s.get("args") or {}).values())
+    return f"{s['skill']}({args})"
+
+
+def _report(results, explore, model: str, esr: float) -> str:
+    lines = ["# MEIA cafe demo", "", f"Model: `{model}`" + (" (the built-in offline reasoner, not an LLM)" if model == "builtin" else ""),
+             "", "## Exploration", "",
+             f"- tables and stations found: {explore['key_objects_found']}/{explore['key_objects_total']}",
+             f"- objects found: {explore['objects_found']}; position error median {explore['median_error_m']} m, "
+             f"p90 {explore['p90_error_m']} m (paper's single-pixel estimator: "
+             f"{explore['paper_estimator']['median_error_m']} / {explore['paper_estimator']['p90_error_m']} m)",
+             f"- coverage of the reachable floor: {explore['coverage']}; occupancy IoU {explore['occupancy_iou']}",
+             f"- {explore['viewpoints']} viewpoints, {explore['frames']} frames, {explore['path_m']} m driven",
+             "", "![floor plan](floor_plan_labeled.png)", "", "## Rounds", ""]
+    for r in results:
+        lines += [f"### Round {r['round']}: {r['table']}", "", f"> {r['guest_says']}", "",
+                  f"Understood goals: {json.dumps(r['goals'])}", "", "| # | skill | args | ok | reason |", "|---|---|---|---|---|"]
+        for i, s in enumerate(r["steps"] or []):
+            plan = (r["plan"] or [])
+            args = json.dumps(plan[i]["args"]) if i < len(plan) else ""
+            lines.append(f"| {i} | {s.get('skill')} | {args} | {s.get('ok')} | {s.get('reason') or ''} |")
+        lines += ["", f"Result: {'success' if r['success'] else 'failure: ' + str(r['error'])}; "
+                      f"{r['goals_met']}/{r['goals_total']} goals; {r['replans']} re-plans; {r['path_cm']} cm driven.",
+                  "", f"![round {r['round']}](round_{r['round']}_end_head_rgb.png)", ""]
+    lines += ["## Summary", "", f"ESR {esr:.2f} over {len(results)} rounds.", ""]
+    return "\n".join(lines)

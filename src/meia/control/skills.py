@@ -49,9 +49,9 @@ class SkillRunner:
 
     Args:
         world, memory: the cafe and the robot's `MultimodalMemory`.
-        ac_guide: ``ac_guide(action, obs, buttons) -> button name`` chooses the AC panel
-            button from the panel image (the VLM role); the default picks by the
-            button's function and the display state read from the image.
+        ac_guide: ``ac_guide(action, obs, buttons, display_id, panel_id) -> [button names]``
+            chooses the AC panel buttons to press from the panel image (the VLM role); the
+            default picks by the buttons' functions and the display state read from the image.
     """
 
     def __init__(self, world, memory, ac_guide=None):
@@ -206,24 +206,22 @@ class SkillRunner:
         grip = self.world.robot.grip
         if grip is None or self.held_item not in PRODUCERS_ITEMS:
             return SkillResult("place", False, "not holding an item to serve")
-        pts, _ = locate(self.world, self.memory, target)
+        pts, obs = locate(self.world, self.memory, target)
         if pts is None:
             return SkillResult("place", False, f"cannot see {target}")
         top = float(np.percentile(pts[:, 2], 95))
         e = self.memory.language.find(target)
-        rx, ry, _ = self.world.robot.pose
+        clutter = _things_on(obs, e, top)  # cups, plates, served items: do not set the item on them
         lo, _ = self.world.aabb(grip.name)
         below = self.world.robot.palm_position(grip.arm)[2] - lo[2]  # how far the item hangs below the palm
-        res = None
-        for inset in (0.12, 0.2, 0.06):
-            # the point of the remembered table top nearest the robot, `inset` metres in from the edge
-            hx, hy = max(e.size[0] / 2 - inset, 0.0), max(e.size[1] / 2 - inset, 0.0)
-            px = min(max(rx, e.position[0] - hx), e.position[0] + hx)
-            py = min(max(ry, e.position[1] - hy), e.position[1] + hy)
-            target_pt = np.array([px, py, top + below + 0.03])
+        res, target_pt = None, None
+        for p in self._free_spots(e, clutter)[:8]:
+            target_pt = np.array([p[0], p[1], top + below + 0.03])
             res = self.world.robot.reach(target_pt, arm=grip.arm)
             if res.ok:
                 break
+        if res is None:
+            return SkillResult("place", False, f"no free spot on {target}")
         if not res.ok:
             return SkillResult("place", False, res.reason)
         name = grip.name
@@ -272,6 +270,18 @@ class SkillRunner:
             return SkillResult(skill, False, f"could not reach the mess at {target} with the {tool}")
         return SkillResult(skill, True, "", {"removed": removed})
 
+    def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.08, clearance: float = 0.11) -> list:
+        """Points of the remembered table top, nearest the robot first, clear of what stands on it."""
+        hx, hy = max(e.size[0] / 2 - inset, 0.0), max(e.size[1] / 2 - inset, 0.0)
+        xs = np.linspace(e.position[0] - hx, e.position[0] + hx, max(2, int(2 * hx / 0.04) + 1))
+        ys = np.linspace(e.position[1] - hy, e.position[1] + hy, max(2, int(2 * hy / 0.04) + 1))
+        grid = np.array([(x, y) for x in xs for y in ys])
+        if len(clutter):
+            d = np.min(np.hypot(grid[:, None, 0] - clutter[None, :, 0], grid[:, None, 1] - clutter[None, :, 1]), axis=1)
+            grid = grid[d >= clearance]
+        rx, ry, _ = self.world.robot.pose
+        return list(grid[np.argsort(np.hypot(grid[:, 0] - rx, grid[:, 1] - ry))])
+
     def _mess_near(self, entry, prefixes) -> dict:
         seen = visible_names(self.world, self.memory, prefixes)
         return {n: p for n, p in seen.items()
@@ -289,7 +299,7 @@ class SkillRunner:
             return fail
         obs = head_look(self.world, self.memory)
         buttons = {n: self.world.objects[n].id for n in self.world.objects if n.startswith("ac_button_")}
-        presses = self.ac_guide(action, obs, buttons, self.world.objects["ac_display"].id)
+        presses = self.ac_guide(action, obs, buttons, self.world.objects["ac_display"].id, self.world.objects["ac_panel"].id)
         done = []
         for button in presses:
             from meia.control.perceive import object_points
@@ -396,23 +406,45 @@ def footprint(pts: np.ndarray) -> tuple[float, float, float, float]:
     return ((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, max((hi[0] - lo[0]) / 2, 0.05), max((hi[1] - lo[1]) / 2, 0.05))
 
 
+def _things_on(obs, e, top: float) -> np.ndarray:
+    """Floor-plane points of whatever stands on a table top (seen in `obs`), from depth alone."""
+    from meia.perception.transforms import pixel_to_world, valid_depth_mask
+
+    ok = valid_depth_mask(obs.depth, 6.0)
+    jj, ii = np.nonzero(ok)
+    if len(ii) == 0:
+        return np.zeros((0, 2))
+    p = pixel_to_world(ii.astype(float), jj.astype(float), obs.depth[jj, ii].astype(float), obs)
+    inside = (np.abs(p[:, 0] - e.position[0]) <= e.size[0] / 2) & (np.abs(p[:, 1] - e.position[1]) <= e.size[1] / 2)
+    above = (p[:, 2] > top + 0.01) & (p[:, 2] < top + 0.4)
+    return p[inside & above, :2]
+
+
 def _distance(pose, pts: np.ndarray) -> float:
     return float(np.min(np.hypot(pts[:, 0] - pose[0], pts[:, 1] - pose[1])))
 
 
-def display_is_off(obs, display_id: int) -> bool:
-    """Read the AC's state from the panel image: a dark display means the unit is off."""
+def display_is_off(obs, display_id: int, panel_id: int | None = None) -> bool:
+    """Read the AC's state from the panel image: a dark display means the unit is off.
+
+    The display's brightness is compared with the panel plate around it, so that the
+    reading holds with the room lights on or off.
+    """
     if obs.segmentation is None:
         return False
     mask = obs.segmentation == display_id
     if mask.sum() < 5:
         return False
-    return float(obs.rgb[mask].astype(float).mean()) < 40.0
+    display = float(obs.rgb[mask].astype(float).mean())
+    plate = obs.segmentation == panel_id if panel_id is not None else None
+    if plate is not None and plate.sum() >= 5:
+        return display < 0.25 * float(obs.rgb[plate].astype(float).mean())
+    return display < 40.0
 
 
-def default_ac_guide(action: str, obs, buttons: dict, display_id: int) -> list[str]:
+def default_ac_guide(action: str, obs, buttons: dict, display_id: int, panel_id: int | None = None) -> list[str]:
     """The built-in AC-panel guidance: which buttons to press for `action`, from the image."""
-    off = display_is_off(obs, display_id)
+    off = display_is_off(obs, display_id, panel_id)
     if action == "on":
         return [AC_BUTTONS["power"]] if off else []
     if action == "off":
