@@ -38,8 +38,7 @@ def load_plan(path: Path) -> dict:
 
 def prepare_world(seed: int, memory_dir: Path | None, setup: dict | None):
     """A world with `setup` applied and the robot's memory (loaded, or built by exploring)."""
-    from meia.cli.explore_cmd import explore_world
-    from meia.perception.memory import MultimodalMemory
+    from meia.cli.run_cmd import memory_for
     from meia.sim.layout import check_seed
     from meia.sim.world import CafeWorld
 
@@ -47,14 +46,7 @@ def prepare_world(seed: int, memory_dir: Path | None, setup: dict | None):
     world = CafeWorld(seed)
     try:
         world.set_up(setup or {})
-        if memory_dir is not None:
-            memory = MultimodalMemory.load(memory_dir)
-        else:
-            memory, _ = explore_world(world)
-            from meia.sim.layout import START_POSE
-
-            world.robot.set_base_pose(*START_POSE)
-            world.robot.path_length_m = 0.0
+        memory = memory_for(world, memory_dir)
     except Exception:
         world.close()
         raise
