@@ -70,6 +70,30 @@ def status_text(s: CafeState) -> str:
     ])
 
 
+MESS_PREFIXES = {"dirty_tables": ("dirt_",), "spills": ("spill_", "garbage_")}
+CLEANING_GOALS = {"table_clean": "dirty_tables", "floor_clean": "spills", "chairs_straight": "misplaced_chairs"}
+
+
+def belief_state(world_state: CafeState, memory, goals) -> CafeState:
+    """What the robot believes about the messes: what the guest reported (the tables of the cleaning
+    goals) and what its memory has seen (dirt, spills, garbage next to a table), not the simulator's
+    record. Devices, the hand and the tables' contents come from what it can observe directly."""
+    from dataclasses import replace
+
+    tables = [e for e in memory.language.entries() if e.category == "table"]
+    believed = {field: set() for field in CLEANING_GOALS.values()}
+    for g in goals:
+        if g.get("predicate") in CLEANING_GOALS:
+            believed[CLEANING_GOALS[g["predicate"]]].add(g["target"])
+    for field, prefixes in MESS_PREFIXES.items():
+        for e in memory.language.entries():
+            if e.name.startswith(prefixes) and tables:
+                near = min(tables, key=lambda t: (t.position[0] - e.position[0]) ** 2 + (t.position[1] - e.position[1]) ** 2)
+                if (near.position[0] - e.position[0]) ** 2 + (near.position[1] - e.position[1]) ** 2 < 1.8 ** 2:
+                    believed[field].add(near.name)
+    return replace(world_state, **{k: frozenset(v) for k, v in believed.items()})
+
+
 def plan_problems(domain: CafeDomain, state: CafeState, steps, goals, known) -> tuple[list[str], list[str], list[dict]]:
     """The gate between a model's plan and the robot: (blocking problems, goal shortfalls, validator errors).
 
@@ -205,7 +229,7 @@ class InstructionAgent:
     def _plan(self, goals: list[dict], instruction: str, feedback: list[str], result: dict, round_: int):
         """One planning call (+ one repair): (validated steps, None) or (None, why not)."""
         domain = self.executor.domain()
-        state = self.executor.state()
+        state = belief_state(self.executor.state(), self.memory, goals)
         remembered = {e.name for e in self.memory.language.entries()}
         known = sorted(n for n in domain.known if n in remembered)
         inputs = {"instruction": instruction, "goals": goals, "status": status_text(state), "state": state.to_dict(),
