@@ -74,10 +74,14 @@ MESS_PREFIXES = {"dirty_tables": ("dirt_",), "spills": ("spill_", "garbage_")}
 CLEANING_GOALS = {"table_clean": "dirty_tables", "floor_clean": "spills", "chairs_straight": "misplaced_chairs"}
 
 
-def belief_state(world_state: CafeState, memory, goals) -> CafeState:
+CLEANING_SKILLS = {"wipe_table": "dirty_tables", "mop_floor": "spills", "straighten_chair": "misplaced_chairs"}
+
+
+def belief_state(world_state: CafeState, memory, goals, done=()) -> CafeState:
     """What the robot believes about the messes: what the guest reported (the tables of the cleaning
-    goals) and what its memory has seen (dirt, spills, garbage next to a table), not the simulator's
-    record. Devices, the hand and the tables' contents come from what it can observe directly."""
+    goals) and what its memory has seen (dirt, spills, garbage next to a table), less what it has
+    cleaned since (`done`: executed ``(skill, target)`` pairs), not the simulator's record. Devices,
+    the hand and the tables' contents come from what it can observe directly."""
     from dataclasses import replace
 
     tables = [e for e in memory.language.entries() if e.category == "table"]
@@ -91,6 +95,9 @@ def belief_state(world_state: CafeState, memory, goals) -> CafeState:
                 near = min(tables, key=lambda t: (t.position[0] - e.position[0]) ** 2 + (t.position[1] - e.position[1]) ** 2)
                 if (near.position[0] - e.position[0]) ** 2 + (near.position[1] - e.position[1]) ** 2 < 1.8 ** 2:
                     believed[field].add(near.name)
+    for skill, target in done:  # what the robot itself has cleaned since
+        if skill in CLEANING_SKILLS:
+            believed[CLEANING_SKILLS[skill]].discard(target)
     return replace(world_state, **{k: frozenset(v) for k, v in believed.items()})
 
 
@@ -229,7 +236,8 @@ class InstructionAgent:
     def _plan(self, goals: list[dict], instruction: str, feedback: list[str], result: dict, round_: int):
         """One planning call (+ one repair): (validated steps, None) or (None, why not)."""
         domain = self.executor.domain()
-        state = belief_state(self.executor.state(), self.memory, goals)
+        done = [(s["skill"], (s.get("args") or {}).get("target")) for s in result.get("steps", []) if s.get("ok")]
+        state = belief_state(self.executor.state(), self.memory, goals, done)
         remembered = {e.name for e in self.memory.language.entries()}
         known = sorted(n for n in domain.known if n in remembered)
         inputs = {"instruction": instruction, "goals": goals, "status": status_text(state), "state": state.to_dict(),

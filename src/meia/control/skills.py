@@ -215,7 +215,7 @@ class SkillRunner:
         lo, _ = self.world.aabb(grip.name)
         below = self.world.robot.palm_position(grip.arm)[2] - lo[2]  # how far the item hangs below the palm
         res, target_pt = None, None
-        for p in self._free_spots(e, clutter)[:8]:
+        for p in self._free_spots(e, clutter)[:40]:
             target_pt = np.array([p[0], p[1], top + below + 0.03])
             res = self.world.robot.reach(target_pt, arm=grip.arm)
             if res.ok:
@@ -270,17 +270,22 @@ class SkillRunner:
             return SkillResult(skill, False, f"could not reach the mess at {target} with the {tool}")
         return SkillResult(skill, True, "", {"removed": removed})
 
-    def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.08, clearance: float = 0.11) -> list:
-        """Points of the remembered table top, nearest the robot first, clear of what stands on it."""
+    def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.13, clearance: float = 0.12) -> list:
+        """Points of the remembered table top, nearest the robot first, clear of what stands on it
+        (on a crowded table: the clearest points first)."""
         hx, hy = max(e.size[0] / 2 - inset, 0.0), max(e.size[1] / 2 - inset, 0.0)
         xs = np.linspace(e.position[0] - hx, e.position[0] + hx, max(2, int(2 * hx / 0.04) + 1))
         ys = np.linspace(e.position[1] - hy, e.position[1] + hy, max(2, int(2 * hy / 0.04) + 1))
         grid = np.array([(x, y) for x in xs for y in ys])
-        if len(clutter):
-            d = np.min(np.hypot(grid[:, None, 0] - clutter[None, :, 0], grid[:, None, 1] - clutter[None, :, 1]), axis=1)
-            grid = grid[d >= clearance]
         rx, ry, _ = self.world.robot.pose
-        return list(grid[np.argsort(np.hypot(grid[:, 0] - rx, grid[:, 1] - ry))])
+        near = np.hypot(grid[:, 0] - rx, grid[:, 1] - ry)
+        if not len(clutter):
+            return list(grid[np.argsort(near)])
+        d = np.min(np.hypot(grid[:, None, 0] - clutter[None, :, 0], grid[:, None, 1] - clutter[None, :, 1]), axis=1)
+        clear = d >= clearance
+        if clear.any():
+            return list(grid[clear][np.argsort(near[clear])])
+        return list(grid[np.argsort(-d + 0.25 * near)])  # a crowded table: the least crowded spots within reach
 
     def _mess_near(self, entry, prefixes) -> dict:
         seen = visible_names(self.world, self.memory, prefixes)
