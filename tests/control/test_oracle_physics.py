@@ -17,8 +17,11 @@ def test_fifty_oracle_plans_meet_every_goal_in_physics(explored):
     rng = np.random.default_rng(2024)
     tables = [f"table_{i}" for i in range(1, 13)]
     used_skills, used_predicates, failures = set(), set(), []
-    for k in range(N_SETS):
-        setup, goals = sample_task(rng, tables)
+    # two cleaning jobs need both tools, so the first set also covers put_back; the rest are random
+    fixed = [({"dirty_tables": ["table_9"], "spills_near": ["table_6"]},
+              [{"predicate": "table_clean", "target": "table_9"}, {"predicate": "floor_clean", "target": "table_6"}])]
+    tasks = fixed + [sample_task(rng, tables) for _ in range(N_SETS - len(fixed))]
+    for k, (setup, goals) in enumerate(tasks):
         world = CafeWorld(0)
         try:
             world.set_up(setup)
