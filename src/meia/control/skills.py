@@ -244,8 +244,8 @@ class SkillRunner:
             far = 0.8 * (e.size[0] + e.size[1]) + 0.5  # stand on the far side of the table
             if self.nav.move_to(target, avoid=(x, y, far)).ok:
                 near = self._mess_near(e, prefixes)
-        if not near:
-            return SkillResult(skill, False, f"nothing to clean at {target}")
+        if not near:  # looked from both sides and saw no mess: it is clean already (the report was wrong)
+            return SkillResult(skill, True, "", {"removed": [], "note": f"no mess seen at {target}"})
         removed = []
         for name, pts in near.items():
             if name in removed or name not in self.world.objects:
