@@ -211,27 +211,15 @@ class SkillRunner:
             return SkillResult("place", False, f"cannot see {target}")
         top = float(np.percentile(pts[:, 2], 95))
         e = self.memory.language.find(target)
-        # cups, plates, served items: do not set the item on them; the near edge of the table shows
-        # only with the head bent down, so look at several pitches
-        clutter = np.concatenate([_things_on(obs, e, top)] + [_things_on(head_look(self.world, self.memory, pitch), e, top)
-                                                              for pitch in (0.55, 0.85)])
+        clutter = _things_on(obs, e, top)  # cups, plates, served items: do not set the item on them
         lo, _ = self.world.aabb(grip.name)
         below = self.world.robot.palm_position(grip.arm)[2] - lo[2]  # how far the item hangs below the palm
         res, target_pt = None, None
-        for side in range(2):
-            for p in self._free_spots(e, clutter)[:40]:
-                target_pt = np.array([p[0], p[1], top + below + 0.03])
-                res = self.world.robot.reach(target_pt, arm=grip.arm)
-                if res.ok:
-                    break
-            if res is None or res.ok or side:
+        for p in self._free_spots(e, clutter)[:40]:
+            target_pt = np.array([p[0], p[1], top + below + 0.03])
+            res = self.world.robot.reach(target_pt, arm=grip.arm)
+            if res.ok:
                 break
-            # no free spot within reach from this side of the table: go round to another side
-            x, y, _ = self.world.robot.pose
-            if not self.nav.move_to(target, reach=0.35, avoid=(x, y, 0.7)).ok:
-                break
-            clutter = np.concatenate([clutter] + [_things_on(head_look(self.world, self.memory, pitch), e, top)
-                                                  for pitch in (0.25, 0.55, 0.85)])
         if res is None:
             return SkillResult("place", False, f"no free spot on {target}")
         if not res.ok:
