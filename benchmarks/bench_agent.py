@@ -48,7 +48,7 @@ from meia.models.base import image_info  # noqa: E402
 
 
 def load_memory(memory_dir):
-    from meia.cli.explore_cmd import explore_world
+    from meia.eval.cases import explore_world
     from meia.perception.memory import MultimodalMemory
     from meia.sim.world import CafeWorld
 

@@ -25,7 +25,7 @@ def main() -> None:
     ap.add_argument("--oracle-cases", type=int, default=30)
     args = ap.parse_args()
 
-    from meia.control.env import sample_task
+    from meia.eval.gym_env import sample_task
     from meia.control.executor import Executor
     from meia.control.explore import Explorer
     from meia.domain import CafeDomain, oracle_plan
@@ -37,7 +37,7 @@ def main() -> None:
     else:
         w = CafeWorld(0)
         base = MultimodalMemory()
-        Explorer(w, base).run()
+        Explorer(w.robot_io(), base).run()
         w.close()
     rng = np.random.default_rng(7)
     tables = [f"table_{i}" for i in range(1, 13)]
@@ -47,7 +47,7 @@ def main() -> None:
         setup, goals = sample_task(rng, tables)
         world = CafeWorld(0)
         world.set_up(setup)
-        ex = Executor(world, copy.deepcopy(base))
+        ex = Executor(world.robot_io(), copy.deepcopy(base))
         plan = oracle_plan(ex.domain(), ex.state(), goals)
         for step in plan:
             t = time.perf_counter()

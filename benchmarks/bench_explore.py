@@ -29,7 +29,7 @@ def main() -> None:
     world = CafeWorld(args.seed)
     memory = MultimodalMemory()
     t0 = time.perf_counter()
-    rep = Explorer(world, memory).run()
+    rep = Explorer(world.robot_io(), memory).run()
     seconds = time.perf_counter() - t0
     ms = memory.update_ms
     at20 = statistics.median(ms[10:30])

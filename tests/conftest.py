@@ -31,7 +31,7 @@ def explored():
 
     w = CafeWorld(seed=0)
     memory = MultimodalMemory()
-    report = Explorer(w, memory).run()
+    report = Explorer(w.robot_io(), memory).run()
     score = score_memory(w, memory)
     w.close()
     return memory, report, score

@@ -8,4 +8,4 @@ from gymnasium.envs.registration import register, registry
 ENV_ID = "meia/Cafe-v0"
 
 if ENV_ID not in registry:
-    register(id=ENV_ID, entry_point="meia.control.env:CafeEnv", max_episode_steps=30)
+    register(id=ENV_ID, entry_point="meia.eval.gym_env:CafeEnv", max_episode_steps=30)

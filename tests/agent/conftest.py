@@ -35,7 +35,7 @@ def agent_memory(request):
 
     with CafeWorld(0) as world:
         memory = MultimodalMemory()
-        Explorer(world, memory).run()
+        Explorer(world.robot_io(), memory).run()
     return memory
 
 

@@ -124,7 +124,7 @@ def fuzz_replies(rng: random.Random, oracle: list[dict], names: list[str], n: in
 
 @pytest.fixture()
 def setting(world, memory):
-    executor = Executor(world, memory)
+    executor = Executor(world.robot_io(), memory)
     domain, state = executor.domain(), executor.state()
     known = sorted(n for n in domain.known if memory.find(n) is not None)
     return domain, state, known
@@ -193,7 +193,7 @@ def test_only_validated_plans_reach_the_world(setting, agent_memory, monkeypatch
         summary = ScriptedModel(default={"thoughts": "", "goals": GOALS, "unknown": []})
         planner = ScriptedModel([first[0], second[0]], default='{"steps": [{"skill": "teleport"}]}')
         with CafeWorld(0) as world:
-            agent = InstructionAgent(planner, world, copy.deepcopy(agent_memory), max_replans=0,
+            agent = InstructionAgent(planner, world.robot_io(), copy.deepcopy(agent_memory), max_replans=0,
                                      summary_model=summary, send_floor_plan=False)
             result = agent.handle("too bright, and the sun", "table_3")
         validated = [steps for text, steps in (first, second) if gate(role, domain, state, known, text)[0] == "valid"]

@@ -41,7 +41,7 @@ def recorded(monkeypatch):
 
 def agent_for(model, world, memory, tmp_path, **kw):
     transcript = Transcript(tmp_path / "transcript.jsonl")
-    return InstructionAgent(model, world, memory, transcript, **kw), transcript
+    return InstructionAgent(model, world.robot_io(), memory, transcript, **kw), transcript
 
 
 KEY = "sk-agent-SECRET-4b1d9e77c2a0f3"  # the value the `secret` fixture puts in the environment

@@ -8,7 +8,9 @@ import gymnasium as gym
 import pytest
 from gymnasium.utils.env_checker import check_env
 
+from meia.agent.instruct import belief_state
 from meia.control.executor import Executor
+from meia.eval.scoring import grade, world_cross_check
 from meia.sim.world import CafeWorld
 
 TOWEL_PLAN = [
@@ -24,15 +26,18 @@ GOALS = [{"predicate": "table_clean", "target": "table_2"}]
 def dirty(memory_copy):
     w = CafeWorld(0)
     w.set_up({"dirty_tables": ["table_2"]})
-    yield w, Executor(w, memory_copy)
+    yield w, Executor(w.robot_io(), memory_copy, cross_check=world_cross_check(w))
     w.close()
 
 
 def test_valid_plan_executes_and_cleans(dirty):
     w, ex = dirty
-    rep = ex.run(TOWEL_PLAN, GOALS)
-    assert rep.validation["valid"] and rep.executed and rep.success
-    assert rep.goals_met == 1 and rep.path_cm > 500 and rep.disagreements == []
+    ex.note_request()
+    rep = ex.run(TOWEL_PLAN, GOALS, state=belief_state(ex.perceived(), GOALS))
+    assert rep.validation["valid"] and rep.executed and rep.believed_success
+    assert grade(w, GOALS)[0]["met"] and rep.path_cm > 500 and rep.disagreements == []
+    # the robot saw the dirt while wiping it and forgot it once it looked again and it was gone
+    assert not any(e.name.startswith("dirt_") for e in ex.memory.language.entries())
 
 
 @pytest.mark.parametrize("broken,step,kind", [
@@ -48,12 +53,12 @@ def test_invalid_plans_are_classified_and_not_executed(dirty, broken, step, kind
     rep = ex.run(broken, GOALS)
     assert not rep.validation["valid"] and not rep.executed and rep.steps == []
     assert {"step": step, "type": kind} in [{"step": e["step"], "type": e["type"]} for e in rep.validation["errors"]]
-    assert w.robot.pose == pose and rep.goals_met == 0  # nothing moved
+    assert w.robot.pose == pose and not grade(w, GOALS)[0]["met"]  # nothing moved
 
 
 def test_doubled_step_is_redundant(dirty):
     _, ex = dirty
-    rep = ex.validate(TOWEL_PLAN[:1] + TOWEL_PLAN, GOALS)
+    rep = ex.validate(TOWEL_PLAN[:1] + TOWEL_PLAN, GOALS, state=belief_state(ex.perceived(), GOALS))
     assert [e["type"] for e in rep.errors] == ["redundant_step"] and rep.errors[0]["step"] == 1
 
 
@@ -61,14 +66,14 @@ def test_forced_invalid_plan_stops_at_first_failure(dirty):
     w, ex = dirty
     rep = ex.run([s for s in TOWEL_PLAN if s["skill"] != "take_towel"], GOALS, force=True)
     assert rep.executed and [s["ok"] for s in rep.steps] == [True, True, False]
-    assert "not holding towel" in rep.steps[-1]["reason"] and rep.goals_met == 0
+    assert "not holding towel" in rep.steps[-1]["reason"] and not grade(w, GOALS)[0]["met"]
 
 
 def test_unseen_object_is_unknown(memory_copy):
     w = CafeWorld(0)
     try:
         w.add_object("teapot", (4.5, 3.2, 0.75))  # added after exploration: not in memory
-        rep = Executor(w, memory_copy).run([{"skill": "move_to", "args": {"target": "teapot_1"}}])
+        rep = Executor(w.robot_io(), memory_copy).run([{"skill": "move_to", "args": {"target": "teapot_1"}}])
         assert [e["type"] for e in rep.validation["errors"]] == ["unknown_object"] and not rep.executed
     finally:
         w.close()

@@ -45,7 +45,7 @@ def test_memory_round_trips(explored, tmp_path):
 
 def test_navigation_plans_on_its_own_map(fresh_world):
     """With an empty memory nothing is known to be free, so no path exists, though the room is open."""
-    nav = Navigator(fresh_world, MultimodalMemory())
+    nav = Navigator(fresh_world.robot_io(), MultimodalMemory())
     res = nav.go_to(6.5, 4.6, 0.0)
     assert not res.ok and "unreachable" in res.reason
     assert fresh_world.robot.pose[:2] == pytest.approx((2.0, 1.0))

@@ -1,12 +1,18 @@
-"""The oracle's plans, executed in the physics world, meet their goals: 50 seeded goal sets."""
+"""The oracle's plans, executed in the physics world, meet their goals: 50 seeded goal sets.
+
+The robot plans from what it perceives plus what the guest reported (the goals); each set is
+graded against its written goals in the simulator, and the domain's prediction is cross-checked
+against the world after every step (on the fields the robot has perceived)."""
 
 import copy
 
 import numpy as np
 
-from meia.control.env import sample_task
+from meia.eval.gym_env import sample_task
+from meia.agent.instruct import belief_state
 from meia.control.executor import Executor
 from meia.domain import SKILL_NAMES, oracle_plan
+from meia.eval.scoring import grade, world_cross_check
 from meia.sim.world import CafeWorld
 
 N_SETS = 50
@@ -25,13 +31,17 @@ def test_fifty_oracle_plans_meet_every_goal_in_physics(explored):
         world = CafeWorld(0)
         try:
             world.set_up(setup)
-            ex = Executor(world, copy.deepcopy(base))
-            plan = oracle_plan(ex.domain(), ex.state(), goals)
-            rep = ex.run(plan, goals)
+            ex = Executor(world.robot_io(), copy.deepcopy(base), cross_check=world_cross_check(world))
+            ex.note_request()
+            state = belief_state(ex.perceived(), goals)
+            plan = oracle_plan(ex.domain(), state, goals)
+            rep = ex.run(plan, goals, state=state)
+            graded = grade(world, goals)
             used_skills |= {s["skill"] for s in plan}
             used_predicates |= {g["predicate"] for g in goals}
-            if not rep.success or rep.disagreements:
-                failures.append((k, goals, [s for s in rep.steps if not s["ok"]], rep.disagreements))
+            if not rep.steps_ok or not all(g["met"] for g in graded) or rep.disagreements or not rep.believed_success:
+                failures.append((k, goals, [s for s in rep.steps if not s["ok"]], rep.disagreements,
+                                 [g for g in graded if not g["met"]]))
         finally:
             world.close()
     assert failures == [], failures

@@ -18,7 +18,7 @@ def cafe(memory_copy):
         w = CafeWorld(0)
         w.set_up(setup or {})
         worlds.append(w)
-        return w, SkillRunner(w, memory_copy)
+        return w, SkillRunner(w.robot_io(), memory_copy)
 
     yield make
     for w in worlds:

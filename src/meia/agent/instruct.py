@@ -1,6 +1,6 @@
 """`InstructionAgent`: one guest instruction from words to a checked, executed plan.
 
-    agent = InstructionAgent(make_model("builtin"), world, memory)
+    agent = InstructionAgent(make_model("builtin"), world.robot_io(), memory)
     result = agent.handle("Could I get a latte here? It's way too bright.", "table_3")
 
 The loop (paper: summary by a fast LLM, decomposition and planning by a strong LLM, grounded in MEM):
@@ -12,15 +12,19 @@ The loop (paper: summary by a fast LLM, decomposition and planning by a strong L
    unparsable reply, an invalid plan, or a valid plan that misses goals gets ONE repair call with the
    problems sent back; a reply still unparsable or invalid is reported and never executed;
 4. execution with `Executor` (which validates again before anything moves); on a failed step or
-   goals not met in the world, the agent re-plans from the current world state with the failure as
+   goals the robot does not see met after re-perceiving (the table it served, the panel it pressed,
+   the place it cleaned), the agent re-plans from the state it perceives with the failure as
    feedback, at most ``max_replans`` times.
+
+The agent decides only from what the robot perceives (`meia.control.belief`) and what the guest
+said; it never reads the simulator. Grading a result against the goals written in a case is the
+evaluation layer's business (`meia.eval.cases`).
 
 Every model call goes through a `Transcript` (``role`` = "summary" or "plan"). The result dict:
 ``{instruction, guest_table, model, summary_model, goals, unknown, summary_attempts, plan, attempts,
-steps, goals_met, goals_total, goals_checked, success, error, calls}`` (``attempts``: one entry per
-planning call, with its plan, parse error, validator errors, and what ran); with ``expected_goals``
-(an instruction case's gold goals) ``goals_met``/``goals_total`` count those in the world, otherwise
-the understood ones.
+steps, goals_believed, believed_success, error, calls}`` (``attempts``: one entry per planning call,
+with its plan, parse error, validator errors, and what ran; ``goals``: the understood goals, each
+with ``believed_met`` as the robot sees it at the end).
 Every string in it is passed through secret redaction.
 """
 
@@ -36,7 +40,6 @@ from meia.domain import CafeDomain, CafeState, classify_goal_failures, parse_goa
 from meia.errors import BadInput
 from meia.models.base import ChatModel, ModelError, one_line, redact_obj
 from meia.models.transcript import Transcript
-from meia.sim.goals import check_goals
 
 MAX_ERRORS_SHOWN = 12
 
@@ -70,35 +73,35 @@ def status_text(s: CafeState) -> str:
     ])
 
 
-MESS_PREFIXES = {"dirty_tables": ("dirt_",), "spills": ("spill_", "garbage_")}
 CLEANING_GOALS = {"table_clean": "dirty_tables", "floor_clean": "spills", "chairs_straight": "misplaced_chairs"}
-
-
 CLEANING_SKILLS = {"wipe_table": "dirty_tables", "mop_floor": "spills", "straighten_chair": "misplaced_chairs"}
+DEVICE_GOALS = {"lights": ("lights", {"on": "off", "off": "on"}), "curtains": ("curtains", {"open": "closed", "closed": "open"})}
 
 
-def belief_state(world_state: CafeState, memory, goals, done=()) -> CafeState:
-    """What the robot believes about the messes: what the guest reported (the tables of the cleaning
-    goals) and what its memory has seen (dirt, spills, garbage next to a table), less what it has
-    cleaned since (`done`: executed ``(skill, target)`` pairs), not the simulator's record. Devices,
-    the hand and the tables' contents come from what it can observe directly."""
+def belief_state(perceived, goals, done=()) -> CafeState:
+    """What the robot believes when it plans: what it perceives (`meia.control.belief`), plus what the
+    guest reported (the tables of the cleaning goals), less what it has cleaned since (`done`: executed
+    ``(skill, target)`` pairs). A device it has not perceived is taken to need the change the guest
+    asked for, so the plan goes to it (and the skill reads the device there)."""
     from dataclasses import replace
 
-    tables = [e for e in memory.language.entries() if e.category == "table"]
-    believed = {field: set() for field in CLEANING_GOALS.values()}
+    s = perceived.state
+    believed = {f: set(getattr(s, f)) for f in CLEANING_GOALS.values()}
     for g in goals:
         if g.get("predicate") in CLEANING_GOALS:
             believed[CLEANING_GOALS[g["predicate"]]].add(g["target"])
-    for field, prefixes in MESS_PREFIXES.items():
-        for e in memory.language.entries():
-            if e.name.startswith(prefixes) and tables:
-                near = min(tables, key=lambda t: (t.position[0] - e.position[0]) ** 2 + (t.position[1] - e.position[1]) ** 2)
-                if (near.position[0] - e.position[0]) ** 2 + (near.position[1] - e.position[1]) ** 2 < 1.8 ** 2:
-                    believed[field].add(near.name)
-    for skill, target in done:  # what the robot itself has cleaned since
+    for skill, target in done:
         if skill in CLEANING_SKILLS:
             believed[CLEANING_SKILLS[skill]].discard(target)
-    return replace(world_state, **{k: frozenset(v) for k, v in believed.items()})
+    fill = {k: frozenset(v) for k, v in believed.items()}
+    for g in goals:
+        pred = g.get("predicate")
+        if pred in DEVICE_GOALS and pred in perceived.unknown:
+            field, opposite = DEVICE_GOALS[pred]
+            fill[field] = opposite[g["state"]]
+        elif pred == "ac" and "ac" in perceived.unknown and g["change"] in ("on", "off"):
+            fill["ac_power"] = "off" if g["change"] == "on" else "on"
+    return replace(s, **fill)
 
 
 def plan_problems(domain: CafeDomain, state: CafeState, steps, goals, known) -> tuple[list[str], list[str], list[dict]]:
@@ -126,59 +129,53 @@ class InstructionAgent:
 
     Args:
         model: the `ChatModel` of the plan role (and of the summary role unless `summary_model`).
-        world, memory: the cafe and the robot's explored `MultimodalMemory`.
+        robot, memory: the robot (`RobotIO`) and its explored `MultimodalMemory`.
         transcript: records every call (an in-memory one is made when None).
         max_replans: re-planning rounds after an execution failure.
         summary_model: a separate (e.g. faster) model for the dialogue summary.
-        executor: the `Executor` to use (one is built on `world` and `memory` when None).
+        executor: the `Executor` to use (one is built on `robot` and `memory` when None).
         send_floor_plan: attach the labelled floor plan image to planning calls (of models that read
             prompts; the payload-driven builtin gets none).
     """
 
-    def __init__(self, model: ChatModel, world, memory, transcript: Transcript | None = None, max_replans: int = 2,
+    def __init__(self, model: ChatModel, robot, memory, transcript: Transcript | None = None, max_replans: int = 2,
                  *, summary_model: ChatModel | None = None, executor: Executor | None = None,
                  send_floor_plan: bool = True):
         if not isinstance(max_replans, int) or isinstance(max_replans, bool) or max_replans < 0:
             raise BadInput(f"max_replans must be an integer >= 0, got {max_replans!r}")
-        self.world = world
+        self.robot = robot
         self.memory = memory
         self.transcript = transcript if transcript is not None else Transcript()
         self.model = model
         self.summary_model = summary_model or model
         self.planner = self.transcript.wrap(model, role="plan")
         self.summariser = self.transcript.wrap(self.summary_model, role="summary")
-        self.executor = executor or Executor(world, memory)
+        self.executor = executor or Executor(robot, memory)
         self.max_replans = max_replans
         self.send_floor_plan = send_floor_plan
         self._png: bytes | None = None
         self._png_key: tuple | None = None
 
     # ------------------------------------------------------------------ public
-    def handle(self, instruction: str, guest_table: str | None = None, expected_goals: Sequence[dict] | None = None) -> dict:
+    def handle(self, instruction: str, guest_table: str | None = None) -> dict:
         """Understand, plan, check and carry out `instruction` said by the guest at `guest_table`."""
         if not isinstance(instruction, str) or not instruction.strip():
             raise BadInput("the instruction is empty: say what the guest wants")
         domain = self.executor.domain()
         if guest_table is not None:
             domain.require_table(guest_table, "guest table")
-        if expected_goals is not None:
-            expected_goals = [g.to_dict() for g in parse_goals(domain, expected_goals)]
+        self.executor.note_request()
         calls_before = len(self.transcript)
         result: dict[str, Any] = {
             "instruction": instruction, "guest_table": guest_table, "model": self.model.name,
             "summary_model": self.summary_model.name, "goals": [], "unknown": [], "summary_attempts": [], "plan": [],
             "attempts": [],
-            "steps": [], "goals_met": 0, "goals_total": 0, "goals_checked": [], "success": False, "error": None,
+            "steps": [], "goals_believed": 0, "believed_success": False, "error": None,
         }
         try:
             self._run(instruction, guest_table, domain, result)
         except ModelError as exc:
             result["error"] = f"{exc.__class__.__name__}: {exc}"
-        checked = expected_goals if expected_goals is not None else result["goals"]
-        met = check_goals(self.world, checked) if checked else []
-        result["goals_checked"] = [{**g, "met": bool(m)} for g, m in zip(checked, met)]
-        result["goals_met"], result["goals_total"] = int(sum(met)), len(checked)
-        result["success"] = bool(checked) and all(met) and result["error"] is None
         entries = self.transcript.entries[calls_before:]
         result["calls"] = {"count": len(entries), "errors": sum(e["error"] is not None for e in entries),
                            "total_tokens": sum(int(e["usage"].get("total_tokens", 0)) for e in entries)}
@@ -216,9 +213,11 @@ class InstructionAgent:
                 result["error"] = problem
                 return
             result["plan"] = steps
-            rep = self.executor.run(steps, summary.goals)
+            rep = self.executor.run(steps, summary.goals, state=self._belief(summary.goals, result))
             attempt = result["attempts"][-1]
-            attempt.update(executed=rep.executed, steps=rep.steps, goals_met=rep.goals_met)
+            attempt.update(executed=rep.executed, steps=rep.steps, goals_believed=rep.goals_believed)
+            result["goals"] = [{k: v for k, v in g.items()} for g in rep.goals]
+            result["goals_believed"] = rep.goals_believed
             result["steps"] += [{"skill": s["skill"], "args": dict(steps[i].get("args") or {}) if i < len(steps) else {},
                                  "ok": s["ok"], "reason": s["reason"], "attempt": attempt["attempt"]}
                                 for i, s in enumerate(rep.steps)]
@@ -226,18 +225,22 @@ class InstructionAgent:
                 result["error"] = "the executor refused the plan: " + "; ".join(
                     f"step {e['step']}: {e['type']}" for e in rep.validation["errors"][:5])
                 return
-            if rep.success:
+            if rep.believed_success:
+                result["believed_success"] = True
                 return
             failure = self._failure(rep, steps)
             feedback.append(f"attempt {attempt['attempt']}: {failure}")
             if round_ == self.max_replans:
                 result["error"] = f"execution failed after {self.max_replans} re-plan(s): {failure}"
 
+    def _belief(self, goals, result) -> CafeState:
+        done = [(s["skill"], (s.get("args") or {}).get("target")) for s in result.get("steps", []) if s.get("ok")]
+        return belief_state(self.executor.perceived(), goals, done)
+
     def _plan(self, goals: list[dict], instruction: str, feedback: list[str], result: dict, round_: int):
         """One planning call (+ one repair): (validated steps, None) or (None, why not)."""
         domain = self.executor.domain()
-        done = [(s["skill"], (s.get("args") or {}).get("target")) for s in result.get("steps", []) if s.get("ok")]
-        state = belief_state(self.executor.state(), self.memory, goals, done)
+        state = self._belief(goals, result)
         remembered = {e.name for e in self.memory.language.entries()}
         known = sorted(n for n in domain.known if n in remembered)
         inputs = {"instruction": instruction, "goals": goals, "status": status_text(state), "state": state.to_dict(),
@@ -305,10 +308,10 @@ class InstructionAgent:
                 step = steps[i] if i < len(steps) else {}
                 return (f"step {i} {s['skill']}({', '.join(f'{k}={v}' for k, v in (step.get('args') or {}).items())}) "
                         f"failed in the world: {s['reason']}; steps after it were not run")
-        unmet = [g for g in rep.goals if not g["met"]]
-        shown = ", ".join(f"{g['predicate']}({', '.join(str(v) for k, v in g.items() if k not in ('predicate', 'met'))})"
+        unmet = [g for g in rep.goals if not g["believed_met"]]
+        shown = ", ".join(f"{g['predicate']}({', '.join(str(v) for k, v in g.items() if k not in ('predicate', 'believed_met'))})"
                           for g in unmet)
-        return f"every step ran but these goals are not met in the world: {shown}"
+        return f"every step ran but the robot, looking again, does not see these goals met: {shown}"
 
 
 __all__ = ["InstructionAgent", "floor_plan_png", "plan_problems", "status_text"]

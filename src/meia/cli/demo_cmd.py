@@ -18,18 +18,15 @@ import typer
 from meia.cli import app, emit
 from meia.errors import BadInput
 
-ROUNDS = (
-    {"table": "table_3", "setup": {"lights": "on"},
-     "say": "Could I get a latte here? And it's way too bright in here."},
-    {"table": "table_7", "setup": {"spills_near": ["table_7"]},
-     "say": "Someone knocked a drink over by our table. Oh, and two waters please."},
-    {"table": "table_5", "setup": {"dirty_tables": ["table_5"], "ac": {"power": "on", "temperature": 26}},
-     "say": "It's roasting in here, and our table is sticky."},
-    {"table": "table_10", "setup": {"misplaced_chairs_at": ["table_10"], "curtains": "open"},
-     "say": "The sun is right in my eyes. Also somebody left our chairs all over the place."},
-    {"table": "table_1", "setup": {"lights": "off"},
-     "say": "It's too dark to read the menu. A glass of milk and some bread for me, please."},
-)
+def _rounds() -> list[dict]:
+    """The demo's rounds (a versioned data file): who sits where, what is set up, what they say, and the
+    goals each round is graded on."""
+    from importlib import resources
+
+    return json.loads(resources.files("meia.data").joinpath("demo_rounds.json").read_text())["rounds"]
+
+
+ROUNDS = tuple(_rounds())
 
 
 @app.command()
@@ -43,9 +40,10 @@ def demo(
 ) -> None:
     """Explore the cafe, then serve rounds of guest requests end to end; write a report."""
     from meia.agent.instruct import InstructionAgent
-    from meia.cli.explore_cmd import explore_world
     from meia.cli.run_cmd import build_model
+    from meia.eval.cases import explore_world
     from meia.eval.memory_eval import score_memory
+    from meia.eval.scoring import grade
     from meia.models.transcript import Transcript
     from meia.sim.layout import check_seed
     from meia.sim.render import save_observation
@@ -65,16 +63,18 @@ def demo(
         memory.save(out)
         explore = {**score_memory(world, memory), "viewpoints": rep.viewpoints, "frames": rep.frames,
                    "path_m": round(rep.path_m, 1), "seconds": round(rep.seconds, 1)}
-        agent = InstructionAgent(chat, world, memory, transcript)
+        agent = InstructionAgent(chat, world.robot_io(), memory, transcript)
         for k, rnd in enumerate(ROUNDS[:rounds], 1):
             world.set_up(rnd["setup"])
             start_cm = world.robot.path_length_m * 100
             r = agent.handle(rnd["say"], rnd["table"])
+            graded = grade(world, rnd["goals"])  # the round's written goals, not what the robot understood
+            met = sum(g["met"] for g in graded)
             save_observation(world.robot.observe("head"), out, f"round_{k}_end_head")
             results.append({"round": k, "table": rnd["table"], "guest_says": rnd["say"], "setup": rnd["setup"],
-                            "goals": r.get("goals"), "plan": r.get("plan"), "steps": r.get("steps"),
-                            "goals_met": r.get("goals_met"), "goals_total": r.get("goals_total"),
-                            "success": bool(r.get("success")), "error": r.get("error"),
+                            "goals": graded, "understood": r.get("goals"), "plan": r.get("plan"), "steps": r.get("steps"),
+                            "goals_met": met, "goals_total": len(graded),
+                            "success": met == len(graded) and not r.get("error"), "error": r.get("error"),
                             "replans": max(0, len(r.get("attempts") or []) - 1),
                             "path_cm": round(world.robot.path_length_m * 100 - start_cm, 1)})
         speech = list(world.robot.speech_log)
@@ -122,7 +122,8 @@ def _report(results, explore, model: str, esr: float) -> str:
              "", "![floor plan](floor_plan_labeled.png)", "", "## Rounds", ""]
     for r in results:
         lines += [f"### Round {r['round']}: {r['table']}", "", f"> {r['guest_says']}", "",
-                  f"Understood goals: {json.dumps(r['goals'])}", "", "| # | skill | args | ok | reason |", "|---|---|---|---|---|"]
+                  f"Goals of the round: {json.dumps([{k: v for k, v in g.items() if k != 'met'} for g in r['goals']])}", "",
+                  f"Understood: {json.dumps(r['understood'])}", "", "| # | skill | args | ok | reason |", "|---|---|---|---|---|"]
         for i, s in enumerate(r["steps"] or []):
             plan = (r["plan"] or [])
             args = json.dumps(plan[i]["args"]) if i < len(plan) else ""

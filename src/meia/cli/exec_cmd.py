@@ -38,7 +38,7 @@ def load_plan(path: Path) -> dict:
 
 def prepare_world(seed: int, memory_dir: Path | None, setup: dict | None):
     """A world with `setup` applied and the robot's memory (loaded, or built by exploring)."""
-    from meia.cli.run_cmd import memory_for
+    from meia.eval.cases import memory_for
     from meia.sim.layout import check_seed
     from meia.sim.world import CafeWorld
 
@@ -63,12 +63,17 @@ def exec_(
 ) -> None:
     """Validate a plan against the symbolic domain and execute it in the physics world."""
     from meia.control.executor import Executor
+    from meia.eval.scoring import grade, world_cross_check
 
     p = load_plan(plan)
     world, mem = prepare_world(seed, memory, p.get("setup"))
     with world:
-        rep = Executor(world, mem).run(p["steps"], p.get("goals", []), force=force)
-    out = {"model": "none (given plan)", **rep.to_dict()}
+        ex = Executor(world.robot_io(), mem, cross_check=world_cross_check(world))
+        rep = ex.run(p["steps"], p.get("goals", []), force=force)
+        graded = grade(world, p.get("goals", []))
+    out = {"model": "none (given plan)", **rep.to_dict(), "goals": [{**g, "believed_met": b["believed_met"]}
+                                                                     for g, b in zip(graded, rep.goals)],
+           "goals_met": sum(g["met"] for g in graded)}
 
     def human(d):
         v = d["validation"]

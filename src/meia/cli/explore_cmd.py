@@ -11,14 +11,7 @@ import typer
 from meia.cli import app, emit
 
 
-def explore_world(world, memory=None, max_viewpoints: int = 40):
-    """Explore `world` from where the robot stands; returns (memory, report)."""
-    from meia.control.explore import Explorer
-    from meia.perception.memory import MultimodalMemory
-
-    memory = MultimodalMemory() if memory is None else memory
-    rep = Explorer(world, memory, max_viewpoints=max_viewpoints).run()
-    return memory, rep
+from meia.eval.cases import explore_world  # noqa: E402,F401 - the library function, re-exported for callers
 
 
 @app.command()

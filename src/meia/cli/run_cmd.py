@@ -48,20 +48,6 @@ def build_model(spec: str, base_url: str | None, api_key_env: str, timeout: floa
     return make_model(spec, **kwargs)
 
 
-def memory_for(world, memory_dir: Path | None):
-    """Load `memory_dir`, or explore `world` from the door and put the robot back at the start."""
-    from meia.cli.explore_cmd import explore_world
-    from meia.perception.memory import MultimodalMemory
-    from meia.sim.layout import START_POSE
-
-    if memory_dir is not None:
-        return MultimodalMemory.load(memory_dir)
-    memory, _ = explore_world(world)
-    world.robot.set_base_pose(*START_POSE)
-    world.robot.path_length_m = 0.0
-    return memory
-
-
 def read_cases(path: Path) -> list[tuple[int, dict | None, str | None]]:
     """(line number, parsed line or None, error or None) for every non-empty line; unreadable file -> BadInput."""
     try:
@@ -94,25 +80,9 @@ def read_cases(path: Path) -> list[tuple[int, dict | None, str | None]]:
     return out
 
 
-def run_case(model, summary_model, memory, seed: int, case: dict, transcript, max_replans: int, send_image: bool) -> dict:
-    """One case in a fresh world; returns its row (errors from bad case data are in ``error``)."""
-    from meia.agent.instruct import InstructionAgent
-    from meia.sim.world import CafeWorld
-
-    world = CafeWorld(seed)
-    with world:
-        world.set_up(case.get("setup") or {})
-        agent = InstructionAgent(model, world, copy.deepcopy(memory), transcript, max_replans,
-                                 summary_model=summary_model, send_floor_plan=send_image)
-        res = agent.handle(case["instruction"], (case.get("context") or {}).get("guest_table"),
-                           expected_goals=case.get("goals", []))
-    return {"success": res["success"], "goals_met": res["goals_met"], "goals_total": res["goals_total"],
-            "plan": res["plan"], "error": res["error"], "understood": res["goals"],
-            "replans": sum(a["kind"].startswith("replan") and not a["kind"].endswith("repair") for a in res["attempts"])}
-
-
 def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcript, max_replans: int,
               send_image: bool, limit: int | None, quiet: bool) -> dict:
+    from meia.eval.cases import memory_for, run_cases as run_rows
     from meia.sim.world import CafeWorld
 
     rows = read_cases(path)
@@ -120,8 +90,7 @@ def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcrip
         rows = rows[:limit]
     with CafeWorld(seed) as world:
         memory = memory_for(world, memory_dir)
-    cases = []
-    progress = None
+    progress, advance = None, None
     if not quiet and sys.stderr.isatty():
         from rich.console import Console
         from rich.progress import Progress
@@ -129,31 +98,15 @@ def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcrip
         progress = Progress(transient=True, console=Console(stderr=True))
         progress.start()
         task = progress.add_task("cases", total=len(rows))
+
+        def advance(_row):
+            progress.advance(task)
     try:
-        for n, case, error in rows:
-            row = {"id": f"line-{n}", "kind": None, "success": False, "goals_met": 0, "goals_total": 0,
-                   "plan": [], "error": error, "valid_case": error is None}
-            if isinstance(case, dict):
-                row["id"], row["kind"] = str(case.get("id", row["id"])), case.get("kind")
-            if error is None:
-                try:
-                    row.update(run_case(model, summary_model, memory, seed, case, transcript, max_replans, send_image))
-                except BadInput as exc:
-                    row.update(error=f"bad case: {exc}", valid_case=False)
-                except Exception as exc:  # noqa: BLE001 - one broken case must not stop the benchmark
-                    row.update(error=f"internal error: {type(exc).__name__}: {' '.join(str(exc).split())[:300]}")
-            cases.append(row)
-            if progress is not None:
-                progress.advance(task)
+        result = run_rows(rows, model, summary_model, memory, seed, transcript, max_replans, send_image, advance)
     finally:
         if progress is not None:
             progress.stop()
-    run = [c for c in cases if c["valid_case"]]
-    total = sum(c["goals_total"] for c in run)
-    return {"model": model.name, "summary_model": summary_model.name if summary_model else model.name,
-            "cases_file": str(path), "cases": cases, "cases_run": len(run), "cases_invalid": len(cases) - len(run),
-            "esr_a": round(sum(c["success"] for c in run) / len(run), 4) if run else 0.0,
-            "esr_b": round(sum(c["goals_met"] for c in run) / total, 4) if total else 0.0}
+    return {**result, "cases_file": str(path)}
 
 
 def _step_text(step: dict) -> str:
@@ -214,16 +167,24 @@ def run(
 
 
 def run_one(instruction, table, chat, summary_chat, memory_dir, seed, transcript, max_replans, send_image) -> dict:
+    """One free instruction: no goals are written for it, so the result says what the robot
+    understood and what it believes it did; the simulator's check of the understood goals is
+    reported beside it, labelled as such (it is not a grade of understanding)."""
     from meia.agent.instruct import InstructionAgent
+    from meia.eval.cases import memory_for
+    from meia.eval.scoring import grade
     from meia.sim.world import CafeWorld
 
     with CafeWorld(seed) as world:
         if table is not None:
             world.check_table(table)
         mem = memory_for(world, memory_dir)
-        agent = InstructionAgent(chat, world, mem, transcript, max_replans, summary_model=summary_chat,
+        agent = InstructionAgent(chat, world.robot_io(), mem, transcript, max_replans, summary_model=summary_chat,
                                  send_floor_plan=send_image)
-        return agent.handle(instruction, table)
+        res = agent.handle(instruction, table)
+        understood = [{k: v for k, v in g.items() if k != "believed_met"} for g in res["goals"]]
+        res["understood_goals_in_world"] = grade(world, understood)
+        return res
 
 
 def _human_one(r: dict) -> None:
@@ -243,7 +204,11 @@ def _human_one(r: dict) -> None:
     typer.echo("executed:")
     for s in r["steps"]:
         typer.echo(f"  [{s['attempt']}] {s['skill']}: {'ok' if s['ok'] else 'FAILED: ' + s['reason']}")
-    typer.echo(f"goals met {r['goals_met']}/{r['goals_total']}: {'success' if r['success'] else 'not done'}")
+    typer.echo(f"goals the robot sees met: {r['goals_believed']}/{len(r['goals'])}"
+               f" ({'done' if r['believed_success'] else 'not done'}, as the robot judges it)")
+    world = r.get("understood_goals_in_world") or []
+    if world:
+        typer.echo(f"understood goals met in the simulator: {sum(g['met'] for g in world)}/{len(world)}")
     if r["error"]:
         typer.echo(f"error: {r['error']}")
 

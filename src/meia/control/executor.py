@@ -1,19 +1,23 @@
-"""Run a plan step by step in the world, with the symbolic state kept beside it.
+"""Run a plan step by step on the robot, with the symbolic state kept beside it.
 
 Before anything moves the plan goes through the domain validator (names known to the
-robot's memory, preconditions in order); an invalid plan is reported and not executed
-unless forced. Execution stops at the first failing step. After every step the
-symbolic state (the domain's prediction) is compared with the state read off the world;
-any disagreement is reported.
+robot's memory, preconditions in order, from the state the robot perceives); an invalid
+plan is reported and not executed unless forced. Execution stops at the first failing
+step. After every step the symbolic state (the domain's prediction) is compared with the
+state the robot perceives (``perceived_disagreements``); an optional ``cross_check``
+(test and evaluation only, see `meia.eval.scoring.world_cross_check`) compares it with the
+simulator's truth as well. Goals are reported as the robot believes them; grading them
+against the world is the evaluation layer's business (`meia.eval`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable
 
+from meia.control.belief import perceived_state
 from meia.control.skills import AT_DISTANCE, SkillRunner
-from meia.domain import CafeDomain, CafeState, apply, parse_goals, parse_step, validate_plan
-from meia.sim.goals import check_goals, items_on_table
+from meia.domain import CafeDomain, CafeState, apply, goals_met, parse_goals, parse_step, validate_plan
 
 
 @dataclass
@@ -21,61 +25,49 @@ class ExecReport:
     validation: dict
     steps: list = field(default_factory=list)
     goals: list = field(default_factory=list)
-    goals_met: int = 0
+    goals_believed: int = 0
     goals_total: int = 0
     path_cm: float = 0.0
     executed: bool = False
+    perceived_disagreements: list = field(default_factory=list)
     disagreements: list = field(default_factory=list)
 
     @property
-    def success(self) -> bool:
-        return self.executed and all(s["ok"] for s in self.steps) and self.goals_met == self.goals_total
+    def steps_ok(self) -> bool:
+        return self.executed and all(s["ok"] for s in self.steps)
+
+    @property
+    def believed_success(self) -> bool:
+        """Every step ran and the robot sees every goal met (its own judgement, not a grade)."""
+        return self.steps_ok and self.goals_believed == self.goals_total
 
     def to_dict(self) -> dict:
-        return {"validation": self.validation, "steps": self.steps, "goals_met": self.goals_met,
+        return {"validation": self.validation, "steps": self.steps, "goals_believed": self.goals_believed,
                 "goals_total": self.goals_total, "goals": self.goals, "path_cm": round(self.path_cm, 1),
-                "executed": self.executed, "disagreements": self.disagreements}
+                "executed": self.executed, "perceived_disagreements": self.perceived_disagreements,
+                "disagreements": self.disagreements}
 
 
-def domain_for(world, memory) -> CafeDomain:
-    """The symbolic domain of this cafe; the objects a plan may name are those in memory."""
-    return CafeDomain(world.table_names(), objects=[e.name for e in memory.language.entries()])
+def memory_tables(memory) -> list[str]:
+    return [e.name for e in memory.language.entries() if e.category == "table"]
 
 
-def held_kind(world) -> str | None:
-    if world.held is None:
-        return None
-    obj = world.objects[world.held]
-    return obj.attrs.get("item", obj.name)
+def domain_for(memory) -> CafeDomain:
+    """The symbolic domain as the robot knows it: the tables and objects in its memory."""
+    return CafeDomain(memory_tables(memory), objects=[e.name for e in memory.language.entries()])
 
 
-def world_state(world, place: str) -> CafeState:
-    """The symbolic state read off the world (evaluation and cross-checking only)."""
-    served = []
-    for t in world.table_names():
-        for item, n in sorted(items_on_table(world, t).items()):
-            served.append((item, t, n))
-    ac = world.devices.ac
-    return CafeState(
-        place=place, held=held_kind(world), lights=world.devices.lights, curtains=world.devices.curtains,
-        ac_power=ac.power, temperature=ac.temperature,
-        ac_initial=(world.initial_ac["power"], world.initial_ac["temperature"]),
-        dirty_tables=frozenset(o.table for o in world.objects.values() if o.kind == "dirt"),
-        spills=frozenset(o.table for o in world.objects.values() if o.kind in ("spill", "garbage")),
-        misplaced_chairs=frozenset(t for t in world.table_names() if not world.chairs_straight(t)),
-        served=tuple(sorted(served)),
-    )
+PERCEIVED_FIELDS = ("held", "lights", "curtains", "ac_power", "temperature", "dirty_tables", "spills", "served")
 
 
-COMPARED = ("held", "lights", "curtains", "ac_power", "temperature", "dirty_tables", "spills", "misplaced_chairs", "served")
-
-
-def compare(symbolic: CafeState, actual: CafeState) -> list[dict]:
+def compare(symbolic: CafeState, actual: CafeState, fields=PERCEIVED_FIELDS, skip=()) -> list[dict]:
     out = []
-    for f in COMPARED:
+    for f in fields:
+        if f in skip:
+            continue
         a, b = getattr(symbolic, f), getattr(actual, f)
         if a != b:
-            out.append({"field": f, "symbolic": _show(a), "world": _show(b)})
+            out.append({"field": f, "symbolic": _show(a), "seen": _show(b)})
     return out
 
 
@@ -88,47 +80,59 @@ def _show(v):
 
 
 class Executor:
-    """Validates and executes plans in a world with a memory.
+    """Validates and executes plans on a robot with a memory.
 
     Args:
-        world, memory: the cafe and the robot's memory (already explored).
+        robot, memory: the robot (`RobotIO`) and its memory (already explored).
         runner: the `SkillRunner` (created when not given).
+        cross_check: ``cross_check(symbolic_state, executor) -> [disagreement dicts]``, called after
+            every step; for tests and evaluation (it may read the simulator), never for decisions.
     """
 
-    def __init__(self, world, memory, runner: SkillRunner | None = None):
-        self.world = world
+    def __init__(self, robot, memory, runner: SkillRunner | None = None,
+                 cross_check: Callable[[CafeState, "Executor"], list] | None = None):
+        self.robot = robot
         self.memory = memory
-        self.runner = runner or SkillRunner(world, memory)
+        self.runner = runner or SkillRunner(robot, memory)
+        self.cross_check = cross_check
         self.place = "door"
+        self.request_frame: int | None = None
 
     def domain(self) -> CafeDomain:
-        return domain_for(self.world, self.memory)
+        return domain_for(self.memory)
+
+    def note_request(self) -> None:
+        """A request came: the robot looks where it stands, and device states seen before now are stale."""
+        from meia.control.perceive import head_look  # noqa: PLC0415
+
+        self.request_frame = head_look(self.robot, self.memory).frame
+
+    def perceived(self):
+        return perceived_state(self.memory, self.place, self.runner.held_item, self.runner.holding, self.request_frame)
 
     def state(self) -> CafeState:
-        return world_state(self.world, self.place)
+        return self.perceived().state
 
     def validate(self, steps, goals=None, state: CafeState | None = None):
         d = self.domain()
-        return validate_plan(d, self.state() if state is None else state, steps, goals, known=d.known - self._unseen(d))
+        return validate_plan(d, self.state() if state is None else state, steps, goals, known=d.known)
 
-    def _unseen(self, d: CafeDomain) -> set:
-        return {n for n in d.known if self.memory.language.find(n) is None}
-
-    def run(self, steps, goals=(), force: bool = False) -> ExecReport:
-        """Validate `steps`, execute them if valid (or forced), and check `goals` in the world."""
+    def run(self, steps, goals=(), force: bool = False, state: CafeState | None = None) -> ExecReport:
+        """Validate `steps` (from `state`, by default the perceived one), execute them if valid (or
+        forced), and say which `goals` the robot now sees met."""
         goals = list(goals or [])
         d = self.domain()
-        parse_goals(d, goals)  # bad goals are bad input
-        report = self.validate(steps, goals)
+        parsed_goals = parse_goals(d, goals)  # bad goals are bad input
+        state = self.state() if state is None else state
+        report = validate_plan(d, state, steps, goals, known=d.known)
         rep = ExecReport(validation={"valid": report.valid, "errors": report.errors}, goals_total=len(goals))
-        start_m = self.world.robot.path_length_m
+        start_m = self.robot.path_length_m
+        symbolic = state
         if report.valid or force:
             rep.executed = True
-            symbolic = self.state()
-            known = d.known - self._unseen(d)
             for i, raw in enumerate(steps):
                 try:
-                    step = parse_step(d, raw, known)
+                    step = parse_step(d, raw, d.known)
                 except Exception as exc:  # noqa: BLE001 - a rejected step is reported, never executed
                     rep.steps.append({"skill": raw.get("skill") if isinstance(raw, dict) else None, "ok": False, "reason": str(exc)})
                     break
@@ -139,13 +143,43 @@ class Executor:
                 symbolic = apply(symbolic, step)
                 if step.name == "move_to":
                     self.place = step.kw["target"]
-                rep.disagreements += [{"step": i, **x} for x in compare(symbolic, self.state())]
-                symbolic = self.state() if rep.disagreements and rep.disagreements[-1]["step"] == i else symbolic
-        met = check_goals(self.world, goals) if goals else []
-        rep.goals = [{**g, "met": bool(m)} for g, m in zip(goals, met)]
-        rep.goals_met = int(sum(met))
-        rep.path_cm = (self.world.robot.path_length_m - start_m) * 100.0
+                seen = self.perceived()
+                rep.perceived_disagreements += [{"step": i, **x} for x in compare(symbolic, seen.state, skip=_skips(seen))]
+                if self.cross_check is not None:
+                    rep.disagreements += [{"step": i, **x} for x in self.cross_check(symbolic, self)]
+        final = self.perceived()
+        met = goals_met(parsed_goals, _with_symbolic_unknowns(final, symbolic)) if goals else []
+        rep.goals = [{**g, "believed_met": bool(m)} for g, m in zip(goals, met)]
+        rep.goals_believed = int(sum(met))
+        rep.path_cm = (self.robot.path_length_m - start_m) * 100.0
         return rep
 
 
-__all__ = ["Executor", "ExecReport", "world_state", "domain_for", "AT_DISTANCE"]
+def _skips(seen) -> tuple:
+    """The state fields the robot has not perceived (excluded from comparisons)."""
+    out = []
+    if "lights" in seen.unknown:
+        out.append("lights")
+    if "curtains" in seen.unknown:
+        out.append("curtains")
+    if "ac" in seen.unknown:
+        out += ["ac_power", "temperature"]
+    return tuple(out)
+
+
+def _with_symbolic_unknowns(seen, symbolic: CafeState) -> CafeState:
+    """The perceived state, with what the robot has not perceived taken from the plan's prediction."""
+    from dataclasses import replace
+
+    fill = {}
+    if "lights" in seen.unknown:
+        fill["lights"] = symbolic.lights
+    if "curtains" in seen.unknown:
+        fill["curtains"] = symbolic.curtains
+    if "ac" in seen.unknown:
+        fill.update(ac_power=symbolic.ac_power, temperature=symbolic.temperature, ac_initial=symbolic.ac_initial)
+    fill["misplaced_chairs"] = symbolic.misplaced_chairs
+    return replace(seen.state, **fill)
+
+
+__all__ = ["Executor", "ExecReport", "domain_for", "compare", "AT_DISTANCE"]

@@ -31,24 +31,25 @@ class ExploreReport:
     poses: list = field(default_factory=list)
 
 
-def look_around(world, memory, cameras=LOOK_CAMERAS, directions: int = 4, width: int = 320, height: int = 240) -> int:
-    """Turn to `directions` headings and feed every camera's image into `memory`; returns frames."""
-    robot = world.robot
-    x, y, yaw = robot.pose
+def look_around(robot, memory, cameras=LOOK_CAMERAS, directions: int = 4, width: int = 320, height: int = 240) -> int:
+    """Turn to `directions` headings and feed every camera's image into `memory`; returns frames.
+
+    `robot` is the `RobotIO`."""
+    _, _, yaw = robot.pose
     frames = 0
     for k in range(directions):
-        robot.set_base_pose(x, y, yaw + 2 * math.pi * k / directions)
+        robot.turn_to(yaw + 2 * math.pi * k / directions)
         obs = [robot.observe(cam, width, height) for cam in cameras]
-        memory.update(obs, world.describe_id)
+        memory.update(obs, robot.label)
         frames += len(obs)
-    robot.set_base_pose(x, y, yaw)
+    robot.turn_to(yaw)
     return frames
 
 
-def look(world, memory, cameras=("head",), width: int = 320, height: int = 240) -> int:
+def look(robot, memory, cameras=("head",), width: int = 320, height: int = 240) -> int:
     """One look straight ahead with `cameras`, fed into `memory`."""
-    obs = [world.robot.observe(cam, width, height) for cam in cameras]
-    memory.update(obs, world.describe_id)
+    obs = [robot.observe(cam, width, height) for cam in cameras]
+    memory.update(obs, robot.label)
     return len(obs)
 
 
@@ -56,17 +57,17 @@ class Explorer:
     """Frontier-based exploration feeding a `MultimodalMemory`.
 
     Args:
-        world, memory: the cafe and the memory to fill.
+        robot, memory: the robot (`RobotIO`) and the memory to fill.
         max_viewpoints: bound on the viewpoints visited after the first look.
         min_frontier: frontier clusters with fewer cells are ignored (noise).
         view_radius: a viewpoint is a reachable free cell within this many metres of
             the frontier it is meant to reveal.
     """
 
-    def __init__(self, world, memory, max_viewpoints: int = 40, min_frontier: int = 12, view_radius: float = 1.2):
-        self.world = world
+    def __init__(self, robot, memory, max_viewpoints: int = 40, min_frontier: int = 12, view_radius: float = 1.2):
+        self.robot = robot
         self.memory = memory
-        self.nav = Navigator(world, memory)
+        self.nav = Navigator(robot, memory)
         self.max_viewpoints = max_viewpoints
         self.min_frontier = min_frontier
         self.view_radius = view_radius
@@ -94,7 +95,7 @@ class Explorer:
             return None
         frame = self.nav.frame()
         blocked = self.nav.blocked()
-        rx, ry, _ = self.world.robot.pose
+        rx, ry, _ = self.robot.pose
         start = frame.to_cell(rx, ry)
         cost = np.where(blocked, np.inf, 1.0)
         cost[start] = 1.0
@@ -125,32 +126,32 @@ class Explorer:
                 vr, vc = int(rr.flat[j]), int(cc.flat[j])
                 x, y = frame.to_world(vr, vc)
                 fx, fy = frame.to_world(r0, c0)
-                yaw = math.atan2(fy - y, fx - x) if (abs(fx - x) + abs(fy - y)) > 1e-6 else self.world.robot.pose[2]
+                yaw = math.atan2(fy - y, fx - x) if (abs(fx - x) + abs(fy - y)) > 1e-6 else self.robot.pose[2]
                 best, best_score = (x, y, yaw, k + 1), score
         return best
 
     def run(self, progress=None) -> ExploreReport:
         rep = ExploreReport()
         t0 = time.perf_counter()
-        rep.frames += look_around(self.world, self.memory)
-        rep.poses.append(self.world.robot.pose)
+        rep.frames += look_around(self.robot, self.memory)
+        rep.poses.append(self.robot.pose)
         self._tried = np.zeros(self.memory.image.shape, dtype=bool)
-        start_len = self.world.robot.path_length_m
+        start_len = self.robot.path_length_m
         while rep.viewpoints < self.max_viewpoints:
             vp = self.next_viewpoint()
             if vp is None:
                 break
             x, y, yaw, label = vp
             labels, _ = self.frontiers()
-            res = self.nav.go_to(x, y, yaw, look=lambda: look(self.world, self.memory))
+            res = self.nav.go_to(x, y, yaw, look=lambda: look(self.robot, self.memory))
             self._tried |= labels == label  # each frontier is tried once from here
             if not res.ok:
                 rep.unreachable += 1
             rep.viewpoints += 1
-            rep.frames += look_around(self.world, self.memory)
-            rep.poses.append(self.world.robot.pose)
+            rep.frames += look_around(self.robot, self.memory)
+            rep.poses.append(self.robot.pose)
             if progress is not None:
                 progress(rep)
-        rep.path_m = self.world.robot.path_length_m - start_len
+        rep.path_m = self.robot.path_length_m - start_len
         rep.seconds = time.perf_counter() - t0
         return rep

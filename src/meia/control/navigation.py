@@ -2,9 +2,9 @@
 
 `Navigator.move_to(name)` looks the target up in MEM, picks a standing pose beside it
 (free, reachable on the map, close enough to act on it), plans a shortest path on the
-occupancy grid inflated by the robot's radius and drives it. The simulator's bumper
-(its true layout) stops the drive where the map was wrong; the robot then looks, updates
-its memory and re-plans, a bounded number of times.
+occupancy grid inflated by the robot's radius and drives it. The robot's bumper stops the
+drive where the map was wrong and reports where the body touched; that spot is marked
+blocked, the robot looks, updates its memory and re-plans, a bounded number of times.
 """
 
 from __future__ import annotations
@@ -15,7 +15,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from meia.common.gridpath import GridFrame, inflate, plan_path
-from meia.sim.robot import BASE_RADIUS
+from meia.sim.robot_api import BASE_RADIUS
+
+CONTACT_BLOCK_RADIUS = 0.12
+"""A bumper contact blocks the map within this radius of the touched point."""
 
 MAP_MARGIN = 0.05
 """Extra clearance (metres) added to the robot radius when planning on the map."""
@@ -38,24 +41,21 @@ class Navigator:
     """Plans and drives on the occupancy grid of a `MultimodalMemory`.
 
     Args:
-        world: the `CafeWorld` (to drive the robot and to feel its bumper).
+        robot: the `RobotIO` (to drive and to feel the bumper).
         memory: the `MultimodalMemory` whose image memory gives the map.
-        labeler: the semantic sensor passed to memory updates (``world.describe_id``).
         unknown_is_free: plan through unexplored cells (exploration needs it at frontiers;
             task navigation treats them as blocked).
     """
 
-    def __init__(self, world, memory, labeler=None, unknown_is_free: bool = False, max_replans: int = 3):
-        self.world = world
+    def __init__(self, robot, memory, unknown_is_free: bool = False, max_replans: int = 3):
+        self.robot = robot
         self.memory = memory
-        self.labeler = labeler if labeler is not None else world.describe_id
         self.unknown_is_free = unknown_is_free
         self.max_replans = max_replans
-        self._bumper = None
         self._been = np.zeros(memory.image.shape, dtype=bool)
         self._bumped = np.zeros(memory.image.shape, dtype=bool)
         self.bumps: list[tuple[float, float]] = []
-        self.mark_been(*world.robot.pose[:2])
+        self.mark_been(*robot.pose[:2])
 
     def mark_been(self, x: float, y: float, radius: float = BASE_RADIUS + 0.15) -> None:
         """Cells under the robot's body are known free: it has stood there."""
@@ -87,44 +87,27 @@ class Navigator:
             grown |= self._bumped
         return grown
 
-    def mark_bump(self, x: float, y: float, radius: float = 0.6) -> None:
-        """The bumper stopped the robot at (x, y): the map was wrong there.
+    def mark_bump(self, contact) -> None:
+        """The bumper touched something at ``contact.point``: the map was wrong there.
 
-        The contact ring tells where its body cannot go within `radius` of the robot;
-        those cells stay blocked for planning (the robot's feedback of collisions).
+        Only the touched spot is marked (a disc of `CONTACT_BLOCK_RADIUS`); the cells stay
+        blocked for planning.
         """
-        grid = self._contact_grid()
         frame = self.frame()
-        rx, ry, _ = self.world.robot.pose
-        r0, c0 = frame.to_cell(rx, ry)
-        k = int(math.ceil(radius / frame.resolution))
-        rs, cs = slice(max(r0 - k, 0), min(r0 + k + 1, frame.shape[0])), slice(max(c0 - k, 0), min(c0 + k + 1, frame.shape[1]))
-        self._bumped[rs, cs] |= grid[rs, cs]
+        x, y = contact.point
+        r0, c0 = frame.to_cell(x, y)
+        k = int(math.ceil(CONTACT_BLOCK_RADIUS / frame.resolution))
+        rows, cols = np.ogrid[-k:k + 1, -k:k + 1]
+        disc = rows ** 2 + cols ** 2 <= k ** 2
+        rs = slice(max(r0 - k, 0), min(r0 + k + 1, frame.shape[0]))
+        cs = slice(max(c0 - k, 0), min(c0 + k + 1, frame.shape[1]))
+        if rs.start >= rs.stop or cs.start >= cs.stop:
+            return
+        self._bumped[rs, cs] |= disc[rs.start - (r0 - k):rs.stop - (r0 - k), cs.start - (c0 - k):cs.stop - (c0 - k)]
         self.bumps.append((float(x), float(y)))
 
-    def _contact_grid(self) -> np.ndarray:
-        """The simulator's contact sensor in the map's frame: where the robot's body would touch something."""
-        if self._bumper is None:
-            f = self.frame()
-            occ = self.world.occupancy(f.resolution, bounds=((f.x0, f.x0 + f.shape[1] * f.resolution),
-                                                             (f.y0, f.y0 + f.shape[0] * f.resolution)))
-            self._bumper = inflate(occ, BASE_RADIUS - 0.1, f.resolution)
-        return self._bumper
-
-    def bumper(self):
-        """``free(x, y)``: is the robot's body free of contact at (x, y)?"""
-        grid = self._contact_grid()
-        frame = self.frame()
-
-        def free(x, y):
-            r, c = frame.to_cell(x, y)
-            return frame.inside(r, c) and not grid[r, c]
-
-        return free
-
     def reset_bumper(self) -> None:
-        """Forget the cached contact grid (after objects moved)."""
-        self._bumper = None
+        """Kept for callers: the bumper has no cached state any more (contacts are events)."""
 
     # ------------------------------------------------------------------ standing poses
     def standing_pose(self, name: str, reach: float = 0.55, blocked: np.ndarray | None = None, avoid=None):
@@ -164,7 +147,7 @@ class Navigator:
             cand &= np.hypot(xs - avoid[0], ys - avoid[1]) > avoid[2]
         if not cand.any():
             return f"no free spot within reach of {name}"
-        rx, ry, _ = self.world.robot.pose
+        rx, ry, _ = self.robot.pose
         start = frame.to_cell(rx, ry)
         if not frame.inside(*start):
             return "the robot is outside the map"
@@ -194,32 +177,29 @@ class Navigator:
         total = 0.0
         for attempt in range(self.max_replans + 1):
             blocked = self.blocked()
-            rx, ry, _ = self.world.robot.pose
+            rx, ry, _ = self.robot.pose
             path = plan_path(blocked, self.frame(), (rx, ry), (x, y))
             if path is None:
                 return NavResult(False, f"unreachable: no path on the map to ({x:.2f}, {y:.2f})", total,
-                                 self.world.robot.pose, attempt)
-            start = self.world.robot.pose
-            touch = self.bumper()
-
-            def free(px, py, sx=start[0], sy=start[1]):
-                # leaving the spot it stands on is always allowed (a chair may have been put back beside it)
-                return math.hypot(px - sx, py - sy) < 0.3 or touch(px, py)
-
-            res = self.world.robot.drive_path(path, final_yaw=yaw, is_free=free)
+                                 self.robot.pose, attempt)
+            start = self.robot.pose
+            # leaving the spot it stands on is always allowed (a chair may have been put back beside it)
+            res = self.robot.drive(path, final_yaw=yaw, free_near_start=0.3)
             total += res.data.get("length_m", 0.0)
             self._mark_path(start, path, res)
             if res.ok:
-                return NavResult(True, "", total, self.world.robot.pose, attempt)
-            self.mark_bump(*res.data["blocked_at"])
+                return NavResult(True, "", total, self.robot.pose, attempt)
+            if "contact" not in res.data:
+                return NavResult(False, res.reason, total, self.robot.pose, attempt)
+            self.mark_bump(res.data["contact"])
             if look is not None:
                 look()
         return NavResult(False, f"unreachable: blocked {self.max_replans + 1} times on the way to ({x:.2f}, {y:.2f})",
-                         total, self.world.robot.pose, self.max_replans)
+                         total, self.robot.pose, self.max_replans)
 
     def _mark_path(self, start, path, res) -> None:
         pts = [start[:2]] + list(path)
-        end = self.world.robot.pose[:2]
+        end = self.robot.pose[:2]
         for a, b in zip(pts[:-1], pts[1:]):
             n = max(1, int(math.dist(a, b) / 0.2))
             for k in range(n + 1):
@@ -238,7 +218,7 @@ class Navigator:
             pose = (self.standing_pose(name, reach, avoid=avoid) if footprint is None
                     else self.standing_pose_at(footprint, name, reach, avoid=avoid))
             if isinstance(pose, str):
-                return NavResult(False, pose, total, self.world.robot.pose, attempt, {"target": name})
+                return NavResult(False, pose, total, self.robot.pose, attempt, {"target": name})
             x, y, yaw, _ = pose
             saved, self.max_replans = self.max_replans, 0
             try:

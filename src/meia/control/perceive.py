@@ -14,16 +14,17 @@ HEAD_PITCHES = (0.25, 0.55, 0.0, 0.85)
 """Neck pitches (radians, down is positive) tried in turn when looking for something."""
 
 
-def head_look(world, memory, pitch: float | None = None, yaw: float = 0.0):
-    """One head-camera image (optionally with the head pitched/yawed), fed into memory."""
-    robot = world.robot
+def head_look(robot, memory, pitch: float | None = None, yaw: float = 0.0):
+    """One head-camera image (optionally with the head pitched/yawed), fed into memory.
+
+    `robot` is the `RobotIO`."""
     before = robot.joint_positions()
     if pitch is not None:
-        robot.set_joint_positions({"neck_pitch": pitch, "neck_yaw": yaw})
+        robot.set_joints({"neck_pitch": pitch, "neck_yaw": yaw})
     obs = robot.observe("head")
-    memory.update(obs, world.describe_id)
+    memory.update(obs, robot.label)
     if pitch is not None:
-        robot.set_joint_positions({"neck_pitch": before["neck_pitch"], "neck_yaw": before["neck_yaw"]})
+        robot.set_joints({"neck_pitch": before["neck_pitch"], "neck_yaw": before["neck_yaw"]})
     return obs
 
 
@@ -38,7 +39,7 @@ def object_points(obs, object_id: int, min_pixels: int = 6) -> np.ndarray | None
     return pixel_to_world(i.astype(float), j.astype(float), obs.depth[j, i].astype(float), obs)
 
 
-def locate(world, memory, name: str, pitches=HEAD_PITCHES, yaws=(0.0, 0.5, -0.5), min_pixels: int = 6):
+def locate(robot, memory, name: str, pitches=HEAD_PITCHES, yaws=(0.0, 0.5, -0.5), min_pixels: int = 6):
     """Find object `name` with the head camera (trying several head poses).
 
     Returns ``(points, obs)`` with the object's world points in the first view that shows
@@ -48,8 +49,8 @@ def locate(world, memory, name: str, pitches=HEAD_PITCHES, yaws=(0.0, 0.5, -0.5)
     entry = memory.language.find(name)
     for yaw in yaws:
         for pitch in pitches:
-            obs = head_look(world, memory, pitch, yaw)
-            oid = entry.id if entry is not None else _id_in_view(world, obs, name)
+            obs = head_look(robot, memory, pitch, yaw)
+            oid = entry.id if entry is not None else _id_in_view(robot, obs, name)
             if oid is None:
                 entry = memory.language.find(name)
                 oid = entry.id if entry is not None else None
@@ -61,25 +62,43 @@ def locate(world, memory, name: str, pitches=HEAD_PITCHES, yaws=(0.0, 0.5, -0.5)
     return None, None
 
 
-def _id_in_view(world, obs, name: str):
+def _id_in_view(robot, obs, name: str):
     for oid in np.unique(obs.segmentation):
-        lab = world.describe_id(int(oid))
+        lab = robot.label(int(oid))
         if lab is not None and lab[0] == name:
             return int(oid)
     return None
 
 
-def visible_names(world, memory, prefix: tuple[str, ...], pitches=HEAD_PITCHES, yaws=(0.0, 0.6, -0.6)) -> dict[str, np.ndarray]:
+def visible_names(robot, memory, prefix: tuple[str, ...], pitches=HEAD_PITCHES, yaws=(0.0, 0.6, -0.6)) -> dict[str, np.ndarray]:
     """Objects whose names start with one of `prefix` (e.g. ``("dirt_",)``) seen from here, with their points."""
     found: dict[str, np.ndarray] = {}
     for yaw in yaws:
         for pitch in pitches:
-            obs = head_look(world, memory, pitch, yaw)
-            for oid in np.unique(obs.segmentation):
-                lab = world.describe_id(int(oid))
-                if lab is None or not lab[0].startswith(prefix) or lab[0] in found:
-                    continue
-                pts = object_points(obs, int(oid), min_pixels=3)
-                if pts is not None:
-                    found[lab[0]] = pts
+            obs = head_look(robot, memory, pitch, yaw)
+            for name, pts in seen_with_prefix(robot, obs, prefix).items():
+                found.setdefault(name, pts)
+    return found
+
+
+def labels_in_view(robot, obs) -> dict[str, int]:
+    """``{name: segmentation id}`` of every labelled object in a head image."""
+    out = {}
+    if obs is None or obs.segmentation is None:
+        return out
+    for oid in np.unique(obs.segmentation):
+        lab = robot.label(int(oid))
+        if lab is not None:
+            out[lab[0]] = int(oid)
+    return out
+
+
+def seen_with_prefix(robot, obs, prefix: tuple[str, ...], min_pixels: int = 3) -> dict[str, np.ndarray]:
+    """Objects of one head image whose names start with `prefix`, with their world points."""
+    found = {}
+    for name, oid in labels_in_view(robot, obs).items():
+        if name.startswith(prefix):
+            pts = object_points(obs, oid, min_pixels)
+            if pts is not None:
+                found[name] = pts
     return found

@@ -1,11 +1,11 @@
 """The paper's skills, executed in the PyBullet cafe (DESIGN section 3).
 
-Each skill checks what it needs in the world as the robot perceives it (is it next to
-the station? is its hand empty?), acts through the robot's body (navigation, IK reach,
-grasp/suction constraints, button presses) and returns a `SkillResult` with a reason
-when it fails. Targets are found through MEM and the head camera, never through the
-simulator's poses; the simulator only answers physical contact (a pressed button, a
-towel over dirt).
+Each skill checks what it needs as the robot perceives it (is it next to the station? is
+its hand empty?), acts through the robot's body (`RobotIO`: navigation, IK reach,
+grasp/suction, presses) and returns a `SkillResult` with a reason when it fails. Targets
+are found through MEM and the head camera, never through the simulator's poses; the
+simulator only answers physical contact (a pressed button, a towel over dirt). A skill
+reports success only when the robot sees its effect (the item on the table, the mess gone).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 
 from meia.control.explore import look
 from meia.control.navigation import Navigator
-from meia.control.perceive import head_look, locate, visible_names
+from meia.control.perceive import HEAD_PITCHES, head_look, labels_in_view, locate, object_points, seen_with_prefix, visible_names
 
 AT_DISTANCE = 1.0
 """A skill that needs the robot "at" X accepts it within this many metres of X's footprint."""
@@ -30,6 +30,11 @@ PRODUCERS = {
 }
 TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
 CHAIR_YAWS = (0.0, 0.7, -0.7, 1.4, -1.4)
+NEAR_TABLE_M = 1.8
+"""A mess within this distance of a table's centre is that table's mess (as the goal checks count it)."""
+TOWEL_SPACING = 0.04
+MOP_SPACING = 0.08
+"""Stroke spacing (metres) of the towel and the mop: narrower than the tool, so that the strokes overlap."""
 AC_BUTTONS = {"power": "ac_button_power", "cooler": "ac_button_temp_down", "warmer": "ac_button_temp_up"}
 
 
@@ -48,18 +53,19 @@ class SkillRunner:
     """Runs one skill call at a time against a world and its memory.
 
     Args:
-        world, memory: the cafe and the robot's `MultimodalMemory`.
+        robot, memory: the robot (`RobotIO`) and its `MultimodalMemory`.
         ac_guide: ``ac_guide(action, obs, buttons, display_id, panel_id) -> [button names]``
             chooses the AC panel buttons to press from the panel image (the VLM role); the
             default picks by the buttons' functions and the display state read from the image.
     """
 
-    def __init__(self, world, memory, ac_guide=None):
-        self.world = world
+    def __init__(self, robot, memory, ac_guide=None):
+        self.robot = robot
         self.memory = memory
-        self.nav = Navigator(world, memory)
+        self.nav = Navigator(robot, memory)
         self.ac_guide = ac_guide or default_ac_guide
         self.took_from: dict[str, np.ndarray] = {}
+        self.hangs_below = 0.0  # how far the held thing reaches below the palm, seen when it was grasped
         self.holding: str | None = None  # name of the held object
         self.held_item: str | None = None  # its kind: coffee / water / milk / bread / towel / mop
 
@@ -68,7 +74,7 @@ class SkillRunner:
         e = self.memory.language.find(name)
         if e is None:
             return None
-        x, y, _ = self.world.robot.pose
+        x, y, _ = self.robot.pose
         hx, hy = max(e.size[0] / 2, 0.05), max(e.size[1] / 2, 0.05)
         dx = max(abs(x - e.position[0]) - hx, 0.0)
         dy = max(abs(y - e.position[1]) - hy, 0.0)
@@ -83,18 +89,18 @@ class SkillRunner:
         return None
 
     def _hand_empty(self, skill: str) -> SkillResult | None:
-        if self.world.robot.grip is not None:
-            return SkillResult(skill, False, f"hand full: holding {self.world.robot.grip.name}")
+        if self.robot.grip is not None:
+            return SkillResult(skill, False, f"hand full: holding {self.robot.grip.name}")
         return None
 
     def _rest(self) -> None:
-        r = self.world.robot
-        r.set_joint_positions({n: 0.0 for n in r.joint_names if n.split("_", 1)[0] in ("left", "right")
-                               or n.startswith("waist")} | r.rest_arms())
+        r = self.robot
+        r.set_joints({n: 0.0 for n in r.joint_names if n.split("_", 1)[0] in ("left", "right")
+                      or n.startswith("waist")} | r.rest_arms())
 
     def _arms_for(self, point) -> tuple[str, str]:
         """Both arms, the one on the point's side of the robot first."""
-        x, y, yaw = self.world.robot.pose
+        x, y, yaw = self.robot.pose
         side = -math.sin(yaw) * (point[0] - x) + math.cos(yaw) * (point[1] - y)  # > 0: to the left
         return ("left", "right") if side > 0 else ("right", "left")
 
@@ -102,41 +108,47 @@ class SkillRunner:
         """Reach `point` with the better-placed arm (or the given ones); returns (result, arm)."""
         res, arm = None, None
         for arm in arms or self._arms_for(point):
-            res = self.world.robot.reach(point, arm=arm)
+            res = self.robot.reach(point, arm=arm)
             if res.ok:
                 break
         return res, arm
 
     def _reach_and_grasp(self, skill: str, name: str, at_top: bool = False, mode: str = "grasp") -> SkillResult:
         """Grasp `name` where the head camera sees it: its centre, or near its top (a mop's handle)."""
-        pts, _ = locate(self.world, self.memory, name)
+        pts, _ = locate(self.robot, self.memory, name)
         if pts is None:
             return SkillResult(skill, False, f"cannot see {name}")
         target = pts[np.argmax(pts[:, 2])] - np.array([0.0, 0.0, 0.05]) if at_top else (pts.min(axis=0) + pts.max(axis=0)) / 2
         res, arm = self._reach(target)
         if not res.ok:
             return SkillResult(skill, False, res.reason)
-        g = self.world.robot.grasp(name, arm=arm, mode=mode)
+        g = self.robot.grasp(name, arm=arm, mode=mode)
         if not g.ok:
             return SkillResult(skill, False, g.reason)
+        self.hangs_below = float(self.robot.palm_position(arm)[2] - pts[:, 2].min())
         self.took_from[name] = target
         self.holding = name
         return SkillResult(skill, True, "", {"grasp_point": target.tolist()})
 
-    def _press(self, skill: str, name: str, points: np.ndarray | None = None) -> SkillResult:
+    def _press(self, skill: str, name: str, points: np.ndarray | None = None, part: str = "middle") -> SkillResult:
+        """Push `name` where the head camera sees it (`part`: its ``upper`` or ``lower`` half, or the middle)."""
         if points is None:
-            points, _ = locate(self.world, self.memory, name)
+            points, _ = locate(self.robot, self.memory, name)
         if points is None:
             return SkillResult(skill, False, f"cannot see {name}")
         target = np.median(points, axis=0)
-        res, arm = self._reach(target)
+        if part != "middle":
+            z = points[:, 2]
+            target[2] = np.percentile(z, 80 if part == "upper" else 20)
+        res = self.robot.press(target)
+        self._rest()
         if not res.ok:
             return SkillResult(skill, False, res.reason)
-        err = float(np.linalg.norm(self.world.robot.palm_position(arm) - target))
-        self._rest()
-        if err > 0.03:
-            return SkillResult(skill, False, f"missed {name} by {err:.3f} m")
-        return SkillResult(skill, True, "", {"pressed": name, "error_m": err})
+        if res.data["error_m"] > 0.03:
+            return SkillResult(skill, False, f"missed {name} by {res.data['error_m']:.3f} m")
+        if not res.data["clicked"]:
+            return SkillResult(skill, False, f"pressed {name} but nothing gave way")
+        return SkillResult(skill, True, "", {"pressed": name, "error_m": res.data["error_m"]})
 
     # ------------------------------------------------------------------ dispatch
     def run(self, skill: str, args: dict) -> SkillResult:
@@ -153,9 +165,9 @@ class SkillRunner:
     def _skill_move_to(self, target: str) -> SkillResult:
         if self.memory.language.find(target) is None:
             return SkillResult("move_to", False, f"{target} is not in memory")
-        res = self.nav.move_to(target, look=lambda: look(self.world, self.memory, cameras=("head", "waist")))
+        res = self.nav.move_to(target, look=lambda: look(self.robot, self.memory, cameras=("head", "waist")))
         if res.ok:
-            head_look(self.world, self.memory)
+            head_look(self.robot, self.memory)
         return SkillResult("move_to", res.ok, res.reason, {"length_m": res.length_m, "pose": res.pose})
 
     def _produce(self, skill: str, station: str, item: str) -> SkillResult:
@@ -165,12 +177,29 @@ class SkillRunner:
         pressed = self._press(skill, station)  # operate the machine / open the cabinet
         if not pressed.ok:
             return SkillResult(skill, False, f"cannot operate {station}: {pressed.reason}")
-        name = self.world.devices.dispense(station)
+        name = self._new_item_at(station, item)
+        if name is None:
+            return SkillResult(skill, False, f"no {item} seen at the {station} after operating it")
         got = self._reach_and_grasp(skill, name)
         if not got.ok:
             return got
         self.held_item = item
         return SkillResult(skill, True, "", {"item": name})
+
+    def _new_item_at(self, station: str, item: str, radius: float = 0.9) -> str | None:
+        """The `item` the station just made: one labelled ``<item>_k`` seen next to the station."""
+        e = self.memory.language.find(station)
+        if e is None:
+            return None
+        best, best_d = None, radius
+        for pitch in HEAD_PITCHES:
+            for name, pts in seen_with_prefix(self.robot, head_look(self.robot, self.memory, pitch), (f"{item}_",)).items():
+                d = math.hypot(pts[:, 0].mean() - e.position[0], pts[:, 1].mean() - e.position[1])
+                if d < best_d:
+                    best, best_d = name, d
+            if best is not None:
+                return best
+        return best
 
     def _take_tool(self, skill: str, station: str, tool: str) -> SkillResult:
         fail = self._at(station, skill) or self._hand_empty(skill)
@@ -182,42 +211,40 @@ class SkillRunner:
         return got
 
     def _skill_put_back(self) -> SkillResult:
-        grip = self.world.robot.grip
-        if grip is None or grip.name not in ("towel", "mop"):
+        grip = self.robot.grip
+        if grip is None or self.held_item not in ("towel", "mop"):
             return SkillResult("put_back", False, "not holding a tool")
-        station = "towel_rack" if grip.name == "towel" else "mop_station"
+        station = "towel_rack" if self.held_item == "towel" else "mop_station"
         fail = self._at(station, "put_back")
         if fail:
             return fail
-        res = self.world.robot.reach(self.took_from[grip.name], arm=grip.arm)
+        res = self.robot.reach(self.took_from[grip.name], arm=grip.arm)
         if not res.ok:
             return SkillResult("put_back", False, res.reason)
-        name = grip.name
-        self.world.robot.release(settle_steps=0)
-        self.world.make_static(name)
+        hung = self.robot.hang_up()
+        if not hung.ok:
+            return SkillResult("put_back", False, hung.reason)
         self._rest()
         self.holding = self.held_item = None
-        return SkillResult("put_back", True, "", {"tool": name})
+        return SkillResult("put_back", True, "", {"tool": grip.name})
 
     def _skill_place(self, target: str) -> SkillResult:
         fail = self._at(target, "place")
         if fail:
             return fail
-        grip = self.world.robot.grip
+        grip = self.robot.grip
         if grip is None or self.held_item not in PRODUCERS_ITEMS:
             return SkillResult("place", False, "not holding an item to serve")
-        pts, obs = locate(self.world, self.memory, target)
+        pts, obs = locate(self.robot, self.memory, target)
         if pts is None:
             return SkillResult("place", False, f"cannot see {target}")
         top = float(np.percentile(pts[:, 2], 95))
         e = self.memory.language.find(target)
         clutter = _things_on(obs, e, top)  # cups, plates, served items: do not set the item on them
-        lo, _ = self.world.aabb(grip.name)
-        below = self.world.robot.palm_position(grip.arm)[2] - lo[2]  # how far the item hangs below the palm
         res, target_pt = None, None
         for p in self._free_spots(e, clutter)[:40]:
-            target_pt = np.array([p[0], p[1], top + below + 0.03])
-            res = self.world.robot.reach(target_pt, arm=grip.arm)
+            target_pt = np.array([p[0], p[1], top + self.hangs_below + 0.03])
+            res = self.robot.reach(target_pt, arm=grip.arm)
             if res.ok:
                 break
         if res is None:
@@ -225,50 +252,79 @@ class SkillRunner:
         if not res.ok:
             return SkillResult("place", False, res.reason)
         name = grip.name
-        self.world.robot.release()
+        self.robot.release()
         self._rest()
         self.holding = self.held_item = None
-        return SkillResult("place", True, "", {"item": name, "at": target_pt.tolist()})
+        where = self._seen_on_table(name, e, top)
+        if where is None:
+            return SkillResult("place", False, f"after letting go, {name} is not seen on {target}")
+        return SkillResult("place", True, "", {"item": name, "at": where})
 
-    def _clean(self, skill: str, target: str, tool: str, prefixes: tuple, height_above: float) -> SkillResult:
+    def _seen_on_table(self, name: str, e, top: float):
+        """Where `name` is seen resting on the table of entry `e` (its top at `top`), or None."""
+        pts, _ = locate(self.robot, self.memory, name)
+        if pts is None:
+            return None
+        c = (pts.min(axis=0) + pts.max(axis=0)) / 2
+        on = (abs(c[0] - e.position[0]) <= e.size[0] / 2 + 0.02 and abs(c[1] - e.position[1]) <= e.size[1] / 2 + 0.02
+              and top - 0.04 <= pts[:, 2].min() <= top + 0.08)
+        return c.tolist() if on else None
+
+    def _clean(self, skill: str, target: str, tool: str, prefixes: tuple, spacing: float) -> SkillResult:
+        """Stroke the held tool over every mess seen at `target` until none is seen any more."""
         fail = self._at(target, skill)
         if fail:
             return fail
-        grip = self.world.robot.grip
-        if grip is None or grip.name != tool:
+        grip = self.robot.grip
+        if grip is None or self.held_item != tool:
             return SkillResult(skill, False, f"not holding {tool}")
         e = self.memory.language.find(target)
         near = self._mess_near(e, prefixes)
         if not near:  # look from the other side of the table before giving up
-            x, y, _ = self.world.robot.pose
+            x, y, _ = self.robot.pose
             far = 0.8 * (e.size[0] + e.size[1]) + 0.5  # stand on the far side of the table
             if self.nav.move_to(target, avoid=(x, y, far)).ok:
                 near = self._mess_near(e, prefixes)
         if not near:  # looked from both sides and saw no mess: it is clean already (the report was wrong)
             return SkillResult(skill, True, "", {"removed": [], "note": f"no mess seen at {target}"})
-        removed = []
+        removed, left = [], []
         for name, pts in near.items():
-            if name in removed or name not in self.world.objects:
-                continue
-            centre = pts.mean(axis=0)
-            if _distance(self.world.robot.pose, pts) > 0.6:
-                for reach in (0.3, 0.45, 0.6):  # as close as the room allows
-                    res = self.nav.move_to(name, reach=reach, footprint=footprint(pts))
-                    if res.ok:
+            gone = False
+            for attempt in range(2):  # a second pass from another standing spot
+                if attempt or _distance(self.robot.pose, pts) > 0.6:
+                    res = None
+                    avoid = (*self.robot.pose[:2], 0.3) if attempt else None
+                    for reach in (0.3, 0.45, 0.6):  # as close as the room allows
+                        res = self.nav.move_to(name, reach=reach, footprint=footprint(pts), avoid=avoid)
+                        if res.ok:
+                            break
+                    if not res.ok:
                         break
-                if not res.ok:
-                    return SkillResult(skill, False, f"cannot get close to {name}: {res.reason}")
-            lo, _ = self.world.aabb(tool)
-            below = self.world.robot.palm_position(grip.arm)[2] - lo[2]
-            for dx, dy in ((0, 0), (0.08, 0.06), (-0.08, -0.06), (0.08, -0.06), (-0.08, 0.06)):
-                pt = np.array([centre[0] + dx, centre[1] + dy, pts[:, 2].max() + below + height_above])
-                if self.world.robot.reach(pt, arm=grip.arm).ok:
-                    removed += self.world.clean_contact(tool, kinds=("dirt",) if tool == "towel" else ("spill", "garbage"))
-            self._rest()
-        self.nav.reset_bumper()
-        if not removed:
-            return SkillResult(skill, False, f"could not reach the mess at {target} with the {tool}")
+                self._strokes(pts, grip.arm, spacing)
+                self._rest()
+                seen = self._mess_near(e, (name,))
+                if name not in seen:  # looked where it was and it is gone: memory forgets it
+                    self.memory.language.forget(name)
+                    gone = True
+                    break
+                pts = seen[name]
+            (removed if gone else left).append(name)
+        if left:
+            return SkillResult(skill, False, f"still seen at {target} after cleaning: {', '.join(left)}", {"removed": removed})
         return SkillResult(skill, True, "", {"removed": removed})
+
+    def _strokes(self, pts: np.ndarray, arm: str, spacing: float) -> int:
+        """Sweep the held tool over the seen extent of a mess, row by row; returns strokes made."""
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        z = float(pts[:, 2].max()) + self.hangs_below
+        xs = np.arange(lo[0], hi[0] + spacing / 2, spacing) if hi[0] - lo[0] > spacing else np.array([(lo[0] + hi[0]) / 2])
+        ys = np.arange(lo[1], hi[1] + spacing / 2, spacing) if hi[1] - lo[1] > spacing else np.array([(lo[1] + hi[1]) / 2])
+        made = 0
+        for k, y in enumerate(ys):
+            for x in (xs if k % 2 == 0 else xs[::-1]):
+                if self.robot.reach(np.array([x, y, z]), arm=arm).ok:
+                    made += 1
+        return made
 
     def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.13, clearance: float = 0.12) -> list:
         """Points of the remembered table top, nearest the robot first, clear of what stands on it
@@ -277,7 +333,7 @@ class SkillRunner:
         xs = np.linspace(e.position[0] - hx, e.position[0] + hx, max(2, int(2 * hx / 0.04) + 1))
         ys = np.linspace(e.position[1] - hy, e.position[1] + hy, max(2, int(2 * hy / 0.04) + 1))
         grid = np.array([(x, y) for x in xs for y in ys])
-        rx, ry, _ = self.world.robot.pose
+        rx, ry, _ = self.robot.pose
         near = np.hypot(grid[:, 0] - rx, grid[:, 1] - ry)
         if not len(clutter):
             return list(grid[np.argsort(near)])
@@ -288,52 +344,50 @@ class SkillRunner:
         return list(grid[np.argsort(-d + 0.25 * near)])  # a crowded table: the least crowded spots within reach
 
     def _mess_near(self, entry, prefixes) -> dict:
-        seen = visible_names(self.world, self.memory, prefixes)
+        seen = visible_names(self.robot, self.memory, prefixes)
         return {n: p for n, p in seen.items()
-                if math.hypot(p[:, 0].mean() - entry.position[0], p[:, 1].mean() - entry.position[1]) < 2.0}
+                if math.hypot(p[:, 0].mean() - entry.position[0], p[:, 1].mean() - entry.position[1]) < NEAR_TABLE_M}
 
     def _skill_wipe_table(self, target: str) -> SkillResult:
-        return self._clean("wipe_table", target, "towel", ("dirt_",), 0.0)
+        return self._clean("wipe_table", target, "towel", ("dirt_",), TOWEL_SPACING)
 
     def _skill_mop_floor(self, target: str) -> SkillResult:
-        return self._clean("mop_floor", target, "mop", ("spill_", "garbage_"), 0.0)
+        return self._clean("mop_floor", target, "mop", ("spill_", "garbage_"), MOP_SPACING)
 
     def _skill_control_ac(self, action: str) -> SkillResult:
         fail = self._at("ac_panel", "control_ac")
         if fail:
             return fail
-        obs = head_look(self.world, self.memory)
-        buttons = {n: self.world.objects[n].id for n in self.world.objects if n.startswith("ac_button_")}
-        presses = self.ac_guide(action, obs, buttons, self.world.objects["ac_display"].id, self.world.objects["ac_panel"].id)
+        obs = head_look(self.robot, self.memory)
+        ids = labels_in_view(self.robot, obs)
+        buttons = {n: i for n, i in ids.items() if n.startswith("ac_button_")}
+        if "ac_display" not in ids or not buttons:
+            return SkillResult("control_ac", False, "cannot see the AC panel's display and buttons")
+        presses = self.ac_guide(action, obs, buttons, ids["ac_display"], ids.get("ac_panel"))
         done = []
         for button in presses:
-            from meia.control.perceive import object_points
-
             pts = object_points(obs, buttons[button]) if button in buttons else None
             res = self._press("control_ac", button, pts)
             if not res.ok:
                 return res
-            self.world.devices.press(button)
             done.append(button)
-            obs = head_look(self.world, self.memory)
-        return SkillResult("control_ac", True, "", {"pressed": done, "ac": self.world.devices.ac.as_dict()})
+            obs = head_look(self.robot, self.memory)
+        return SkillResult("control_ac", True, "", {"pressed": done})
 
-    def _switch(self, skill: str, station: str, apply) -> SkillResult:
+    def _switch(self, skill: str, station: str, part: str) -> SkillResult:
         fail = self._at(station, skill)
         if fail:
             return fail
-        res = self._press(skill, station)
+        res = self._press(skill, station, part=part)
         if not res.ok:
             return res
-        apply()
-        self.nav.reset_bumper()
         return SkillResult(skill, True, "", res.data)
 
     def _skill_control_curtains(self, state: str) -> SkillResult:
-        return self._switch("control_curtains", "curtains", lambda: self.world.devices.set_curtains(state))
+        return self._switch("control_curtains", "curtains", "upper" if state == "open" else "lower")
 
     def _skill_control_lights(self, state: str) -> SkillResult:
-        return self._switch("control_lights", "light_switch", lambda: self.world.devices.set_lights(state))
+        return self._switch("control_lights", "light_switch", "upper" if state == "on" else "lower")
 
     def _skill_straighten_chair(self, target: str) -> SkillResult:
         fail = self._at(target, "straighten_chair") or self._hand_empty("straighten_chair")
@@ -359,20 +413,20 @@ class SkillRunner:
 
     def _find_turning(self, name: str):
         """Look for `name` with the head, turning the base round if it is not in front."""
-        x, y, yaw = self.world.robot.pose
+        x, y, yaw = self.robot.pose
         for turn in (0.0, math.pi / 2, -math.pi / 2, math.pi):
-            self.world.robot.set_base_pose(x, y, yaw + turn)
+            self.robot.set_base_pose(x, y, yaw + turn)
             pts, _ = locate(self.world, self.memory, name, yaws=CHAIR_YAWS)
             if pts is not None:
                 return pts
-        self.world.robot.set_base_pose(x, y, yaw)
+        self.robot.set_base_pose(x, y, yaw)
         return None
 
     def _push_chair(self, chair: str, pts: np.ndarray):
         """Put a hand on the chair where it is seen now, walking up to it if it is out of reach."""
         res = None
         for attempt in range(3):
-            rx, ry, _ = self.world.robot.pose
+            rx, ry, _ = self.robot.pose
             order = np.argsort(np.hypot(pts[:, 0] - rx, pts[:, 1] - ry))
             for k in order[:: max(1, len(order) // 40)][:6]:  # the nearest parts of the chair first
                 grip = np.array([pts[k, 0], pts[k, 1], float(np.clip(pts[k, 2], 0.5, 0.95))])
@@ -391,14 +445,14 @@ class SkillRunner:
                 self.nav.go_to(float(spot[0]), float(spot[1]), math.atan2(c[1] - spot[1], c[0] - spot[0]))
             else:
                 self.nav.move_to(chair, reach=0.3, footprint=footprint(pts))
-            x, y, _ = self.world.robot.pose
-            self.world.robot.set_base_pose(x, y, math.atan2(c[1] - y, c[0] - x))  # face the chair
+            x, y, _ = self.robot.pose
+            self.robot.set_base_pose(x, y, math.atan2(c[1] - y, c[0] - x))  # face the chair
             seen, _ = locate(self.world, self.memory, chair, yaws=CHAIR_YAWS)
             pts = pts if seen is None else seen
         return res
 
     def _skill_say(self, text: str) -> SkillResult:
-        res = self.world.robot.say(text)
+        res = self.robot.say(text)
         return SkillResult("say", res.ok, res.reason)
 
 

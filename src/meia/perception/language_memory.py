@@ -173,6 +173,15 @@ class EnvironmentalLanguageMemory:
         """Entries of one category, sorted by id."""
         return [e for e in self.entries() if e.category == category]
 
+    def forget(self, name: str) -> bool:
+        """Drop the entry `name` (the robot looked where it was and it is gone); returns whether it was there."""
+        e = self.find(name)
+        if e is None:
+            return False
+        self._entries.pop(e.id, None)
+        self._surfaces.pop(e.id, None)
+        return True
+
     def clear(self) -> None:
         """Forget everything (single-round EQA empties memory before each question)."""
         self._entries.clear()

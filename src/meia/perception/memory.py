@@ -51,6 +51,9 @@ class MultimodalMemory:
         self.language = language if language is not None else EnvironmentalLanguageMemory()
         self._image = image
         self.update_ms: list[float] = []
+        from meia.perception.device_memory import DeviceMemory  # noqa: PLC0415
+
+        self.devices = DeviceMemory()
 
     @property
     def image(self):
@@ -83,6 +86,7 @@ class MultimodalMemory:
             self.image.update(o)
             if o.segmentation is not None and labeler is not None:
                 updated.update(self.language.update(o, labeler))
+            self.devices.update(o, labeler)
             self.update_ms.append((time.perf_counter() - t0) * 1000.0)
         return sorted(updated)
 
@@ -93,6 +97,7 @@ class MultimodalMemory:
     def clear(self) -> None:
         """Empty both memories (the single-round EQA setting)."""
         self.language.clear()
+        self.devices.clear()
         if self._image is not None:
             self._image.clear()
         self.update_ms = []

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from meia.domain import AC_SETUP_KEYS, MESS_SETUP_KEYS, ON_OFF, OPEN_CLOSED, SETUP_KEYS, TEMP_MAX, TEMP_MIN
 from meia.errors import BadInput
 from meia.sim import layout as L
 from meia.sim.client import BulletClient
@@ -23,7 +24,8 @@ from meia.sim.devices import ITEMS, Devices
 from meia.sim.ginger import Robot
 from meia.sim.types import NO_OBJECT
 
-SETUP_KEYS = ("dirty_tables", "spills_near", "garbage_near", "misplaced_chairs_at", "lights", "curtains", "ac")
+COVERAGE_TO_CLEAN = 0.9
+"""A mess is gone once the cleaning tool's strokes have passed over this share of its area."""
 
 
 @dataclass
@@ -56,7 +58,9 @@ class CafeWorld:
         self._by_id: list[WorldObject | None] = []
         self._body_lut = np.full(1, NO_OBJECT, dtype=np.int32)
         self.frames = 0
+        self.version = 0  # bumped whenever objects appear, vanish or are moved by the simulator
         self.held: str | None = None
+        self._robot_io = None
         specs, tables = L.build_layout(self.seed)
         self.tables = {t.name: t for t in tables}
         for s in specs:
@@ -85,6 +89,7 @@ class CafeWorld:
             lut[: len(self._body_lut)] = self._body_lut
             self._body_lut = lut
         self._body_lut[body + 1] = obj.id
+        self.version += 1
         return obj
 
     def spawn(self, name, category, parts, position, yaw=0.0, mass=0.2, kind="movable", **attrs) -> WorldObject:
@@ -116,6 +121,7 @@ class CafeWorld:
         self._body_lut[obj.body + 1] = NO_OBJECT
         self._by_id[obj.id] = None
         del self.objects[name]
+        self.version += 1
 
     def object(self, name: str) -> WorldObject:
         """The object called `name`; an unknown name is a `BadInput` with close matches."""
@@ -181,6 +187,115 @@ class CafeWorld:
                 removed.append(obj.name)
         return removed
 
+    def tool_stroke(self, tool: str, margin: float = 0.01) -> list[str]:
+        """One stroke of a held cleaning tool: mark the part of each mess it passes over.
+
+        A mess comes off only once the tool's footprint has covered ``COVERAGE_TO_CLEAN`` of
+        its area over all strokes (the towel takes dirt off a table, the mop spills and
+        garbage off the floor); the tool must touch it (its lowest point within 3 cm of the
+        mess's top). Returns the messes removed by this stroke.
+        """
+        kinds = ("dirt",) if tool == "towel" else ("spill", "garbage")
+        lo, hi = self.aabb(tool)
+        removed = []
+        for obj in [o for o in self.objects.values() if o.kind in kinds]:
+            olo, ohi = self.aabb(obj.name)
+            if lo[2] > ohi[2] + 0.03 or hi[2] < olo[2] - 0.03:
+                continue
+            if np.any(lo[:2] - margin > ohi[:2]) or np.any(hi[:2] + margin < olo[:2]):
+                continue
+            pts = obj.attrs.get("_area")
+            if pts is None:
+                pts = obj.attrs["_area"] = self._footprint_samples(obj)
+                obj.attrs["covered"] = np.zeros(len(pts), dtype=bool)
+            inside = np.all((pts >= lo[:2] - margin) & (pts <= hi[:2] + margin), axis=1)
+            obj.attrs["covered"] |= inside
+            if obj.attrs["covered"].mean() >= COVERAGE_TO_CLEAN:
+                self.remove_object(obj.name)
+                removed.append(obj.name)
+        return removed
+
+    def coverage(self, name: str) -> float:
+        """The share of a mess's area the cleaning tool has passed over (evaluation and tests)."""
+        obj = self.object(name)
+        covered = obj.attrs.get("covered")
+        return 0.0 if covered is None else float(covered.mean())
+
+    def _footprint_samples(self, obj: WorldObject, step: float = 0.02) -> np.ndarray:
+        """Floor-plane sample points (2 cm apart) of an object's shape at its current pose."""
+        pos, orn = self.client.getBasePositionAndOrientation(obj.body)
+        yaw = self.client.getEulerFromQuaternion(orn)[2]
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        out = []
+        for shape, (w, d, _h), (ox, oy, _oz), _ in obj.attrs["parts"]:
+            us, vs = np.meshgrid(np.arange(-w / 2 + step / 2, w / 2, step), np.arange(-d / 2 + step / 2, d / 2, step))
+            u, v = us.ravel(), vs.ravel()
+            if shape != "box":
+                keep = (u / (w / 2)) ** 2 + (v / (d / 2)) ** 2 <= 1.0
+                u, v = u[keep], v[keep]
+            u, v = u + ox, v + oy
+            out.append(np.stack([pos[0] + c * u - s_ * v, pos[1] + s_ * u + c * v], axis=1))
+        pts = np.concatenate(out) if out else np.zeros((0, 2))
+        return pts if len(pts) else np.array([[pos[0], pos[1]]])
+
+    PRESSABLE = ("ac_button_power", "ac_button_temp_up", "ac_button_temp_down", "ac_button_mode", "light_switch",
+                 "curtains", "coffee_machine", "kettle", "milk_station", "bread_cabinet")
+
+    def press_at(self, point, margin: float = 0.03) -> bool:
+        """The palm pushes at world `point`: the control there reacts. Returns whether anything clicked.
+
+        AC buttons act on the unit; the light switch is a rocker (its upper half on, lower half
+        off); the curtain control's upper half opens, its lower half closes; a dispenser's
+        front makes its item appear.
+        """
+        p = np.asarray(point, dtype=float)
+        best, best_key = None, None
+        for name in self.PRESSABLE:
+            if name not in self.objects:
+                continue
+            lo, hi = self.aabb(name)
+            gap = float(np.linalg.norm(p - np.clip(p, lo, hi)))
+            if gap > margin:
+                continue
+            key = (round(gap, 3), float(np.prod(hi - lo)))
+            if best_key is None or key < best_key:
+                best, best_key = (name, lo, hi), key
+        if best is None:
+            return False
+        name, lo, hi = best
+        upper = p[2] >= (lo[2] + hi[2]) / 2
+        if name.startswith("ac_button_"):
+            self.devices.press(name)
+        elif name == "light_switch":
+            self.devices.set_lights("on" if upper else "off")
+        elif name == "curtains":
+            self.devices.set_curtains("open" if upper else "closed")
+        else:
+            self.devices.dispense(name)
+        return True
+
+    def hang_tool(self, name: str):
+        """Can the held tool `name` be hung where it is? Only on its own hook (within 15 cm of it)."""
+        from meia.sim.ginger import ActionResult  # noqa: PLC0415
+
+        obj = self.object(name)
+        home = obj.attrs.get("home")
+        if obj.kind != "tool" or home is None:
+            return ActionResult(False, f"{name} is not a tool that hangs anywhere")
+        hook = np.asarray(self.objects[home].attrs["tool_at"], dtype=float)
+        d = float(np.linalg.norm(self.position(name)[:2] - hook[:2]))
+        if d > 0.15:
+            return ActionResult(False, f"no hook here: the {name}'s hook is {d:.2f} m away")
+        return ActionResult(True, "")
+
+    def robot_io(self):
+        """The robot's boundary (`meia.sim.robot_api.RobotIO`): what control and agents may use."""
+        if self._robot_io is None:
+            from meia.sim.robot_api import RobotIO  # noqa: PLC0415
+
+            self._robot_io = RobotIO(self)
+        return self._robot_io
+
     def step(self, n: int = 1) -> None:
         for _ in range(n):
             self.client.stepSimulation()
@@ -193,6 +308,7 @@ class CafeWorld:
 
     def close(self) -> None:
         self.robot.close()
+        self.devices.close()
         self.client.close()
 
     def __enter__(self):
@@ -231,15 +347,24 @@ class CafeWorld:
         for key in setup:
             if key not in SETUP_KEYS:
                 raise BadInput(f"unknown setup key {key!r}; allowed keys: {', '.join(SETUP_KEYS)}")
-        for key in ("dirty_tables", "spills_near", "garbage_near", "misplaced_chairs_at"):
+        for key in MESS_SETUP_KEYS:
             value = setup.get(key, [])
             if not isinstance(value, (list, tuple)):
                 raise BadInput(f"setup key {key!r} must be a list of table names, got {value!r}")
             for t in value:
                 self.check_table(t)
+        for key, allowed in (("lights", ON_OFF), ("curtains", OPEN_CLOSED)):
+            if key in setup and setup[key] not in allowed:
+                raise BadInput(f"bad setup {key} {setup[key]!r}; use {' or '.join(map(repr, allowed))}")
         ac = setup.get("ac", {})
-        if not isinstance(ac, dict) or set(ac) - {"power", "temperature", "mode"}:
-            raise BadInput(f"bad setup ac {ac!r}: expected {{'power': 'on|off', 'temperature': 16..30, 'mode': ...}}")
+        ac_keys = AC_SETUP_KEYS + ("mode",)
+        if not isinstance(ac, dict) or set(ac) - set(ac_keys):
+            raise BadInput(f"bad setup ac {ac!r}: expected an object with keys {', '.join(ac_keys)}")
+        if ac.get("power", "on") not in ON_OFF:
+            raise BadInput(f"bad setup ac power {ac['power']!r}; use 'on' or 'off'")
+        temp = ac.get("temperature")
+        if "temperature" in ac and (isinstance(temp, bool) or not isinstance(temp, int) or not TEMP_MIN <= temp <= TEMP_MAX):
+            raise BadInput(f"bad setup ac temperature {temp!r}; use a whole number of degrees in {TEMP_MIN}..{TEMP_MAX}")
         if "lights" in setup:
             self.devices.set_lights(setup["lights"])
         if "curtains" in setup:
@@ -299,6 +424,7 @@ class CafeWorld:
             self.client.resetBasePositionAndOrientation(
                 obj.body, [hx + 0.25, hy + away * 0.4, 0], [0, 0, math.sin((hyaw + 0.7) / 2), math.cos((hyaw + 0.7) / 2)])
             moved.append(obj.name)
+        self.version += 1
         return moved
 
     def chairs_of(self, table: str) -> list[str]:
@@ -308,6 +434,7 @@ class CafeWorld:
         obj = self.object(name)
         x, y, yaw = obj.attrs["home"]
         self.client.resetBasePositionAndOrientation(obj.body, [x, y, 0], [0, 0, math.sin(yaw / 2), math.cos(yaw / 2)])
+        self.version += 1
 
     def anomalies(self) -> list[dict]:
         return [{"name": o.name, "kind": o.kind, "table": o.table} for o in self.objects.values() if o.kind in ("dirt", "spill", "garbage")]

@@ -9,9 +9,10 @@ Description:
 
 Observation:
     ``{"rgb": head camera image (H, W, 3) uint8, "state": float32 vector}``: the state
-    vector is what the robot knows of itself and the devices (held item one-hot, lights,
-    curtains, AC power and temperature, standing at its last ``move_to`` target) plus one
-    flag per goal slot (met or not).
+    vector is what the robot perceives of itself and the devices (held item one-hot; lights,
+    curtains, AC power and temperature as last read off its images, 0.5 when never seen;
+    standing at its last ``move_to`` target) plus one flag per goal slot (met or not, the
+    task's reward signal from the simulator, as an RL environment gives it).
 
 Rewards:
     +1 for each goal newly met, -0.01 per step, -0.1 for a failed skill.
@@ -99,7 +100,7 @@ class CafeEnv(gym.Env):
             from meia.perception.memory import MultimodalMemory
 
             memory = MultimodalMemory()
-            Explorer(probe, memory).run()
+            Explorer(probe.robot_io(), memory).run()
         probe.close()
         self._base_memory = memory
         self.actions = action_table(self.tables)
@@ -129,7 +130,7 @@ class CafeEnv(gym.Env):
             self.setup, self.goals = sample_task(self.np_random, self.tables)
         self.world.set_up(self.setup)
         self.memory = copy.deepcopy(self._base_memory)
-        self.executor = Executor(self.world, self.memory)
+        self.executor = Executor(self.world.robot_io(), self.memory)
         self.steps = 0
         self._met = self._goal_status()
         return self._obs(), self._info(None)
@@ -161,22 +162,22 @@ class CafeEnv(gym.Env):
 
     # ------------------------------------------------------------------ helpers
     def _goal_status(self) -> list[bool]:
-        from meia.sim.goals import check_goals
+        from meia.eval.scoring import check_goals
 
         return [bool(m) for m in check_goals(self.world, self.goals)]
 
     def _obs(self):
         w, h = self.image_size
-        rgb = self.world.robot.observe("head", w, h).rgb
-        held = self.world.objects[self.world.held].attrs.get("item", self.world.held) if self.world.held else None
+        rgb = self.world.robot_io().observe("head", w, h).rgb
+        held = self.executor.runner.held_item
         vec = np.zeros(self.observation_space["state"].shape, dtype=np.float32)
         vec[HELD.index(held) if held in HELD else 0] = 1.0
         k = len(HELD)
-        d = self.world.devices
-        vec[k] = d.lights == "on"
-        vec[k + 1] = d.curtains == "closed"
-        vec[k + 2] = d.ac.power == "on"
-        vec[k + 3] = (d.ac.temperature - 16) / 14.0
+        d = self.memory.devices
+        vec[k] = 0.5 if d.lights is None else float(d.lights == "on")
+        vec[k + 1] = 0.5 if d.curtains is None else float(d.curtains == "closed")
+        vec[k + 2] = 0.5 if d.ac is None else float(d.ac.power == "on")
+        vec[k + 3] = 0.5 if d.ac is None or d.ac.temperature is None else (d.ac.temperature - 16) / 14.0
         dist = self.executor.runner.distance_to(self.executor.place)
         vec[k + 4] = float(dist is not None and dist <= AT_DISTANCE)  # standing at its last move_to target
         for i, m in enumerate(self._met[:MAX_GOALS]):
