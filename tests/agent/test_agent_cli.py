@@ -52,9 +52,10 @@ def test_run_one_instruction_prints_plan_steps_and_goals(saved_memory, tmp_path,
     stdout, stderr = capsys.readouterr()
     assert code == 0, stderr
     assert "model: builtin" in stdout and "move_to(target=coffee_machine)" in stdout
-    assert "goals met 2/2: success" in stdout
+    assert "goals the robot sees met: 2/2 (done" in stdout
+    assert "understood goals met in the simulator: 2/2" in stdout
     result = json.loads((out / "result.json").read_text())
-    assert result["success"] and result["model"] == "builtin"
+    assert result["believed_success"] and result["model"] == "builtin"
     assert result["goals"] == [{"predicate": "served", "item": "coffee", "target": "table_3"},
                                {"predicate": "lights", "state": "off"}]
     roles = [json.loads(line)["role"] for line in (out / "transcript.jsonl").read_text().splitlines()]
@@ -74,7 +75,7 @@ def test_run_reports_an_unknown_object_instead_of_guessing(saved_memory, tmp_pat
     stdout, stderr = capsys.readouterr()
     assert code == 0, stderr
     result = json.loads(stdout)
-    assert not result["success"] and result["steps"] == []
+    assert not result["believed_success"] and result["steps"] == []
     assert result["goals"] == [{"predicate": "served", "item": "water", "target": "table_2"}]
     assert "kettle" in result["error"] and "not in memory" in result["error"]
 

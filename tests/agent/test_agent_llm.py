@@ -59,10 +59,10 @@ def test_valid_llm_plan_is_executed_and_meets_the_goals(llm_server, llm, world, 
     llm_server.push(llm_server.reply(summary_reply()), llm_server.reply("```json\n" + json.dumps(GOOD_PLAN) + "\n```"))
     agent, transcript = agent_for(llm(), world, memory, tmp_path)
     result = agent.handle(SAID, "table_3")
-    assert result["success"] and result["error"] is None, result
+    assert result["believed_success"] and result["error"] is None, result
     assert result["model"] == "openai:test-model" and result["goals"] == LIGHTS_CURTAINS
     assert world.devices.lights == "off" and world.devices.curtains == "closed"
-    assert result["goals_met"] == result["goals_total"] == 2
+    assert result["goals_believed"] == len(result["goals"]) == 2
     assert [s for s, _ in recorded] == [s["skill"] for s in GOOD_PLAN["steps"]]
     summary_req, plan_req = llm_server.requests
     assert summary_req["headers"]["authorization"] == f"Bearer {KEY}"  # the key is used, and only there
@@ -81,7 +81,7 @@ def test_malformed_json_is_repaired_in_the_second_call(llm_server, llm, world, m
     llm_server.push(llm_server.reply(summary_reply()), llm_server.reply(broken), llm_server.reply(GOOD_PLAN))
     agent, transcript = agent_for(llm(), world, memory, tmp_path)
     result = agent.handle(SAID, "table_3")
-    assert result["success"], result
+    assert result["believed_success"], result
     first, repair = result["attempts"]
     assert "not valid JSON" in first["parse_error"] and not first["executed"]
     assert repair["kind"] == "plan-repair" and repair["valid"] and repair["executed"]
@@ -103,14 +103,14 @@ def test_hallucinated_skill_and_object_are_rejected_and_nothing_moves(llm_server
     pose, path, devices = world.robot.pose, world.robot.path_length_m, world.devices.state()
     agent, _ = agent_for(llm(), world, memory, tmp_path)
     result = agent.handle("A latte here please", "table_3")
-    assert not result["success"] and "not executed" in result["error"]
+    assert not result["believed_success"] and "not executed" in result["error"]
     assert result["steps"] == [] and recorded == []  # not even the valid first step ran
     assert [a["valid"] for a in result["attempts"]] == [False, False]
     types = [{e["type"] for e in a["errors"]} for a in result["attempts"]]
     assert "unknown_skill" in types[0] and "unknown_object" in types[1]
     assert "espresso_robot" in result["error"]
     assert world.robot.pose == pose and world.robot.path_length_m == path and world.devices.state() == devices
-    assert result["goals_met"] == 0 and result["goals_total"] == 1
+    assert result["goals_believed"] == 0 and len(result["goals"]) == 1
 
 
 def test_rate_limit_429_is_retried_then_succeeds(llm_server, llm, world, memory, tmp_path):
@@ -118,7 +118,7 @@ def test_rate_limit_429_is_retried_then_succeeds(llm_server, llm, world, memory,
                     llm_server.reply(summary_reply()), llm_server.reply(GOOD_PLAN))
     agent, transcript = agent_for(llm(), world, memory, tmp_path)
     result = agent.handle(SAID, "table_3")
-    assert result["success"], result
+    assert result["believed_success"], result
     assert len(llm_server.requests) == 3 and transcript.entries[0]["attempts"] == 2
     assert_no_key(result, tmp_path)
 
@@ -127,7 +127,7 @@ def test_time_out_is_a_clear_failure_in_the_result(llm_server, llm, world, memor
     llm_server.push(llm_server.reply(summary_reply()), llm_server.reply(GOOD_PLAN, delay=3.0))
     agent, transcript = agent_for(llm(timeout=0.4, max_retries=0), world, memory, tmp_path)
     result = agent.handle(SAID, "table_3")
-    assert not result["success"] and result["error"].startswith("ModelTimeout: no reply from")
+    assert not result["believed_success"] and result["error"].startswith("ModelTimeout: no reply from")
     assert "within 0.4 s" in result["error"] and recorded == [] and result["steps"] == []
     assert [e["error"]["type"] if e["error"] else None for e in transcript.entries] == [None, "ModelTimeout"]
     assert_no_key(result, tmp_path)
@@ -145,7 +145,8 @@ def test_cli_run_with_an_llm_keeps_the_key_out_of_every_output(llm_server, secre
     stdout, stderr = capsys.readouterr()
     assert code == 0, stderr
     data = json.loads(stdout)
-    assert data["success"] and data["model"] == "openai:test-model" and data["goals_met"] == 2
+    assert data["believed_success"] and data["model"] == "openai:test-model" and data["goals_believed"] == 2
+    assert [g["met"] for g in data["understood_goals_in_world"]] == [True, True]
     for text in (stdout, stderr, (out / "transcript.jsonl").read_text(), (out / "result.json").read_text()):
         assert KEY not in text
     assert "[REDACTED]" in (out / "transcript.jsonl").read_text()
@@ -174,7 +175,7 @@ def test_execution_failure_replans_from_the_current_state(monkeypatch, world, me
     summary = ScriptedModel([summary_reply(LIGHTS_CURTAINS[:1])])
     agent, transcript = agent_for(make_model("builtin"), world, memory, tmp_path, summary_model=summary)
     result = agent.handle("too bright", "table_3")
-    assert result["success"] and result["error"] is None, result
+    assert result["believed_success"] and result["error"] is None, result
     assert [a["kind"] for a in result["attempts"]] == ["plan", "replan"]
     assert result["plan"] == [{"skill": "control_lights", "args": {"state": "off"}}]  # already at the switch
     payload = transcript.entries[-1]["options"]["payload"]
@@ -188,7 +189,7 @@ def test_replanning_is_bounded(monkeypatch, world, memory, tmp_path):
     summary = ScriptedModel([summary_reply(LIGHTS_CURTAINS[:1])])
     agent, _ = agent_for(make_model("builtin"), world, memory, tmp_path, summary_model=summary, max_replans=2)
     result = agent.handle("too bright", "table_3")
-    assert not result["success"] and "after 2 re-plan(s)" in result["error"]
+    assert not result["believed_success"] and "after 2 re-plan(s)" in result["error"]
     assert [a["kind"] for a in result["attempts"]] == ["plan", "replan", "replan"]
     assert world.devices.lights == "on"
 
@@ -198,7 +199,7 @@ def test_malformed_summary_gets_one_repair_then_fails_clearly(llm_server, llm, w
                     llm_server.reply({"goals": [{"predicate": "lights", "state": "dim"}]}))
     agent, transcript = agent_for(llm(), world, memory, tmp_path)
     result = agent.handle(SAID, "table_3")
-    assert not result["success"] and result["error"].startswith("the summary could not be used after one repair")
+    assert not result["believed_success"] and result["error"].startswith("the summary could not be used after one repair")
     assert "dim" in result["error"] and result["attempts"] == [] and recorded == []
     assert [a["kind"] for a in result["summary_attempts"]] == ["summary", "summary-repair"]
     assert "not valid JSON" in result["summary_attempts"][0]["parse_error"]

@@ -23,8 +23,8 @@ evaluation layer's business (`meia.eval.cases`).
 Every model call goes through a `Transcript` (``role`` = "summary" or "plan"). The result dict:
 ``{instruction, guest_table, model, summary_model, goals, unknown, summary_attempts, plan, attempts,
 steps, goals_believed, believed_success, error, calls}`` (``attempts``: one entry per planning call,
-with its plan, parse error, validator errors, and what ran; ``goals``: the understood goals, each
-with ``believed_met`` as the robot sees it at the end).
+with its plan, parse error, validator errors, and what ran; ``goals``: the understood goals;
+``believed_met``: one flag per understood goal, as the robot sees it after its last look).
 Every string in it is passed through secret redaction.
 """
 
@@ -170,7 +170,7 @@ class InstructionAgent:
             "instruction": instruction, "guest_table": guest_table, "model": self.model.name,
             "summary_model": self.summary_model.name, "goals": [], "unknown": [], "summary_attempts": [], "plan": [],
             "attempts": [],
-            "steps": [], "goals_believed": 0, "believed_success": False, "error": None,
+            "steps": [], "believed_met": [], "goals_believed": 0, "believed_success": False, "error": None,
         }
         try:
             self._run(instruction, guest_table, domain, result)
@@ -216,7 +216,7 @@ class InstructionAgent:
             rep = self.executor.run(steps, summary.goals, state=self._belief(summary.goals, result))
             attempt = result["attempts"][-1]
             attempt.update(executed=rep.executed, steps=rep.steps, goals_believed=rep.goals_believed)
-            result["goals"] = [{k: v for k, v in g.items()} for g in rep.goals]
+            result["believed_met"] = [g["believed_met"] for g in rep.goals]
             result["goals_believed"] = rep.goals_believed
             result["steps"] += [{"skill": s["skill"], "args": dict(steps[i].get("args") or {}) if i < len(steps) else {},
                                  "ok": s["ok"], "reason": s["reason"], "attempt": attempt["attempt"]}

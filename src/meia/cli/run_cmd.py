@@ -182,8 +182,7 @@ def run_one(instruction, table, chat, summary_chat, memory_dir, seed, transcript
         agent = InstructionAgent(chat, world.robot_io(), mem, transcript, max_replans, summary_model=summary_chat,
                                  send_floor_plan=send_image)
         res = agent.handle(instruction, table)
-        understood = [{k: v for k, v in g.items() if k != "believed_met"} for g in res["goals"]]
-        res["understood_goals_in_world"] = grade(world, understood)
+        res["understood_goals_in_world"] = grade(world, res["goals"])
         return res
 
 
