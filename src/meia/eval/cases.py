@@ -93,3 +93,68 @@ def summarise(cases: list[dict], model, summary_model=None) -> dict:
 
 
 __all__ = ["explore_world", "memory_for", "run_case", "run_cases", "summarise"]
+
+
+# ---------------------------------------------------------------- the cases-v1 benchmark (meia.eval.registry)
+CASE_SETS = ("instructions", "heldout")
+_MEMORY: dict = {}
+
+
+def _case_rows(case_set: str):
+    from importlib import resources
+
+    if case_set not in CASE_SETS:
+        raise BadInput(f"unknown case set {case_set!r}; choose one of {', '.join(CASE_SETS)}")
+    path = resources.files("meia.data").joinpath("cases", f"{case_set}.jsonl")
+    import json
+
+    rows = []
+    for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        if line.strip():
+            rows.append((n, json.loads(line)))
+    return rows
+
+
+def case_episodes(case_set: str = "instructions", seed: int = 0, model: str = "builtin", n: int | None = None) -> list[dict]:
+    """One episode per case of a packaged set (`n` cuts it short)."""
+    rows = _case_rows(case_set)
+    rows = rows if n is None else rows[: int(n)]
+    return [{"id": str(c.get("id", f"line-{k}")), "case": c} for k, c in rows]
+
+
+def case_episode(episode: dict, config: dict) -> dict:
+    """Run one case (in this process's explored memory, built once per seed) and grade it."""
+    from meia.models import make_model
+    from meia.sim.world import CafeWorld
+
+    seed = int(config.get("seed", 0))
+    if seed not in _MEMORY:
+        with CafeWorld(seed) as world:
+            _MEMORY[seed] = memory_for(world)
+    model = make_model(config.get("model", "builtin"))
+    row = run_case(model, None, _MEMORY[seed], seed, episode["case"])
+    return {"kind": episode["case"].get("kind"), "model": model.name,
+            **{k: row[k] for k in ("success", "goals_met", "goals_total", "goals_checked", "plan", "error",
+                                   "understood", "believed_success", "replans")}}
+
+
+def case_summary(records) -> dict:
+    out = {"episodes": len(records), "errors": sum(1 for r in records if r.get("error")), "by_kind": {}}
+    done = [r["result"] for r in records if r.get("result")]
+    out["model"] = done[0]["model"] if done else None
+    for kind in sorted({r["kind"] or "all" for r in done}) + ["all"]:
+        rows = done if kind == "all" else [r for r in done if (r["kind"] or "all") == kind]
+        total = sum(r["goals_total"] for r in rows)
+        out["by_kind"][kind] = {"cases": len(rows),
+                                "esr_a": round(sum(r["success"] for r in rows) / len(rows), 4) if rows else 0.0,
+                                "esr_b": round(sum(r["goals_met"] for r in rows) / total, 4) if total else 0.0,
+                                "believed_but_not_met": sum(r["believed_success"] and not r["success"] for r in rows)}
+    return out
+
+
+def case_table(summary) -> str:
+    lines = [f"model: {summary.get('model')}", "| kind | cases | ESR(a) | ESR(b) | believed done but not |",
+             "|---|---|---|---|---|"]
+    for kind, s in summary["by_kind"].items():
+        lines.append(f"| {kind} | {s['cases']} | {s['esr_a']:.3f} | {s['esr_b']:.3f} | {s['believed_but_not_met']} |")
+    return "\n".join(lines)

@@ -261,3 +261,15 @@ register(
     defaults={"n": 50, "seed": 0, "tables": 12, "min_goals": 1, "max_goals": 6},
     sizing=("n",),
 )
+
+register(
+    id="cases-v1",
+    description="the packaged instruction cases (instructions: 60, heldout: 34) end to end in physics, graded on "
+                "each case's written goals: ESR(a), ESR(b) per kind",
+    build_fn="meia.eval.cases:case_episodes",
+    episode_fn="meia.eval.cases:case_episode",
+    summarise_fn="meia.eval.cases:case_summary",
+    table_fn="meia.eval.cases:case_table",
+    defaults={"case_set": "instructions", "seed": 0, "model": "builtin", "n": None},
+    sizing=("n",),
+)

@@ -1,0 +1,56 @@
+"""``meia bench ID``: run (or resume) a registered benchmark and print its table.
+
+    meia bench oracle-v1 --opt n=200 --workers 2
+    meia bench cases-v1 --opt case_set=heldout --results out/heldout.jsonl [--scheduler tcp://127.0.0.1:8786]
+
+Results go to ``--results`` (JSON Lines, one line per finished episode; a rerun resumes).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+
+from meia.cli import app, emit
+from meia.errors import BadInput
+
+
+def _options(pairs: list[str]) -> dict:
+    out = {}
+    for p in pairs or []:
+        key, sep, value = p.partition("=")
+        if not sep or not key:
+            raise BadInput(f"bad --opt {p!r}: use key=value")
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            out[key] = value
+    return out
+
+
+@app.command()
+def bench(
+    benchmark: str = typer.Argument(..., help="benchmark id, e.g. oracle-v1 or cases-v1 (see --list)"),
+    results: Path = typer.Option(None, "--results", help="results file (JSON Lines); default out/bench/<id>.jsonl"),
+    opt: list[str] = typer.Option(None, "--opt", help="benchmark option key=value (repeatable)"),
+    workers: int = typer.Option(1, "--workers", help="parallel processes on this machine"),
+    scheduler: str = typer.Option(None, "--scheduler", help="a Dask distributed scheduler address tcp://host:port"),
+    as_json: bool = typer.Option(False, "--json", help="print JSON"),
+) -> None:
+    """Run a registered benchmark; print the table in the paper's layout."""
+    from meia.eval import registry
+
+    if benchmark == "list":
+        emit({"benchmarks": registry.ids()}, as_json, lambda d: typer.echo("\n".join(d["benchmarks"])))
+        return
+    bench_ = registry.get(benchmark)
+    if workers < 1:
+        raise BadInput(f"bad --workers {workers}: must be >= 1")
+    options = bench_.options(**_options(opt))
+    path = results or Path("out/bench") / f"{bench_.id}.jsonl"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    records, summary = bench_.run(path, workers=workers, scheduler=scheduler, progress=not as_json, **options)
+    out = {"benchmark": bench_.id, "results": str(path), "summary": summary}
+    emit(out, as_json, lambda d: typer.echo(bench_.table(d["summary"])))
