@@ -2,7 +2,8 @@
 
 Pure Python (no PyBullet). One source of truth for the skills of DESIGN section 3 and the goal
 predicates of section 4, used by the oracle planner, the plan validator, the built-in planner and
-the skill descriptions in prompts. See docs/domain.md.
+the skill descriptions in prompts. See docs/domain.md. The shared names and numbers (stations, items,
+predicates, setup keys, the AC range) live in `meia.domain.vocabulary`; `meia.sim` imports them from here.
 
     >>> from meia.domain import CafeDomain, oracle_plan, validate_plan
     >>> d = CafeDomain.default(12)
@@ -15,25 +16,26 @@ the skill descriptions in prompts. See docs/domain.md.
 """
 
 from meia.domain.describe import describe_skill, describe_skills, plan_schema, skill_signature, skill_specs
-from meia.domain.goals import (
-    AC_CHANGES, PREDICATES, Goal, ac_change_holds, all_met, goals_met, parse_goal, parse_goals,
-    unreachable_reason,
-)
+from meia.domain.goals import Goal, ac_change_holds, all_met, goals_met, parse_goal, parse_goals, unreachable_reason
 from meia.domain.oracle import oracle_length, oracle_plan, plan_case, solve
 from meia.domain.score import correct_steps, count_correct_steps, removable_steps, score_plan, simulate, ssl_case
 from meia.domain.skills import (
     AC_ACTIONS, SKILL_NAMES, SKILLS, Cond, Param, Skill, Step, StepError, apply, establishes, execute,
     make_step, parse_plan, parse_step, plan_steps, unmet,
 )
-from meia.domain.state import (
-    FOOD, HELD_ITEMS, SETUP_KEYS, SOURCE, STATIONS, TEMP_MAX, TEMP_MIN, TOOLS, CafeDomain, CafeState,
-    require_state, state_from_setup,
+from meia.domain.state import CafeDomain, CafeState, require_state, state_from_setup
+from meia.domain.vocabulary import (
+    AC_CHANGES, AC_SETUP_KEYS, DEFAULT_TABLE_COUNT, DEFAULT_TABLES, FOOD, HELD_ITEMS, MESS_SETUP_KEYS,
+    NEAR_TABLE_RADIUS_M, ON_OFF, OPEN_CLOSED, PREDICATE_ARGS, PREDICATES, SETUP_KEYS, SOURCE, STATIONS,
+    TABLE, TEMP_MAX, TEMP_MIN, TOOLS,
 )
 from meia.domain.validate import ERROR_TYPES, GOAL_FAILURE_TYPES, PlanReport, classify_goal_failures, validate_plan
 
 __all__ = [
-    "AC_ACTIONS", "AC_CHANGES", "ERROR_TYPES", "GOAL_FAILURE_TYPES", "FOOD", "HELD_ITEMS", "PREDICATES", "SETUP_KEYS", "SKILLS",
-    "SKILL_NAMES", "SOURCE", "STATIONS", "TEMP_MAX", "TEMP_MIN", "TOOLS",
+    "AC_ACTIONS", "AC_CHANGES", "AC_SETUP_KEYS", "DEFAULT_TABLE_COUNT", "DEFAULT_TABLES", "ERROR_TYPES",
+    "GOAL_FAILURE_TYPES", "FOOD", "HELD_ITEMS", "MESS_SETUP_KEYS", "NEAR_TABLE_RADIUS_M", "ON_OFF", "OPEN_CLOSED",
+    "PREDICATE_ARGS", "PREDICATES", "SETUP_KEYS", "SKILLS", "SKILL_NAMES", "SOURCE", "STATIONS", "TABLE", "TEMP_MAX",
+    "TEMP_MIN", "TOOLS",
     "CafeDomain", "CafeState", "Cond", "Goal", "Param", "PlanReport", "Skill", "Step", "StepError",
     "ac_change_holds", "all_met", "apply", "classify_goal_failures", "correct_steps", "count_correct_steps",
     "describe_skill", "describe_skills", "establishes", "execute", "goals_met", "make_step", "oracle_length",

@@ -9,21 +9,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
-from meia.domain.state import FOOD, OPEN_CLOSED, ON_OFF, TEMP_MAX, TEMP_MIN, CafeDomain, CafeState
+from meia.domain.state import CafeDomain, CafeState
+from meia.domain.vocabulary import AC_CHANGES, PREDICATE_ARGS, PREDICATES, TABLE, TEMP_MAX, TEMP_MIN
 from meia.errors import BadInput
 
-AC_CHANGES = ("cooler", "warmer", "on", "off")
-
-PREDICATES: dict[str, tuple[str, ...]] = {
-    "served": ("item", "target"),
-    "lights": ("state",),
-    "curtains": ("state",),
-    "ac": ("change",),
-    "table_clean": ("target",),
-    "floor_clean": ("target",),
-    "chairs_straight": ("target",),
-}
-"""predicate -> its fields besides ``predicate``."""
+__all__ = ["AC_CHANGES", "PREDICATES", "PREDICATE_ARGS", "Goal", "ac_change_holds", "all_met", "goals_met",
+           "parse_goal", "parse_goals", "unreachable_reason"]
 
 
 @dataclass(frozen=True)
@@ -80,31 +71,35 @@ def ac_change_holds(change: str, s: CafeState) -> bool:
 
 
 def parse_goal(domain: CafeDomain, goal) -> Goal:
-    """Check a goal dict (or `Goal`) against the domain; raise `BadInput` naming what is wrong."""
+    """Check a goal dict (or `Goal`) against the domain; raise `BadInput` naming what is wrong.
+
+    The predicates and their arguments are `meia.domain.vocabulary.PREDICATE_ARGS`; a ``target`` must be
+    one of `domain`'s tables.
+    """
     if isinstance(goal, Goal):
         goal = goal.to_dict()
     if not isinstance(goal, Mapping):
         raise BadInput(f"a goal must be an object with a 'predicate', got {goal!r}")
-    pred = goal.get("predicate")
-    if pred not in PREDICATES:
+    if "predicate" not in goal:
+        raise BadInput(f"a goal needs a 'predicate' (predicates: {', '.join(PREDICATES)}), got {dict(goal)!r}")
+    pred = goal["predicate"]
+    if not isinstance(pred, str) or pred not in PREDICATES:
         raise BadInput(f"unknown goal predicate {pred!r} (predicates: {', '.join(PREDICATES)})")
+    spec = PREDICATE_ARGS[pred]
     fields = PREDICATES[pred]
     for key in goal:
-        if key != "predicate" and key not in fields:
+        if key != "predicate" and key not in spec:
             raise BadInput(f"goal {pred}: unexpected field {key!r} (fields: {', '.join(fields)})")
     for key in fields:
         if key not in goal:
             raise BadInput(f"goal {pred}: missing field {key!r}")
     values = {key: goal[key] for key in fields}
-    if "target" in values:
-        domain.require_table(values["target"], f"goal {pred}.target")
-    if pred == "served" and values["item"] not in FOOD:
-        raise BadInput(f"goal served: unknown item {values['item']!r} (items: {', '.join(FOOD)})")
-    allowed = {"lights": ON_OFF, "curtains": OPEN_CLOSED, "ac": AC_CHANGES}.get(pred)
-    if allowed:
-        key = fields[0]
-        if values[key] not in allowed:
-            raise BadInput(f"goal {pred}: {key} must be one of {'/'.join(allowed)}, got {values[key]!r}")
+    for key, allowed in spec.items():
+        value = values[key]
+        if allowed == TABLE:
+            domain.require_table(value, f"goal {pred}.{key}")
+        elif not isinstance(value, str) or value not in allowed:
+            raise BadInput(f"goal {pred}: {key} must be one of {'/'.join(allowed)}, got {value!r}")
     return Goal(pred, **values)
 
 

@@ -2,7 +2,8 @@
 
 Pure Python, no PyBullet. A `CafeDomain` fixes which names exist (the stations of DESIGN section 2,
 the tables of one cafe, and any other objects known from memory, e.g. ``plant_3``); a `CafeState`
-is one frozen, hashable snapshot of everything the skills read or change.
+is one frozen, hashable snapshot of everything the skills read or change. The names and numbers
+(stations, items, setup keys, the AC range) come from `meia.domain.vocabulary`.
 """
 
 from __future__ import annotations
@@ -11,39 +12,11 @@ import re
 from dataclasses import dataclass, field, replace
 from typing import Iterable, Mapping
 
-from meia.errors import BadInput
-
-STATIONS: tuple[str, ...] = (
-    "door", "bar", "coffee_machine", "kettle", "milk_station", "bread_cabinet", "towel_rack",
-    "mop_station", "ac_panel", "light_switch", "curtains", "trash_bin",
+from meia.domain.vocabulary import (  # noqa: F401 - re-exported: meia.domain.state names stay importable
+    AC_SETUP_KEYS, DEFAULT_AC_POWER, DEFAULT_CURTAINS, DEFAULT_LIGHTS, DEFAULT_TABLE_COUNT, DEFAULT_TEMPERATURE, FOOD,
+    HELD_ITEMS, MESS_SETUP_KEYS, ON_OFF, OPEN_CLOSED, SETUP_KEYS, SOURCE, STATIONS, TEMP_MAX, TEMP_MIN, TOOLS,
 )
-"""Canonical station names (DESIGN section 2)."""
-
-FOOD: tuple[str, ...] = ("coffee", "water", "milk", "bread")
-"""Items that can be served with `place`."""
-
-TOOLS: tuple[str, ...] = ("towel", "mop")
-"""Cleaning tools: released only by `put_back` at their station."""
-
-HELD_ITEMS: tuple[str, ...] = FOOD + TOOLS
-
-SOURCE: dict[str, tuple[str, str]] = {
-    "coffee": ("make_coffee", "coffee_machine"),
-    "water": ("pour_water", "kettle"),
-    "milk": ("grab_milk", "milk_station"),
-    "bread": ("grab_bread", "bread_cabinet"),
-    "towel": ("take_towel", "towel_rack"),
-    "mop": ("take_mop", "mop_station"),
-}
-"""item -> (the skill that puts it in the hand, the station where that skill works)."""
-
-TEMP_MIN, TEMP_MAX = 16, 30
-"""AC set-point range in degrees Celsius; `cooler` / `warmer` clamp to it."""
-
-ON_OFF = ("on", "off")
-OPEN_CLOSED = ("open", "closed")
-DEFAULT_LIGHTS, DEFAULT_CURTAINS, DEFAULT_AC_POWER, DEFAULT_TEMPERATURE = "on", "open", "on", 24
-SETUP_KEYS = ("dirty_tables", "spills_near", "misplaced_chairs_at", "lights", "curtains", "ac")
+from meia.errors import BadInput
 
 
 def _natural_key(name: str):
@@ -80,7 +53,7 @@ class CafeDomain:
         self._table_set = frozenset(tables)
 
     @classmethod
-    def default(cls, n_tables: int = 12, objects: Iterable[str] = ()) -> "CafeDomain":
+    def default(cls, n_tables: int = DEFAULT_TABLE_COUNT, objects: Iterable[str] = ()) -> "CafeDomain":
         """A domain with tables ``table_1`` ... ``table_<n_tables>``."""
         if not isinstance(n_tables, int) or n_tables < 1:
             raise BadInput(f"n_tables must be a positive integer, got {n_tables!r}")
@@ -122,7 +95,9 @@ class CafeState:
     """Everything the skills read or change; frozen and hashable (used as a search node).
 
     `served` is a multiset kept as a sorted tuple of ``(item, table, count)``; `ac_initial` is the
-    AC's ``(power, temperature)`` when the case started, the reference of the ``ac`` goal.
+    AC's ``(power, temperature)`` when the case started, the reference of the ``ac`` goal. `spills`
+    holds the tables with a floor mess near them: a setup's ``spills_near`` and ``garbage_near`` both
+    land here (one mop clears either).
     """
 
     place: str = "door"
@@ -202,9 +177,9 @@ def state_from_setup(domain: CafeDomain, setup: Mapping | None = None, at: str =
         ac = setup["ac"]
         if not isinstance(ac, Mapping):
             raise BadInput(f"setup.ac must be an object with power/temperature, got {ac!r}")
-        bad = [k for k in ac if k not in ("power", "temperature")]
+        bad = [k for k in ac if k not in AC_SETUP_KEYS]
         if bad:
-            raise BadInput(f"unknown setup key 'ac.{bad[0]}' (allowed: power, temperature)")
+            raise BadInput(f"unknown setup key 'ac.{bad[0]}' (allowed: {', '.join(AC_SETUP_KEYS)})")
         power = _choice("ac.power", ac.get("power", power), ON_OFF)
         temperature = ac.get("temperature", temperature)
         if isinstance(temperature, bool) or not isinstance(temperature, int) or not TEMP_MIN <= temperature <= TEMP_MAX:
@@ -218,6 +193,7 @@ def state_from_setup(domain: CafeDomain, setup: Mapping | None = None, at: str =
         temperature=temperature,
         ac_initial=(power, temperature),
         dirty_tables=_table_list(domain, "dirty_tables", setup.get("dirty_tables", [])),
-        spills=_table_list(domain, "spills_near", setup.get("spills_near", [])),
+        spills=_table_list(domain, "spills_near", setup.get("spills_near", []))
+        | _table_list(domain, "garbage_near", setup.get("garbage_near", [])),
         misplaced_chairs=_table_list(domain, "misplaced_chairs_at", setup.get("misplaced_chairs_at", [])),
     )

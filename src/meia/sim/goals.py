@@ -3,46 +3,31 @@
 Each check reads the physical world: items resting on a table top, dirt bodies on
 it, spills and garbage on the floor beside it, chairs at their home poses, and the
 device states. ``served`` counts multiplicity: three identical goals need three items.
+The predicates, their arguments and what "near a table" means are the domain's
+(`meia.domain.vocabulary`); goals are validated by the domain's parser.
 """
 
 from __future__ import annotations
 
 from collections import Counter
+from functools import lru_cache
 
-from meia.errors import BadInput
-from meia.sim.devices import ITEMS
+from meia.domain import NEAR_TABLE_RADIUS_M, CafeDomain, Goal, parse_goals
 
-PREDICATES = {
-    "served": {"item": ITEMS, "target": "table"},
-    "lights": {"state": ("on", "off")},
-    "curtains": {"state": ("open", "closed")},
-    "ac": {"change": ("cooler", "warmer", "on", "off")},
-    "table_clean": {"target": "table"},
-    "floor_clean": {"target": "table"},
-    "chairs_straight": {"target": "table"},
-}
+
+@lru_cache(maxsize=8)
+def _domain(tables: tuple[str, ...]) -> CafeDomain:
+    return CafeDomain(tables)
+
+
+def parse_world_goals(world, goals) -> tuple[Goal, ...]:
+    """`goals` (dicts or `Goal`) checked by the domain against `world`'s tables; raises `BadInput` naming the fault."""
+    return parse_goals(_domain(tuple(world.tables)), goals)
 
 
 def validate_goal(goal, tables) -> dict:
-    """Check one goal dict's predicate and arguments; returns it, or raises `BadInput`."""
-    if not isinstance(goal, dict) or "predicate" not in goal:
-        raise BadInput(f"bad goal {goal!r}: expected an object with a 'predicate'")
-    pred = goal["predicate"]
-    if pred not in PREDICATES:
-        raise BadInput(f"unknown goal predicate {pred!r}; predicates are {', '.join(PREDICATES)}")
-    spec = PREDICATES[pred]
-    extra = set(goal) - set(spec) - {"predicate"}
-    if extra:
-        raise BadInput(f"goal {pred!r} has unknown argument(s) {', '.join(sorted(extra))}")
-    for arg, allowed in spec.items():
-        if arg not in goal:
-            raise BadInput(f"goal {pred!r} needs argument {arg!r}")
-        value = goal[arg]
-        ok = value in tables if allowed == "table" else value in allowed
-        if not ok:
-            choices = "a table name" if allowed == "table" else ", ".join(allowed)
-            raise BadInput(f"goal {pred!r}: bad {arg} {value!r}; expected {choices}")
-    return goal
+    """Deprecated: one goal checked by the domain (`meia.domain.parse_goal`) against `tables`; returns its dict."""
+    return parse_goals(_domain(tuple(tables)), [goal])[0].to_dict()
 
 
 def items_on_table(world, table: str) -> Counter:
@@ -70,7 +55,7 @@ def table_clean(world, table: str) -> bool:
     return True
 
 
-def floor_clean(world, table: str, radius: float = 1.8) -> bool:
+def floor_clean(world, table: str, radius: float = NEAR_TABLE_RADIUS_M) -> bool:
     t = world.tables[table]
     cx, cy = t.center
     for obj in world.objects.values():
@@ -91,29 +76,32 @@ def ac_goal(world, change: str) -> bool:
 
 
 def check_goals(world, goals) -> list[bool]:
-    """One bool per goal, in order; identical ``served`` goals share the items on the table."""
-    goals = [validate_goal(g, world.tables) for g in goals]
+    """One bool per goal, in order; identical ``served`` goals share the items on the table.
+
+    The goals are validated first by the domain (`meia.domain.parse_goal`): an unknown predicate, a
+    missing or extra argument, a bad value or a table this world lacks is a `BadInput` naming it.
+    """
     out = []
     used: Counter = Counter()
     served_cache: dict[str, Counter] = {}
-    for g in goals:
-        p = g["predicate"]
+    for g in parse_world_goals(world, goals):
+        p = g.predicate
         if p == "served":
-            have = served_cache.setdefault(g["target"], items_on_table(world, g["target"]))
-            key = (g["item"], g["target"])
+            have = served_cache.setdefault(g.target, items_on_table(world, g.target))
+            key = (g.item, g.target)
             used[key] += 1
-            out.append(have[g["item"]] >= used[key])
+            out.append(have[g.item] >= used[key])
         elif p == "lights":
-            out.append(world.devices.lights == g["state"])
+            out.append(world.devices.lights == g.state)
         elif p == "curtains":
             cover = world.devices.curtains_cover_windows()
-            out.append(cover > 0.9 if g["state"] == "closed" else cover < 0.1)
+            out.append(cover > 0.9 if g.state == "closed" else cover < 0.1)
         elif p == "ac":
-            out.append(ac_goal(world, g["change"]))
+            out.append(ac_goal(world, g.change))
         elif p == "table_clean":
-            out.append(table_clean(world, g["target"]))
+            out.append(table_clean(world, g.target))
         elif p == "floor_clean":
-            out.append(floor_clean(world, g["target"]))
+            out.append(floor_clean(world, g.target))
         else:
-            out.append(world.chairs_straight(g["target"]))
+            out.append(world.chairs_straight(g.target))
     return out

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from meia.domain import STATIONS  # noqa: F401 - the domain's canonical station names (DESIGN section 2)
 from meia.errors import BadInput
 
 ROOM = (20.0, 14.0)
@@ -34,11 +35,6 @@ START_POSE = (2.0, 1.0, math.pi / 2)
 CATEGORIES = (
     "structure", "table", "chair", "sofa", "shelf", "tableware", "bottle", "book",
     "plant", "lamp", "picture", "decor", "equipment",
-)
-
-STATIONS = (
-    "door", "bar", "coffee_machine", "kettle", "milk_station", "bread_cabinet", "towel_rack",
-    "mop_station", "ac_panel", "light_switch", "curtains", "trash_bin",
 )
 
 # colours
