@@ -2,13 +2,18 @@
 
 Each device keeps its state and shows it: the lights change how every camera image
 is lit and the colour of the lamps; curtain panels slide over or off the windows;
-the AC's panel display and the unit's status strip change colour; dispensers make
-a new, graspable item appear.
+the AC's panel display shows the set temperature in digits and the mode as a word
+on a background whose colour follows the temperature (dark and blank when the unit is
+off), and the unit's status strip changes colour; dispensers make a new, graspable item
+appear.
 """
 
 from __future__ import annotations
 
+import tempfile
 from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
 
 from meia.errors import BadInput
 from meia.sim.layout import cyl, box, curtain_offsets
@@ -25,6 +30,20 @@ LAMP_OFF = (0.35, 0.35, 0.33, 1.0)
 AC_MIN, AC_MAX = 16, 30
 AC_MODES = ("cool", "heat", "fan")
 AC_BUTTON_NAMES = ("ac_button_power", "ac_button_temp_up", "ac_button_temp_down", "ac_button_mode")
+
+AC_DISPLAY_TEXTURE = (200, 80)
+"""Size (width, height) in pixels of the AC display's face as a reader sees it (the face is 0.2 m x 0.08 m)."""
+AC_DISPLAY_LAYOUT = {
+    # field: (left, top, right, bottom) in pixels of the face image; the text's ink is centred in its box
+    "tens": (5, 3, 55, 77), "units": (55, 3, 105, 77), "mode": (110, 22, 196, 58),
+}
+"""Where the display draws its fields: the set temperature's two digits and the mode word."""
+AC_DISPLAY_FONT_PX = {"tens": 77, "units": 77, "mode": 29}
+"""Sizes of PIL's default font (`ImageFont.load_default(size)`) for each field."""
+AC_DISPLAY_STROKE_PX = {"tens": 3, "units": 3, "mode": 1}
+"""Stroke widths that make the thin default font bold enough to read from the robot's head camera."""
+AC_MODE_WORDS = {"cool": "COOL", "heat": "HEAT", "fan": "FAN"}
+AC_TEXT_RGB = (250, 250, 245)
 
 ITEM_PARTS = {
     "coffee": lambda: [cyl(0.085, 0.1, (0, 0, 0.05), (0.95, 0.95, 0.92, 1)), cyl(0.07, 0.01, (0, 0, 0.1), (0.3, 0.17, 0.08, 1))],
@@ -53,6 +72,59 @@ def ac_colour(state: ACState) -> tuple:
     return (0.15 + 0.8 * t, 0.35, 0.95 - 0.8 * t, 1.0)
 
 
+@lru_cache(maxsize=8)
+def display_font(size: int):
+    """PIL's default font at `size` pixels (the font of the AC display and of its readers)."""
+    from PIL import ImageFont  # noqa: PLC0415
+
+    return ImageFont.load_default(size=size)
+
+
+def draw_centred(draw, text: str, box: tuple, size: int, stroke: int = 0, fill=AC_TEXT_RGB) -> None:
+    """Draw `text` in PIL's default font (bolded by `stroke` pixels) with its ink box centred in `box`.
+
+    `box` is (left, top, right, bottom) in pixels.
+    """
+    font = display_font(size)
+    x0, y0, x1, y1 = font.getbbox(text, stroke_width=stroke)
+    cx, cy = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2
+    draw.text((round(cx - (x0 + x1) / 2), round(cy - (y0 + y1) / 2)), text, font=font, fill=fill,
+              stroke_width=stroke, stroke_fill=fill)
+
+
+def ac_display_image(state: ACState):
+    """The AC display's face as a PIL RGB image (`AC_DISPLAY_TEXTURE`), read left to right.
+
+    On: the set temperature in two large digits and the mode word, white on the temperature
+    colour. Off: dark and blank.
+    """
+    from PIL import Image, ImageDraw  # noqa: PLC0415
+
+    bg = tuple(int(round(255 * c)) for c in ac_colour(state)[:3])
+    img = Image.new("RGB", AC_DISPLAY_TEXTURE, bg)
+    if state.power == "on":
+        draw = ImageDraw.Draw(img)
+        digits = f"{int(state.temperature):02d}"
+        for field, text in (("tens", digits[0]), ("units", digits[1]), ("mode", AC_MODE_WORDS[state.mode])):
+            draw_centred(draw, text, AC_DISPLAY_LAYOUT[field], AC_DISPLAY_FONT_PX[field], AC_DISPLAY_STROKE_PX[field])
+    return img
+
+
+def _box_texture(face, fill):
+    """A texture that shows image `face` upright on the -x side of a PyBullet box.
+
+    PyBullet maps a cube-cross atlas onto its boxes (checked by rendering with a UV-coded
+    texture): the -x face shows the block u in [1/2, 3/4], v in [3/4, 1] of the image, mirrored
+    left to right. The texture is four times the face's size each way, `fill` elsewhere.
+    """
+    from PIL import Image  # noqa: PLC0415
+
+    w, h = face.size
+    tex = Image.new("RGB", (4 * w, 4 * h), fill)
+    tex.paste(face.transpose(Image.Transpose.FLIP_LEFT_RIGHT), (2 * w, 3 * h))
+    return tex
+
+
 class Devices:
     """The device states of one `CafeWorld` and the changes they make to it."""
 
@@ -62,6 +134,8 @@ class Devices:
         self.curtains = "open"
         self.ac = ACState()
         self.dispensed: dict[str, int] = {k: 0 for k in ITEMS}
+        self._texdir: tempfile.TemporaryDirectory | None = None
+        self._ac_textures: dict[tuple, int] = {}
 
     # ------------------------------------------------------------------ lights
     def set_lights(self, state: str) -> None:
@@ -137,10 +211,32 @@ class Devices:
         return ac
 
     def _show_ac(self) -> None:
-        colour = list(ac_colour(self.ac))
-        for name in ("ac_display", "ac_unit"):
-            if name in self.world.objects:
-                self.world.client.changeVisualShape(self.world.objects[name].body, -1, rgbaColor=colour)
+        client = self.world.client
+        if "ac_unit" in self.world.objects:
+            client.changeVisualShape(self.world.objects["ac_unit"].body, -1, rgbaColor=list(ac_colour(self.ac)))
+        if "ac_display" in self.world.objects:
+            tex = self._ac_texture()
+            client.changeVisualShape(self.world.objects["ac_display"].body, -1, textureUniqueId=tex,
+                                     rgbaColor=[1, 1, 1, 1])
+
+    def _ac_texture(self) -> int:
+        """The PyBullet texture showing the current AC state, made once per (power, temperature, mode)."""
+        ac = self.ac
+        key = ("off",) if ac.power == "off" else ("on", int(ac.temperature), ac.mode)
+        if key not in self._ac_textures:
+            if self._texdir is None:
+                self._texdir = tempfile.TemporaryDirectory(prefix="meia-ac-display-")
+            path = Path(self._texdir.name) / ("ac_" + "_".join(str(k) for k in key) + ".png")
+            _box_texture(ac_display_image(ac), tuple(int(round(255 * c)) for c in ac_colour(ac)[:3])).save(path)
+            self._ac_textures[key] = self.world.client.loadTexture(str(path))
+        return self._ac_textures[key]
+
+    def close(self) -> None:
+        """Remove the display textures' files."""
+        if self._texdir is not None:
+            self._texdir.cleanup()
+            self._texdir = None
+        self._ac_textures = {}
 
     # ------------------------------------------------------------------ dispensers
     def dispense(self, station: str) -> str:
