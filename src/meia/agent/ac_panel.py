@@ -26,7 +26,8 @@ from meia.domain import AC_CHANGES
 from meia.errors import BadInput
 from meia.models.base import ChatModel, ModelError, one_line, to_png
 from meia.perception.device_state import ACReading, read_ac_panel, read_ac_power
-from meia.sim.devices import AC_BUTTON_NAMES, AC_MAX, AC_MIN, AC_MODES
+from meia.common.ac_display import AC_BUTTON_NAMES, AC_MODES
+from meia.domain.vocabulary import TEMP_MAX as AC_MAX, TEMP_MIN as AC_MIN
 
 MAX_PRESSES = 4
 """No wish needs more than power + one temperature step; a longer reply is rejected."""

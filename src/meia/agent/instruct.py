@@ -150,7 +150,14 @@ class InstructionAgent:
         self.summary_model = summary_model or model
         self.planner = self.transcript.wrap(model, role="plan")
         self.summariser = self.transcript.wrap(self.summary_model, role="summary")
-        self.executor = executor or Executor(robot, memory)
+        if executor is None:
+            from meia.agent.ac_panel import ACPanelGuide  # noqa: PLC0415
+            from meia.control.skills import SkillRunner  # noqa: PLC0415
+
+            # the AC-panel control guidance (the paper's VQA role) is asked of the same model, from the panel image
+            self.panel_guide = ACPanelGuide(self.transcript.wrap(model, role="ac_panel"))
+            executor = Executor(robot, memory, runner=SkillRunner(robot, memory, ac_guide=self.panel_guide))
+        self.executor = executor
         self.max_replans = max_replans
         self.send_floor_plan = send_floor_plan
         self._png: bytes | None = None

@@ -62,6 +62,7 @@ def exec_(
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
     """Validate a plan against the symbolic domain and execute it in the physics world."""
+    from meia.agent.instruct import belief_state
     from meia.control.executor import Executor
     from meia.eval.scoring import grade, world_cross_check
 
@@ -69,7 +70,10 @@ def exec_(
     world, mem = prepare_world(seed, memory, p.get("setup"))
     with world:
         ex = Executor(world.robot_io(), mem, cross_check=world_cross_check(world))
-        rep = ex.run(p["steps"], p.get("goals", []), force=force)
+        ex.note_request()
+        # the plan's goals are what was reported (a dirty table, a spill): the robot's belief adds them
+        state = belief_state(ex.perceived(), p.get("goals", []))
+        rep = ex.run(p["steps"], p.get("goals", []), force=force, state=state)
         graded = grade(world, p.get("goals", []))
     out = {"model": "none (given plan)", **rep.to_dict(), "goals": [{**g, "believed_met": b["believed_met"]}
                                                                      for g, b in zip(graded, rep.goals)],

@@ -10,7 +10,7 @@ the robot perceives, never the simulator's records.
   its face's shape and the set temperature's two digits and the mode word are recognised by
   template matching against glyphs rendered with the display's font (PIL's default font: the robot
   "knows the font", as a 7-segment reader knows its segments). The layout of the face is the
-  panel's published design (`meia.sim.devices.AC_DISPLAY_LAYOUT`), not its state.
+  panel's published design (`meia.common.ac_display.AC_DISPLAY_LAYOUT`), not its state.
 * `read_lights`: the room lights, from the lamps' colour where lamps are in view (a lit shade is
   yellow, an unlit one grey, whatever the exposure) and otherwise from the brightness of the
   brightest surfaces in the image.
@@ -31,10 +31,10 @@ import numpy as np
 
 from meia.errors import BadInput
 from meia.perception.transforms import pixel_to_world, valid_depth_mask
-from meia.sim.devices import (
-    AC_DISPLAY_FONT_PX, AC_DISPLAY_LAYOUT, AC_DISPLAY_STROKE_PX, AC_DISPLAY_TEXTURE, AC_MAX, AC_MIN, AC_MODE_WORDS,
-    draw_centred,
+from meia.common.ac_display import (
+    AC_DISPLAY_FONT_PX, AC_DISPLAY_LAYOUT, AC_DISPLAY_STROKE_PX, AC_DISPLAY_TEXTURE, AC_MODE_WORDS, draw_centred,
 )
+from meia.domain.vocabulary import TEMP_MAX as AC_MAX, TEMP_MIN as AC_MIN
 from meia.sim.types import Observation
 
 Labeler = Callable[[int], "tuple[str, str] | None"]
