@@ -28,9 +28,6 @@ import typer
 from meia.cli import app, emit
 from meia.errors import BadInput
 
-CASE_KEYS = ("id", "kind", "instruction", "context", "setup", "goals")
-
-
 def build_model(spec: str, base_url: str | None, api_key_env: str, timeout: float):
     """The `ChatModel` for `spec`; LLM settings are refused for the builtin reasoner."""
     from meia.models import make_model
@@ -49,35 +46,11 @@ def build_model(spec: str, base_url: str | None, api_key_env: str, timeout: floa
 
 
 def read_cases(path: Path) -> list[tuple[int, dict | None, str | None]]:
-    """(line number, parsed line or None, error or None) for every non-empty line; unreadable file -> BadInput."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise BadInput(f"cannot read cases file {str(path)!r}: {getattr(exc, 'strerror', None) or exc}") from None
-    out = []
-    for n, line in enumerate(text.splitlines(), 1):
-        if not line.strip():
-            continue
-        try:
-            case = json.loads(line)
-        except json.JSONDecodeError as exc:
-            out.append((n, None, f"line {n}: not valid JSON ({exc.msg} at column {exc.colno})"))
-            continue
-        error = None
-        if not isinstance(case, dict):
-            error = f"line {n}: a case must be a JSON object"
-        elif set(case) - set(CASE_KEYS):
-            extra = ", ".join(sorted(set(case) - set(CASE_KEYS)))
-            error = f"line {n}: unknown key(s) {extra} (allowed: {', '.join(CASE_KEYS)})"
-        elif not isinstance(case.get("instruction"), str) or not case["instruction"].strip():
-            error = f"line {n}: 'instruction' must be a non-empty string"
-        elif not isinstance(case.get("goals", []), list) or not isinstance(case.get("context", {}), dict) \
-                or not isinstance(case.get("setup", {}), dict):
-            error = f"line {n}: 'goals' must be a list, 'context' and 'setup' objects"
-        out.append((n, case, error))
-    if not out:
-        raise BadInput(f"cases file {str(path)!r} holds no cases")
-    return out
+    """(line number, case dict or None, error or None) for every non-empty line, parsed by the one case
+    model (`meia.data.cases`); an unreadable file is `BadInput`."""
+    from meia.data.cases import read_cases as parse_file
+
+    return [(n, case.to_dict() if case is not None else None, error) for n, case, error in parse_file(path)]
 
 
 def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcript, max_replans: int,

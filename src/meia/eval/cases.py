@@ -96,30 +96,16 @@ __all__ = ["explore_world", "memory_for", "run_case", "run_cases", "summarise"]
 
 
 # ---------------------------------------------------------------- the cases-v1 benchmark (meia.eval.registry)
-CASE_SETS = ("instructions", "heldout")
 _MEMORY: dict = {}
-
-
-def _case_rows(case_set: str):
-    from importlib import resources
-
-    if case_set not in CASE_SETS:
-        raise BadInput(f"unknown case set {case_set!r}; choose one of {', '.join(CASE_SETS)}")
-    path = resources.files("meia.data").joinpath("cases", f"{case_set}.jsonl")
-    import json
-
-    rows = []
-    for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
-        if line.strip():
-            rows.append((n, json.loads(line)))
-    return rows
 
 
 def case_episodes(case_set: str = "instructions", seed: int = 0, model: str = "builtin", n: int | None = None) -> list[dict]:
     """One episode per case of a packaged set (`n` cuts it short)."""
-    rows = _case_rows(case_set)
-    rows = rows if n is None else rows[: int(n)]
-    return [{"id": str(c.get("id", f"line-{k}")), "case": c} for k, c in rows]
+    from meia.data.cases import load_case_set
+
+    cases = load_case_set(case_set)
+    cases = cases if n is None else cases[: int(n)]
+    return [{"id": c.id, "case": c.to_dict()} for c in cases]
 
 
 def case_episode(episode: dict, config: dict) -> dict:
