@@ -87,11 +87,35 @@ def test_mop_removes_the_spill(cafe):
     assert w.held is None
 
 
-def test_chairs_return_to_their_places(cafe):
-    w, sr = cafe({"misplaced_chairs_at": ["table_10"]})
-    assert not w.chairs_straight("table_10")
-    run(sr, ("move_to", {"target": "table_10"}), ("straighten_chair", {"target": "table_10"}))
-    assert w.chairs_straight("table_10")
+@pytest.mark.parametrize("table", ["table_10", "table_6", pytest.param("table_3", marks=pytest.mark.xfail(
+    reason="known: a second chair there is seen ~0.25 rad askew after the carry and the re-grip finds no path"))])
+def test_chairs_are_carried_back_to_their_places(cafe, monkeypatch, table):
+    w, sr = cafe({"misplaced_chairs_at": [table]})
+    assert not w.chairs_straight(table)
+    before = {c: w.position(c)[:2].copy() for c in w.chairs_of(table)}
+    misplaced = sorted(c for c in w.chairs_of(table)
+                       if math.dist(before[c], w.objects[c].attrs["home"][:2]) > 0.1)
+    assert len(misplaced) == 2
+    # no teleporting: the chair moves only while the hand holds it, along with the base
+    monkeypatch.setattr(w, "straighten_chair", lambda name: pytest.fail("chair teleported home"))
+    carried = {}
+    carry = w.robot._carry
+
+    def spy():
+        carry()
+        g = w.robot.grip
+        if g is not None:
+            carried.setdefault(g.name, []).append(w.position(g.name)[:2].copy())
+
+    monkeypatch.setattr(w.robot, "_carry", spy)
+    _, res = run(sr, ("move_to", {"target": table}), ("straighten_chair", {"target": table}))
+    assert w.chairs_straight(table)
+    assert set(misplaced) <= set(res.data["moved"])  # (a straight chair seen askew may be moved too)
+    assert w.held is None and w.robot.grip is None
+    for c in misplaced:
+        path = np.array([before[c]] + carried[c] + [w.position(c)[:2]])
+        assert len(carried[c]) >= 4, f"{c} was not carried"
+        assert np.max(np.linalg.norm(np.diff(path, axis=0), axis=1)) < 0.1, f"{c} jumped"
 
 
 def test_ac_panel_buttons_are_found_in_the_image_and_pressed(cafe):

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from meia.control.chairs import assign_slots, carry_pose, chair_pose, is_straight, pose_error, seat_slots
 from meia.control.explore import look
 from meia.control.navigation import Navigator
 from meia.control.perceive import HEAD_PITCHES, head_look, labels_in_view, locate, object_points, seen_with_prefix, visible_names
@@ -30,6 +31,12 @@ PRODUCERS = {
 }
 TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
 CHAIR_YAWS = (0.0, 0.7, -0.7, 1.4, -1.4)
+CHAIR_NEAR_M = 1.0
+"""A remembered chair within this distance of a table's footprint (and nearest that table) is one of its chairs."""
+CHAIR_STAND_M = 0.62
+"""straighten_chair stands this far behind a chair's centre to hold its back."""
+VERIFY_M, VERIFY_RAD = 0.07, 0.14
+"""A carried chair counts as straight when seen this close to its seat (the goal allows 0.1 m / 0.2 rad)."""
 NEAR_TABLE_M = 1.8
 """A mess within this distance of a table's centre is that table's mess (as the goal checks count it)."""
 TOWEL_SPACING = 0.04
@@ -390,66 +397,160 @@ class SkillRunner:
         return self._switch("control_lights", "light_switch", "upper" if state == "on" else "lower")
 
     def _skill_straighten_chair(self, target: str) -> SkillResult:
-        fail = self._at(target, "straighten_chair") or self._hand_empty("straighten_chair")
+        """Put the chairs of `target` back on the cafe's standard seats, carrying each misplaced one.
+
+        The chairs are the remembered ones standing round the table; where each stands now
+        is what the head camera sees. The seats follow from the table's remembered footprint
+        (`meia.control.chairs.seat_slots`). A chair is carried (suction on its back, the base
+        moving and turning) and reported straight only when it is seen on its seat afterwards.
+        """
+        skill = "straighten_chair"
+        fail = self._at(target, skill) or self._hand_empty(skill)
         if fail:
             return fail
-        moved = []
-        for chair in self.world.chairs_of(target):
-            hx, hy, _ = self.world.objects[chair].attrs["home"]  # the seating plan the staff knows
+        table = self.memory.language.find(target)
+        names = self._chairs_around(table)
+        if len(names) < 2:
+            return SkillResult(skill, False, f"no chairs remembered round {target}")
+        center = (float(table.position[0]), float(table.position[1]))
+        poses = {}
+        for chair in names:
             pts = self._find_turning(chair)
             if pts is None:
-                return SkillResult("straighten_chair", False, f"cannot find {chair} of {target}")
-            if math.hypot(pts[:, 0].mean() - hx, pts[:, 1].mean() - hy) < 0.12:
+                return SkillResult(skill, False, f"cannot find {chair} of {target}")
+            poses[chair] = chair_pose(pts, self.robot.pose[:2], center)
+        slots = seat_slots(center, table.size[:2], len(names))
+        plan = assign_slots(poses, center, slots)
+        moved, errors = [], {}
+        for chair in sorted(plan, key=lambda n: math.dist(poses[n][:2], self.robot.pose[:2])):
+            slot = plan[chair]
+            if is_straight(poses[chair], slot):
                 continue
-            res = self._push_chair(chair, pts)
-            if not res.ok:
-                return SkillResult("straighten_chair", False, f"cannot reach {chair}: {res.reason}")
-            self.world.straighten_chair(chair)
+            res = self._carry_chair(chair, poses[chair], slot, center)
             self._rest()
-            head_look(self.world, self.memory)
+            if not res.ok:
+                return SkillResult(skill, False, f"{chair}: {res.reason}", {"moved": moved})
             moved.append(chair)
-        self.nav.reset_bumper()
-        return SkillResult("straighten_chair", True, "", {"moved": moved})
+            errors[chair] = res.data["error"]
+        return SkillResult(skill, True, "", {"moved": moved, "errors": errors})
+
+    def _chairs_around(self, table) -> list[str]:
+        """Remembered chairs within `CHAIR_NEAR_M` of the table's footprint and nearer it than any other table."""
+        tables = [e for e in self.memory.language.entries() if e.category == "table"]
+
+        def gap(e, p):
+            return math.hypot(max(abs(p[0] - e.position[0]) - e.size[0] / 2, 0.0),
+                              max(abs(p[1] - e.position[1]) - e.size[1] / 2, 0.0))
+
+        out = []
+        for e in self.memory.language.entries():
+            if e.category != "chair":
+                continue
+            g = gap(table, e.position)
+            if g <= CHAIR_NEAR_M and all(gap(t, e.position) >= g for t in tables):
+                out.append(e.name)
+        return out
 
     def _find_turning(self, name: str):
         """Look for `name` with the head, turning the base round if it is not in front."""
         x, y, yaw = self.robot.pose
         for turn in (0.0, math.pi / 2, -math.pi / 2, math.pi):
-            self.robot.set_base_pose(x, y, yaw + turn)
-            pts, _ = locate(self.world, self.memory, name, yaws=CHAIR_YAWS)
+            self.robot.turn_to(yaw + turn)
+            pts, _ = locate(self.robot, self.memory, name, yaws=CHAIR_YAWS)
             if pts is not None:
                 return pts
-        self.robot.set_base_pose(x, y, yaw)
+        self.robot.turn_to(yaw)
         return None
 
-    def _push_chair(self, chair: str, pts: np.ndarray):
-        """Put a hand on the chair where it is seen now, walking up to it if it is out of reach."""
-        res = None
-        for attempt in range(3):
-            rx, ry, _ = self.robot.pose
-            order = np.argsort(np.hypot(pts[:, 0] - rx, pts[:, 1] - ry))
-            for k in order[:: max(1, len(order) // 40)][:6]:  # the nearest parts of the chair first
-                grip = np.array([pts[k, 0], pts[k, 1], float(np.clip(pts[k, 2], 0.5, 0.95))])
-                res, _ = self._reach(grip)
-                if res.ok:
-                    return res
-            if attempt == 2:
+    def _see_chair(self, chair: str, center):
+        pts = self._find_turning(chair)
+        return None if pts is None else chair_pose(pts, self.robot.pose[:2], center)
+
+    def _carry_chair(self, chair: str, pose, slot, center, attempts: int = 3) -> SkillResult:
+        """Walk behind the chair, hold its back by suction, carry it onto `slot`, let go, look again."""
+        skill = "straighten_chair"
+        res = SkillResult(skill, False, "not tried")
+        for _ in range(attempts):
+            res = self._grip_chair(chair, pose, center)
+            if not res.ok:
                 return res
-            # walk straight towards the chair as it is seen now (the line of sight is likely
-            # free) and stop 0.75 m short; on a second try plan a spot beside it on the map
-            # (a bump on the way means the robot is already touching close: it looks and tries)
-            c = pts[:, :2].mean(axis=0)
-            if attempt == 0:
-                away = np.array([rx, ry]) - c
-                spot = c + away / max(np.linalg.norm(away), 1e-6) * 0.75
-                self.nav.go_to(float(spot[0]), float(spot[1]), math.atan2(c[1] - spot[1], c[0] - spot[0]))
-            else:
-                self.nav.move_to(chair, reach=0.3, footprint=footprint(pts))
-            x, y, _ = self.robot.pose
-            self.robot.set_base_pose(x, y, math.atan2(c[1] - y, c[0] - x))  # face the chair
-            seen, _ = locate(self.world, self.memory, chair, yaws=CHAIR_YAWS)
-            pts = pts if seen is None else seen
+            pose = res.data["pose"]
+            start = self.robot.pose
+            carried = True
+            for t in (0.25, 0.5, 0.75, 1.0):
+                x, y, yaw = carry_pose(start, pose, slot, t)
+                step = self.robot.shift(x, y, yaw, free_near_start=0.15)
+                if not step.ok:
+                    carried = False
+                    break
+            self.robot.release()
+            self.nav.mark_been(*self.robot.pose[:2])
+            # step back, away from the chair, and look at it again
+            x, y, yaw = self.robot.pose
+            self.robot.shift(x - 0.35 * math.cos(yaw), y - 0.35 * math.sin(yaw), yaw, free_near_start=0.4)
+            self.nav.mark_been(*self.robot.pose[:2])
+            self._rest()
+            seen = self._see_chair(chair, center)
+            if seen is None:
+                return SkillResult(skill, False, f"lost sight of {chair} after moving it")
+            pose = seen
+            dm, dr = pose_error(seen, slot)
+            if is_straight(seen, slot, VERIFY_M, VERIFY_RAD):
+                return SkillResult(skill, True, "", {"pose": seen, "error": (round(dm, 3), round(dr, 3))})
+            res = SkillResult(skill, False, (f"{chair} still {dm:.2f} m / {dr:.2f} rad off its seat"
+                                             + ("" if carried else " (the base touched something on the way)")))
         return res
+
+    def _grip_chair(self, chair: str, pose, center) -> SkillResult:
+        """Stand behind `chair` (seen at `pose`), facing its back, and hold the back by suction."""
+        skill = "straighten_chair"
+        reason = ""
+        for attempt in range(3):
+            x, y, yaw = pose
+            nav = None
+            if attempt == 0:  # behind the chair's back, or a little round it
+                for off in (0.0, 0.5, -0.5, 0.9, -0.9):
+                    f = np.array([math.cos(yaw + off), math.sin(yaw + off)])
+                    near = np.array([x, y]) - f * (CHAIR_STAND_M + 0.3)
+                    nav = self.nav.go_to(float(near[0]), float(near[1]), yaw + off)
+                    if nav.ok:
+                        break
+            else:  # a spot beside the chair on the map, however it faces
+                nav = self.nav.move_to(chair, reach=0.3, footprint=(x, y, 0.25, 0.25))
+            if not nav.ok:
+                reason = nav.reason
+                continue
+            rx, ry, ryaw = self.robot.pose
+            if attempt == 0:
+                behind = np.array([x, y]) - np.array([math.cos(ryaw), math.sin(ryaw)]) * CHAIR_STAND_M
+                self.robot.shift(float(behind[0]), float(behind[1]), ryaw)
+            else:
+                self.robot.turn_to(math.atan2(y - ry, x - rx))
+            pts, _ = locate(self.robot, self.memory, chair, yaws=CHAIR_YAWS)
+            if pts is None:
+                reason = f"cannot see {chair} beside it"
+                continue
+            pose = chair_pose(pts, self.robot.pose[:2], center)
+            back = pts[(pts[:, 2] > 0.75) & (pts[:, 2] < 0.93)]
+            cands = []
+            if len(back):
+                cands.append(np.median(back, axis=0))
+                rx, ry, _ = self.robot.pose
+                order = np.argsort(np.hypot(back[:, 0] - rx, back[:, 1] - ry))
+                cands += [back[k] for k in order[:: max(1, len(order) // 5)][:4]]
+            order = np.argsort(np.hypot(pts[:, 0] - self.robot.pose[0], pts[:, 1] - self.robot.pose[1]))
+            cands += [np.array([pts[k, 0], pts[k, 1], float(np.clip(pts[k, 2], 0.5, 0.9))]) for k in order[:: max(1, len(order) // 20)][:4]]
+            for p in cands:
+                r, arm = self._reach(p)
+                if r.ok:
+                    g = self.robot.grasp(chair, arm=arm, mode="suction")
+                    if g.ok:
+                        return SkillResult(skill, True, "", {"pose": pose, "arm": arm})
+                    reason = g.reason
+                else:
+                    reason = r.reason
+            self._rest()
+        return SkillResult(skill, False, f"cannot take hold of {chair}: {reason}")
 
     def _skill_say(self, text: str) -> SkillResult:
         res = self.robot.say(text)

@@ -155,6 +155,35 @@ class RobotIO:
             res.reason = (f"bumper: touched something at ({contact.point[0]:.2f}, {contact.point[1]:.2f})")
         return res
 
+    def shift(self, x: float, y: float, yaw: float, free_near_start: float = 0.0, step: float = 0.03) -> ActionResult:
+        """A short omnidirectional base move: straight to (x, y) while turning evenly to `yaw`.
+
+        Unlike `drive` the base does not turn to face the way (a held chair keeps its place
+        relative to the hand and turns with the base). The bumper is armed as in `drive`
+        (what the hand holds is no obstacle to it), except within `free_near_start` metres of
+        the start. For the last half metre or so, e.g. carrying a chair to its seat.
+        """
+        grid, frame = self._contact_grid()
+        sx, sy, syaw = self._robot.pose
+        dist = math.hypot(x - sx, y - sy)
+        dyaw = (float(yaw) - syaw + math.pi) % (2 * math.pi) - math.pi
+        n = max(1, int(math.ceil(max(dist / step, abs(dyaw) / 0.05))))
+        driven = 0.0
+        for k in range(1, n + 1):
+            px, py = sx + (x - sx) * k / n, sy + (y - sy) * k / n
+            if math.hypot(px - sx, py - sy) >= free_near_start:
+                r, c = frame.to_cell(px, py)
+                if not (frame.inside(r, c) and not grid[r, c]):
+                    self._robot.path_length_m += driven
+                    contact = self._contact_at(px, py)
+                    self.contacts.append(contact)
+                    return ActionResult(False, f"bumper: touched something at ({contact.point[0]:.2f}, {contact.point[1]:.2f})",
+                                        {"length_m": driven, "contact": contact})
+            self._robot.set_base_pose(px, py, syaw + dyaw * k / n)
+            driven += dist / n
+        self._robot.path_length_m += driven
+        return ActionResult(True, "", {"length_m": driven})
+
     def reach(self, point, arm: str = "right"):
         """Move the palm to `point` by inverse kinematics; a held tool wipes what it passes over."""
         res = self._robot.reach(point, arm=arm)
