@@ -39,8 +39,9 @@ def test_fifty_oracle_plans_meet_every_goal_in_physics(explored):
             graded = grade(world, goals)
             used_skills |= {s["skill"] for s in plan}
             used_predicates |= {g["predicate"] for g in goals}
-            if not rep.steps_ok or not all(g["met"] for g in graded) or rep.disagreements or not rep.believed_success:
-                failures.append((k, goals, [s for s in rep.steps if not s["ok"]], rep.disagreements,
+            if (not rep.steps_ok or not all(g["met"] for g in graded) or rep.disagreements or rep.perceived_disagreements
+                    or not rep.believed_success):
+                failures.append((k, goals, [s for s in rep.steps if not s["ok"]], rep.disagreements, rep.perceived_disagreements,
                                  [g for g in graded if not g["met"]]))
         finally:
             world.close()

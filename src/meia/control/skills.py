@@ -39,6 +39,8 @@ VERIFY_M, VERIFY_RAD = 0.07, 0.14
 """A carried chair counts as straight when seen this close to its seat (the goal allows 0.1 m / 0.2 rad)."""
 NEAR_TABLE_M = 1.8
 """A mess within this distance of a table's centre is that table's mess (as the goal checks count it)."""
+PART_FROM_TOP = {"light_switch": (0.02, 0.11), "curtains": (0.04, 0.2)}
+"""Where the upper and lower halves of the two-way controls are pressed: metres below the seen top edge."""
 TOWEL_SPACING = 0.04
 MOP_SPACING = 0.08
 """Stroke spacing (metres) of the towel and the mop: narrower than the tool, so that the strokes overlap."""
@@ -144,9 +146,9 @@ class SkillRunner:
         if points is None:
             return SkillResult(skill, False, f"cannot see {name}")
         target = np.median(points, axis=0)
-        if part != "middle":
-            z = points[:, 2]
-            target[2] = np.percentile(z, 80 if part == "upper" else 20)
+        if part != "middle":  # a rocker or two-way control: its halves measured from the top edge, which is always seen
+            top = float(points[:, 2].max())
+            target[2] = top - (PART_FROM_TOP[name][0] if part == "upper" else PART_FROM_TOP[name][1])
         res = self.robot.press(target)
         self._rest()
         if not res.ok:
@@ -159,14 +161,14 @@ class SkillRunner:
 
     # ------------------------------------------------------------------ dispatch
     def run(self, skill: str, args: dict) -> SkillResult:
-        fn = getattr(self, f"_skill_{skill}", None)
-        if skill in PRODUCERS:
-            return self._produce(skill, *PRODUCERS[skill])
-        if skill in TOOLS:
-            return self._take_tool(skill, *TOOLS[skill])
-        if fn is None:
+        """Execute one skill call through the skill registry (`meia.control.registry`)."""
+        from meia.control.registry import entry  # noqa: PLC0415
+
+        try:
+            run = entry(skill).run
+        except Exception:  # noqa: BLE001 - an unknown skill is a failed step with its reason
             return SkillResult(skill, False, f"unknown skill {skill!r}")
-        return fn(**args)
+        return run(self, **args)
 
     # ------------------------------------------------------------------ skills
     def _skill_move_to(self, target: str) -> SkillResult:
@@ -199,8 +201,10 @@ class SkillRunner:
         if e is None:
             return None
         best, best_d = None, radius
-        for pitch in HEAD_PITCHES:
-            for name, pts in seen_with_prefix(self.robot, head_look(self.robot, self.memory, pitch), (f"{item}_",)).items():
+        for pitch, yaw in [(p, y) for y in (0.0, -0.5, 0.5) for p in HEAD_PITCHES]:
+            for name, pts in seen_with_prefix(self.robot, head_look(self.robot, self.memory, pitch, yaw), (f"{item}_",)).items():
+                if not name[len(item) + 1:].isdigit():  # coffee_3, not coffee_machine
+                    continue
                 d = math.hypot(pts[:, 0].mean() - e.position[0], pts[:, 1].mean() - e.position[1])
                 if d < best_d:
                     best, best_d = name, d
@@ -370,6 +374,7 @@ class SkillRunner:
         buttons = {n: i for n, i in ids.items() if n.startswith("ac_button_")}
         if "ac_display" not in ids or not buttons:
             return SkillResult("control_ac", False, "cannot see the AC panel's display and buttons")
+        before = self._ac_seen(obs)
         presses = self.ac_guide(action, obs, buttons, ids["ac_display"], ids.get("ac_panel"))
         done = []
         for button in presses:
@@ -379,22 +384,37 @@ class SkillRunner:
                 return res
             done.append(button)
             obs = head_look(self.robot, self.memory)
-        return SkillResult("control_ac", True, "", {"pressed": done})
+        after = self._ac_seen(obs)
+        data = {"pressed": done, "before": _ac_dict(before), "after": _ac_dict(after)}
+        if before is not None and after is not None and not _ac_change_seen(action, before, after, done):
+            return SkillResult("control_ac", False, f"the panel reads {_ac_text(after)} after pressing "
+                               f"{', '.join(done) or 'nothing'} (it read {_ac_text(before)}): not {action}", data)
+        return SkillResult("control_ac", True, "", data)
 
-    def _switch(self, skill: str, station: str, part: str) -> SkillResult:
+    def _ac_seen(self, obs):
+        """The AC reading taken from `obs` (None when the display could not be read in it)."""
+        dev = self.memory.devices
+        return dev.ac if dev.fresh("ac", obs.frame) else None
+
+    def _switch(self, skill: str, station: str, part: str, device: str, state: str) -> SkillResult:
         fail = self._at(station, skill)
         if fail:
             return fail
         res = self._press(skill, station, part=part)
         if not res.ok:
             return res
-        return SkillResult(skill, True, "", res.data)
+        frame = head_look(self.robot, self.memory).frame  # look at the effect: the room's light, the curtains if in view
+        devices = self.memory.devices
+        seen = getattr(devices, device) if devices.fresh(device, frame) else None
+        if seen is not None and seen != state:
+            return SkillResult(skill, False, f"pressed the {station} but the {device} still look {seen}", res.data)
+        return SkillResult(skill, True, "", {**res.data, "seen": seen})
 
     def _skill_control_curtains(self, state: str) -> SkillResult:
-        return self._switch("control_curtains", "curtains", "upper" if state == "open" else "lower")
+        return self._switch("control_curtains", "curtains", "upper" if state == "open" else "lower", "curtains", state)
 
     def _skill_control_lights(self, state: str) -> SkillResult:
-        return self._switch("control_lights", "light_switch", "upper" if state == "on" else "lower")
+        return self._switch("control_lights", "light_switch", "upper" if state == "on" else "lower", "lights", state)
 
     def _skill_straighten_chair(self, target: str) -> SkillResult:
         """Put the chairs of `target` back on the cafe's standard seats, carrying each misplaced one.
@@ -584,6 +604,26 @@ def _distance(pose, pts: np.ndarray) -> float:
     return float(np.min(np.hypot(pts[:, 0] - pose[0], pts[:, 1] - pose[1])))
 
 
+def _ac_dict(r):
+    return None if r is None else {"power": r.power, "temperature": r.temperature}
+
+
+def _ac_text(r) -> str:
+    return "off" if r.power == "off" else f"on at {r.temperature}"
+
+
+def _ac_change_seen(action: str, before, after, pressed=()) -> bool:
+    """Does the panel, read before and after pressing, show the asked change? (A unit that was off
+    shows no set point: then it must be on now and the set-point button must have been pressed.)"""
+    if action in ("on", "off"):
+        return after.power == action
+    if after.power != "on" or after.temperature is None:
+        return False
+    if before.temperature is None:
+        return AC_BUTTONS[action] in pressed
+    return after.temperature < before.temperature if action == "cooler" else after.temperature > before.temperature
+
+
 def display_is_off(obs, display_id: int, panel_id: int | None = None) -> bool:
     """Read the AC's state from the panel image: a dark display means the unit is off.
 
@@ -610,3 +650,31 @@ def default_ac_guide(action: str, obs, buttons: dict, display_id: int, panel_id:
     if action == "off":
         return [] if off else [AC_BUTTONS["power"]]
     return ([AC_BUTTONS["power"]] if off else []) + [AC_BUTTONS[action]]
+
+
+def _attach_builtins() -> None:
+    """The built-in skills' executions, attached to the domain's specs in the registry."""
+    from functools import partial  # noqa: PLC0415
+
+    from meia.control.registry import register_physical  # noqa: PLC0415
+    from meia.domain import SKILL_NAMES  # noqa: PLC0415
+
+    for name in SKILL_NAMES:
+        if name in PRODUCERS:
+            run = partial(_run_produce, spec=PRODUCERS[name], name=name)
+        elif name in TOOLS:
+            run = partial(_run_tool, spec=TOOLS[name], name=name)
+        else:
+            run = getattr(SkillRunner, f"_skill_{name}")
+        register_physical(name, run)
+
+
+def _run_produce(runner: SkillRunner, *, spec, name) -> SkillResult:
+    return runner._produce(name, *spec)
+
+
+def _run_tool(runner: SkillRunner, *, spec, name) -> SkillResult:
+    return runner._take_tool(name, *spec)
+
+
+_attach_builtins()

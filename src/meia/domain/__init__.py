@@ -21,6 +21,7 @@ from meia.domain.oracle import oracle_length, oracle_plan, plan_case, solve
 from meia.domain.score import correct_steps, count_correct_steps, removable_steps, score_plan, simulate, ssl_case
 from meia.domain.skills import (
     AC_ACTIONS, SKILL_NAMES, SKILLS, Cond, Param, Skill, Step, StepError, apply, establishes, execute,
+    register_skill, skill_names, unregister_skill,
     make_step, parse_plan, parse_step, plan_steps, unmet,
 )
 from meia.domain.state import CafeDomain, CafeState, require_state, state_from_setup
@@ -34,7 +35,7 @@ from meia.domain.validate import ERROR_TYPES, GOAL_FAILURE_TYPES, PlanReport, cl
 __all__ = [
     "AC_ACTIONS", "AC_CHANGES", "AC_SETUP_KEYS", "DEFAULT_TABLE_COUNT", "DEFAULT_TABLES", "ERROR_TYPES",
     "GOAL_FAILURE_TYPES", "FOOD", "HELD_ITEMS", "MESS_SETUP_KEYS", "NEAR_TABLE_RADIUS_M", "ON_OFF", "OPEN_CLOSED",
-    "PREDICATE_ARGS", "PREDICATES", "SETUP_KEYS", "SKILLS", "SKILL_NAMES", "SOURCE", "STATIONS", "TABLE", "TEMP_MAX",
+    "PREDICATE_ARGS", "PREDICATES", "SETUP_KEYS", "SKILLS", "SKILL_NAMES", "register_skill", "skill_names", "unregister_skill", "SOURCE", "STATIONS", "TABLE", "TEMP_MAX",
     "TEMP_MIN", "TOOLS",
     "CafeDomain", "CafeState", "Cond", "Goal", "Param", "PlanReport", "Skill", "Step", "StepError",
     "ac_change_holds", "all_met", "apply", "classify_goal_failures", "correct_steps", "count_correct_steps",

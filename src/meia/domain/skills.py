@@ -204,6 +204,30 @@ _SKILL_LIST = (
 
 SKILLS: dict[str, Skill] = {sk.name: sk for sk in _SKILL_LIST}
 SKILL_NAMES: tuple[str, ...] = tuple(SKILLS)
+"""The built-in skills (DESIGN section 3). Skills registered later are in `SKILLS` / `skill_names()`."""
+
+
+def register_skill(skill: Skill, *, replace: bool = False) -> Skill:
+    """Add `skill` to the domain's table: the validator, the prompts' skill list and the plan schema
+    see it from now on. Use `meia.control.registry.register_skill` to give it a physical execution too."""
+    if not isinstance(skill, Skill):
+        raise TypeError(f"register_skill expects a Skill, got {type(skill).__name__}")
+    if skill.name in SKILLS and not replace and SKILLS[skill.name] is not skill:
+        raise BadInput(f"a skill named {skill.name!r} is already registered")
+    SKILLS[skill.name] = skill
+    return skill
+
+
+def unregister_skill(name: str) -> None:
+    """Remove a registered skill (the built-ins cannot be removed)."""
+    if name in SKILL_NAMES:
+        raise BadInput(f"{name!r} is a built-in skill")
+    SKILLS.pop(name, None)
+
+
+def skill_names() -> tuple[str, ...]:
+    """Every registered skill's name, the built-ins first."""
+    return tuple(SKILLS)
 
 
 # ---- checking and running steps ----------------------------------------------------------------
@@ -224,7 +248,7 @@ def parse_step(domain: CafeDomain, step, known: Iterable[str] | None = None) -> 
         raise StepError("bad_argument", f"unexpected step field {bad_keys[0]!r} (allowed: skill, args)")
     name = step["skill"]
     if not isinstance(name, str) or name not in SKILLS:
-        raise StepError("unknown_skill", f"unknown skill {name!r} (skills: {', '.join(SKILL_NAMES)})")
+        raise StepError("unknown_skill", f"unknown skill {name!r} (skills: {', '.join(SKILLS)})")
     skill = SKILLS[name]
     args = step.get("args") or {}
     if not isinstance(args, Mapping):

@@ -38,17 +38,10 @@ HELD = (None, "coffee", "water", "milk", "bread", "towel", "mop")
 
 
 def action_table(tables) -> list[dict]:
-    """Every skill call an agent may choose, in a fixed order."""
-    acts = [{"skill": "move_to", "args": {"target": t}} for t in list(STATIONS) + list(tables)]
-    acts += [{"skill": s, "args": {}} for s in ("make_coffee", "pour_water", "grab_bread", "grab_milk",
-                                                 "take_towel", "take_mop", "put_back")]
-    for skill in ("place", "wipe_table", "mop_floor", "straighten_chair"):
-        acts += [{"skill": skill, "args": {"target": t}} for t in tables]
-    acts += [{"skill": "control_ac", "args": {"action": a}} for a in ("cooler", "warmer", "on", "off")]
-    acts += [{"skill": "control_curtains", "args": {"state": s}} for s in ("open", "closed")]
-    acts += [{"skill": "control_lights", "args": {"state": s}} for s in ("on", "off")]
-    acts.append({"skill": "say", "args": {"text": "How can I help you?"}})
-    return acts
+    """Every skill call an agent may choose, in a fixed order: generated from the skill registry."""
+    from meia.control.registry import action_table as from_registry
+
+    return from_registry(tables, STATIONS)
 
 
 def sample_task(rng: np.random.Generator, tables) -> tuple[dict, list[dict]]:
