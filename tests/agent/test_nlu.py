@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import time
 from collections import Counter
 from importlib.resources import files
@@ -18,7 +19,7 @@ from meia.agent import nlu  # noqa: E402
 from meia.agent.nlu import Understanding, understand  # noqa: E402
 
 DOMAIN = CafeDomain.default(12)
-HELDOUT_FLOOR = 0.75  # measured 27/34 = 0.794 when the held-out file was first (and only) scored; see cases/README.md
+HELDOUT_FLOOR = 0.75  # measured 27/34 when first scored, 28/34 after the prototype cleanup; see cases/README.md
 CASE_KEYS = {"id", "kind", "instruction", "context", "setup", "goals"}
 
 
@@ -88,6 +89,45 @@ def test_instructions_cover_every_predicate_and_skill_several_times():
     multiple = [c for c in cases if any(n > 1 for n in _multiset(g for g in c["goals"] if g["predicate"] == "served").values())]
     assert len(multiple) >= 5
     assert {c["kind"] for c in cases} == {"short", "long"}
+
+
+def _words(text: str) -> list[str]:
+    return re.sub(r"[^a-z0-9\s]", "", text.lower().replace("\u2019", "'")).split()
+
+
+def _grams(text: str, n: int = 5) -> set[tuple[str, ...]]:
+    w = _words(text)
+    return {tuple(w[i:i + n]) for i in range(len(w) - n + 1)}
+
+
+def _case_clauses(text: str) -> set[str]:
+    """The clauses of an instruction: split at punctuation and conjunctions, and as the NLU itself splits it."""
+    pieces = re.split(r"[.!?;,:\n\u2014\u2013]+|\s-+\s|\b(?:and|but|also|plus|then)\b", text.lower())
+    pieces += [a["text"] for a in nlu._split(*nlu._ground(nlu._normalise(text), DOMAIN.tables, {}))]
+    return {" ".join(_words(p)) for p in pieces if _words(p)}
+
+
+def test_lexicon_file_is_versioned_and_loaded():
+    data = json.loads((files("meia.data") / nlu.LEXICON_FILE).read_text(encoding="utf-8"))
+    assert data["version"] == nlu.LEXICON_VERSION == 1
+    assert nlu.THRESHOLD == data["threshold"] and nlu.MARGIN == data["margin"]
+    assert nlu.PROTOTYPES == {k: tuple(v) for k, v in data["prototypes"].items()} and "noise" in nlu.PROTOTYPES
+    assert set(data["items"]) == {"coffee", "water", "milk", "bread"}
+
+
+def test_prototypes_are_not_copied_from_the_cases():
+    """Held out means held out: no prototype shares a word 5-gram with, or equals a clause of, any case instruction."""
+    grams, clauses = {}, {}
+    for name in ("instructions.jsonl", "heldout.jsonl"):
+        for c in _cases(name):
+            for g in _grams(c["instruction"]):
+                grams.setdefault(g, c["id"])
+            for cl in _case_clauses(c["instruction"]):
+                clauses.setdefault(cl, c["id"])
+    bad = [(intent, p, sorted({grams[g] for g in _grams(p) if g in grams} | {clauses.get(" ".join(_words(p)))} - {None}))
+           for intent, protos in nlu.PROTOTYPES.items() for p in protos]
+    bad = [b for b in bad if b[2]]
+    assert not bad, bad
 
 
 # ---------------------------------------------------------------- exact match

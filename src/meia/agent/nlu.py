@@ -14,8 +14,12 @@ through two stages:
    by `MARGIN`. An item inferred this way ("I'm parched" -> water) is dropped when the guest names an item in that
    sentence or the same item anywhere ("I'm thirsty, could I get some water?" is one water).
 
-Lexicon, prototypes, `THRESHOLD` and `MARGIN` were tuned on ``meia/data/cases/instructions.jsonl`` and probe phrases of
-our own; ``heldout.jsonl`` was written before this code and never used for tuning (see the README there).
+The lexicon (item synonyms, off-menu words, number words, the device, cleaning, mess and politeness word lists), the
+prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``), read once at
+import; the clause grammar (the regular expressions that combine those words) stays here. They were tuned on
+``meia/data/cases/instructions.jsonl`` and probe phrases of our own; ``heldout.jsonl`` was never used for tuning (see
+the README there). No prototype may share a word 5-gram with, or equal a clause of, any case instruction (checked by
+``tests/agent/test_nlu.py``), so both case files test understanding rather than recall.
 
 Decisions: bread covers baked goods, "something to eat", "a snack", "hungry"; tea, juice, cake and such are not on the
 menu and go to ``unknown``. "Too bright" = lights off (DESIGN example); sun and glare = curtains closed. "Turn up the
@@ -30,46 +34,58 @@ reported in ``unknown``. Party size ("a coffee each") comes from "the four of us
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import threading
 import warnings
 from dataclasses import asdict, dataclass, field
+from importlib.resources import files
 from typing import Mapping
 
 from meia.domain.goals import parse_goals
 from meia.domain.state import CafeDomain
 from meia.errors import BadInput
 
-THRESHOLD = 0.45
+LEXICON_FILE = "nlu_lexicon.json"
+"""The lexicon and prototype bank, package data in ``meia/data`` (``{"version": 1, ...}``)."""
+LEXICON_VERSION = 1
+
+
+def _load_lexicon() -> dict:
+    with (files("meia.data") / LEXICON_FILE).open(encoding="utf-8") as fh:
+        data = json.load(fh)
+    if data.get("version") != LEXICON_VERSION:
+        raise RuntimeError(f"meia/data/{LEXICON_FILE}: version {data.get('version')!r}, this code reads {LEXICON_VERSION}")
+    return data
+
+
+def _alt(phrases) -> str:
+    """A regex alternation of plain phrases, longest first; a trailing ``*`` is a stem (``spill*`` = spill, spilled, ...)."""
+    return "|".join(re.escape(w[:-1]) + r"\w*" if w.endswith("*") else re.escape(w)
+                    for w in sorted(phrases, key=lambda w: (-len(w), w)))
+
+
+LEXICON: dict = _load_lexicon()
+"""The parsed data file, loaded once at import."""
+THRESHOLD: float = LEXICON["threshold"]
 """Minimum cosine similarity between a clause and an intent's best prototype."""
-MARGIN = 0.06
+MARGIN: float = LEXICON["margin"]
 """How far the best intent must beat the best small-talk prototype."""
 
-_W = ("zero one two three four five six seven eight nine ten eleven twelve thirteen fourteen fifteen sixteen seventeen "
-      "eighteen nineteen twenty").split()
-_NUMS = {w: i for i, w in enumerate(_W)} | {"a": 1, "an": 1, "another": 1, "some": 1, "single": 1, "a couple of": 2,
-                                            "couple of": 2, "a couple": 2, "a pair of": 2, "pair of": 2, "a few": 3,
-                                            "few": 3, "a dozen": 12, "dozen": 12}
-_NUM = "|".join(sorted(map(re.escape, _NUMS), key=len, reverse=True)) + r"|\d+"
+_W: list[str] = LEXICON["number_words"]  # _W[n] is the word for n
+_NUMS = {w: i for i, w in enumerate(_W)} | LEXICON["quantity_words"]
+_NUM = _alt(_NUMS) + r"|\d+"
 _TNUM = r"\d+|" + "|".join(_W[1:])
-_ITEMS = {
-    "coffee": r"coffees?|lattes?|espressos?|cappuccinos?|americanos?|flat whites?|macchiatos?|mochas?|cortados?|long blacks?"
-              r"|caffeine|cups? of joe",
-    "water": r"waters?", "milk": r"milks?",
-    "bread": r"bread rolls?|bread|toast|rolls?|buns?|baguettes?|bagels?|croissants?|loaf|loaves|sourdough|brioche|something to eat"
-             r"|a bite to eat|bite to eat|a snack|snacks?",
-}
+_ITEMS = {item: _alt(words) for item, words in LEXICON["items"].items()}
 _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.items()) + r")\b"
-                      r"(?!\s+(?:machine|maker|shop|rings?|stains?|station|cabinet)\b)")
-_OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:teas?|juices?|lemonades?|sodas?|colas?|cokes?|beers?|wines?|cakes?"
-                       r"|muffins?|cookies?|biscuits?|ice creams?|soups?|salads?|burgers?|pizzas?|smoothies?|milkshakes?"
-                       r"|hot chocolates?|cocktails?|sandwich(?:es)?)\b")
+                      r"(?!\s+(?:" + _alt(LEXICON["not_item_after"]) + r")\b)")
+_OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
 _NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the)\s+(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
 _SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:great|good|lovely|delicious|cold))\b")
-_MESS = re.compile(r"\b(?:spill\w*|spilt|dropped|drop|knock\w*|tipped|stain\w*|puddle|sticky|wipe\w*|mop\w*|mess|messy|floor|crumbs)\b")
+_MESS = re.compile(r"\b(?:" + _alt(LEXICON["mess_words"]) + r")\b")
 _NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t|you not|please not)(?!\s+forget)(?:\s+[\w']+){0,3}?"
                   r"\s+(?:turn|switch|touch|close|open|shut|clean|wipe|mop|bring|get|make|change|adjust|need|want|bother|worry"
                   r"|dim|put|straighten|fix|serve|do)\b|no need\b|never ?mind\b|not necessary\b|forget about\b"
@@ -81,8 +97,7 @@ _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|fo
 _SELF = re.compile(r"\b(?:here|me|us|my|our|mine|this table)\b")
 _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like|we'?d like|i want|we want|bring (?:me|us)"
                   r"|get (?:me|us)|i'?ll have|i'?d love|we'?d love)\s+(.+?)(?:\s+(?:please|for|to|thanks)\b|$)")
-_POLITE = re.compile(r"\b(?:please|thanks|thank you|cheers|hi|hello|hey|hiya|good (?:morning|afternoon|evening)|oh|ok|okay"
-                     r"|so|well|right|sorry|excuse me|would you|could you|can you|mate|again)\b")
+_POLITE = re.compile(r"\b(?:" + _alt(LEXICON["polite_words"]) + r")\b")
 _TABLE_REF = re.compile(r"\btables?\s*(?:number\s*|no\.?\s*|#\s*)?(" + _TNUM + r")\b")
 _TABLE_LIST = re.compile(r"\btables\s+(" + _TNUM + r")((?:\s*(?:,|and|&)\s*(?:" + _TNUM + r")\b)+)")
 _UNGROUNDED = re.compile(r"\b(?:the|that)\s+(?:(?:next|other|corner|window|round|big|small|far|empty|last|first|front|back|middle"
@@ -92,43 +107,12 @@ _SENTENCES = re.compile(r"[.!?;\n]+")
 _CLAUSES = re.compile(r",|:|\band\b|\bbut\b|\balso\b|\bplus\b|\bthen\b|\bas well as\b|\bwhile you'?re at it\b")
 _DEVICE_PRED = ("lights", "curtains", "ac")
 _AC_CLASH = {frozenset(p) for p in (("on", "off"), ("cooler", "warmer"), ("cooler", "off"), ("warmer", "off"))}
+_DEV, _CLEAN = LEXICON["devices"], LEXICON["cleaning"]
+_CURTAIN, _LAMP, _HOT, _COLD = (_alt(_DEV[k]) for k in ("curtain_nouns", "lamp_nouns", "hot_words", "cold_words"))
+_CHAIR, _CHAIR_CUE, _FLOOR, _FLOOR_CUE, _TABLE_CUE = (
+    _alt(_CLEAN[k]) for k in ("chair_nouns", "chair_cues", "floor_nouns", "floor_cues", "table_cues"))
 
-_BANK = {
-    "served:coffee": "I need a caffeine fix|I can barely keep my eyes open|I need something to wake me up|I could do with a pick-me-up|I'm so "
-                     "sleepy, I need a hot drink to perk me up|a cup of something strong and hot|I haven't had my morning cup yet|I'm exhausted "
-                     "and need a boost|I need a hot drink with a kick",
-    "served:water": "I'm so thirsty|I'm parched|my throat is really dry|I need something to quench my thirst|I need to stay hydrated|just "
-                    "something plain to drink|I need a drink, I'm dehydrated|my mouth is dry",
-    "served:milk": "something for my child to drink that isn't coffee|a cold glass of something from the dairy|my kid would like a dairy drink",
-    "served:bread": "I'm hungry|I'm starving|my stomach is rumbling|I could do with a bite to eat|I'd like a snack|I haven't eaten all "
-                    "day|something to nibble on|I'm peckish|we haven't eaten since breakfast",
-    "lights:on": "it's too dark in here|I can't see my menu|it's very gloomy in here|I can barely read|could we have more light|it's dim in here "
-                 "and hard to see|it's so dark I can't see my food|it's like a cave in here|there isn't enough light to read",
-    "lights:off": "it's too bright in here|the lighting is too strong|the lamps are hurting my eyes|the lights are giving me a headache|could it "
-                  "be less bright inside|the ceiling lights are too intense|the lamps are blinding",
-    "curtains:closed": "the sun is in my eyes|the sunlight is blinding me|there's a glare on my screen|the sun is shining right on me|I need some "
-                       "shade from the sun|it's too sunny by the window",
-    "curtains:open": "let some daylight in|I'd like to see the view outside|let the sun in|it would be nice to have natural light|I want to look "
-                     "out of the window",
-    "ac:cooler": "it's roasting in here|it's way too hot|I'm sweating|it's so stuffy in here|it's boiling|the room is like an oven|could it be a "
-                 "bit cooler|it's hot and humid inside|I'm melting|I'm overheating|it's sweltering|it's far too warm|it's getting steamy in here",
-    "ac:warmer": "I'm freezing|it's chilly in here|it's too cold|my hands are cold|could it be warmer|there's a cold draft|I need to put my coat "
-                 "on, it's so cold|it's a bit nippy|my teeth are chattering|I can't feel my toes|it's icy in here|I'm getting goosebumps",
-    "ac:off": "the air conditioning is too noisy|switch the air conditioner off|the air con is blowing right at me|stop the air conditioning",
-    "ac:on": "the air conditioning is not running|switch the air conditioner on|start the air conditioning|could you get the air con going",
-    "table_clean": "my table is sticky|the table is dirty|the table is covered in crumbs|someone spilled a drink on our table|could you wipe our "
-                   "table|there's food all over the table|the tabletop is greasy|there's jam all over our table",
-    "floor_clean": "there's a puddle on the floor|someone dropped their drink on the floor|the floor is wet and slippery|there's rubbish on the "
-                   "floor|there's a mess on the floor|could you mop the floor|there's a sticky patch on the ground|someone threw up on the floor",
-    "chairs_straight": "the chairs are a mess|someone knocked the chairs over|the chairs are all over the place|could you tidy the chairs|the "
-                       "seats have been pushed around|a chair has fallen over|somebody tipped a chair over|the chairs are wonky",
-    "noise": "thank you very much|hello there|how are you today|good morning|what a lovely cafe|that's all for now|you're very kind|no worries|I'm "
-             "waiting for a friend|this place is great|have a nice day|sorry to bother you|excuse me|I'm fine thanks|could you sort that out for "
-             "me|what time do you close|I'd love that|right away|lovely weather today|I'm good|that would be wonderful|where's the toilet|can we "
-             "get the bill|is there wifi here|I'm working on my laptop|my friend is running late|I'm just looking at the menu|let me have a look "
-             "at the menu",
-}
-PROTOTYPES: dict[str, tuple[str, ...]] = {k: tuple(v.split("|")) for k, v in _BANK.items()}
+PROTOTYPES: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in LEXICON["prototypes"].items()}
 """intent -> prototype sentences; ``served:<item>``, ``<device>:<value>``, a cleaning predicate, or ``noise``."""
 
 
@@ -235,7 +219,7 @@ def _switch(t: str, noun: str) -> str | None:
 def _devices(t: str) -> list[tuple[str, str, int]]:
     """(predicate, value, strength): 2 for a command naming the device, 1 for a plain complaint."""
     out = []
-    curt = re.search(r"\b(?:curtains?|blinds?|drapes?|shades?|shutters?)\b", t)
+    curt = re.search(rf"\b(?:{_CURTAIN})\b", t)
     let_in = re.search(r"\blet\b.{0,25}\b(?:day)?light\b|\blet\b.{0,25}\bsun\w*\b.{0,12}\bin\b|\bdaylight\b", t)
     if let_in or (curt and re.search(r"\b(?:open\w*|raise|lift|pull(?:ed)? back|draw(?:n)? back|up)\b", t)):
         out.append(("curtains", "open", 2 if curt else 1))
@@ -243,9 +227,8 @@ def _devices(t: str) -> list[tuple[str, str, int]]:
         out.append(("curtains", "closed", 2))
     elif re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*)\b|\bglar\w*\b", t):
         out.append(("curtains", "closed", 1))
-    lamp = r"lights?|lamps?|lighting"
-    if re.search(rf"\b(?:{lamp})\b", t) and not let_in:
-        state = _switch(t, lamp)
+    if re.search(rf"\b(?:{_LAMP})\b", t) and not let_in:
+        state = _switch(t, _LAMP)
         if state is None and re.search(r"\b(?:dim\w*|lower\w*|down|bright|harsh|strong)\b", t):
             state = "off"
         elif state is None and re.search(r"\b(?:up|brighter|brighten|more)\b", t):
@@ -267,25 +250,22 @@ def _devices(t: str) -> list[tuple[str, str, int]]:
         out.append(("ac", "cooler", 2))
     elif re.search(r"\b(?:warmer|hotter|warm (?:it|things) up)\b", t):
         out.append(("ac", "warmer", 2))
-    elif re.search(r"\b(?:roasting|boiling|sweltering|stuffy|muggy|humid|sweating|sweaty|(?:too|so|really|very) (?:hot|warm)"
-                   r"|hot in here)\b", t):
+    elif re.search(rf"\b(?:{_HOT}|(?:too|so|really|very) (?:hot|warm)|hot in here)\b", t):
         out.append(("ac", "cooler", 1))
-    elif re.search(r"\b(?:freezing|chilly|(?:too|so|really|very) cold|cold in here|it'?s cold|i'?m cold|brr+)\b", t):
+    elif re.search(rf"\b(?:{_COLD}|(?:too|so|really|very) cold|cold in here|it'?s cold|i'?m cold|brr+)\b", t):
         out.append(("ac", "warmer", 1))
     return out
 
 
 def _cleaning(t: str) -> list[str]:
     out = []
-    chairs, floor, table = (re.search(p, t) for p in (r"\b(?:chairs?|stools?)\b", r"\b(?:floor|ground)\b", r"\btable\b"))
-    if chairs and re.search(r"\b(?:straighten\w*|tidy|fix|sort|mess|messy|knock\w*|over|everywhere|moved|arrange\w*"
-                            r"|rearrange\w*|put back|wonky|askew|crooked|fallen|fell)\b", t):
+    chairs, floor, table = (re.search(p, t) for p in (rf"\b(?:{_CHAIR})\b", rf"\b(?:{_FLOOR})\b", r"\btable\b"))
+    if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t):
         out.append("chairs_straight")
-    if re.search(r"\b(?:puddle|mop\w*)\b", t) or (floor and re.search(
-            r"\b(?:wet|dirty|clean\w*|spill\w*|spilt|dropped|drop|rubbish|litter|trash|mess|messy|sticky|slippery|crumbs"
-            r"|sweep|muddy|filthy)\b", t)) or (not table and re.search(r"\bdropped\b", t)):
+    if (re.search(r"\b(?:puddle|mop\w*)\b", t) or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b", t))
+            or (not table and re.search(r"\bdropped\b", t))):
         out.append("floor_clean")
-    cue = r"\b(?:sticky|dirty|filthy|grimy|greasy|crumbs|stain\w*|wipe\w*|clean\w*|spill\w*|spilt|wet|mucky{})\b"
+    cue = r"\b(?:" + _TABLE_CUE + r"{})\b"
     if floor:  # "mop the floor by table 3": the table is only where the spill is
         hit = re.search(r"\bwipe\w*\b|\bon (?:the|my|our|this) table\b", t)
     elif chairs:  # "the chairs at table 4 are a mess": the mess is the chairs
