@@ -41,6 +41,8 @@ NEAR_TABLE_M = 1.8
 """A mess within this distance of a table's centre is that table's mess (as the goal checks count it)."""
 PART_FROM_TOP = {"light_switch": (0.02, 0.11), "curtains": (0.04, 0.2)}
 """Where the upper and lower halves of the two-way controls are pressed: metres below the seen top edge."""
+CLEAN_PASSES = 3
+"""Cleaning passes per mess (each from another standing spot) before the skill gives up."""
 TOWEL_SPACING = 0.04
 MOP_SPACING = 0.08
 """Stroke spacing (metres) of the towel and the mop: narrower than the tool, so that the strokes overlap."""
@@ -73,10 +75,23 @@ class SkillRunner:
         self.memory = memory
         self.nav = Navigator(robot, memory)
         self.ac_guide = ac_guide or default_ac_guide
-        self.took_from: dict[str, np.ndarray] = {}
-        self.hangs_below = 0.0  # how far the held thing reaches below the palm, seen when it was grasped
-        self.holding: str | None = None  # name of the held object
-        self.held_item: str | None = None  # its kind: coffee / water / milk / bread / towel / mop
+
+    # what the hand holds, as the robot noted it when it grasped (kept with the robot, not this runner)
+    @property
+    def holding(self) -> str | None:
+        """The held object's name (its label when it was grasped)."""
+        g = self.robot.grip
+        return None if g is None else g.name
+
+    @property
+    def held_item(self) -> str | None:
+        """The held thing's kind: coffee / water / milk / bread / towel / mop."""
+        return self.robot.held_notes.get("kind") if self.robot.grip is not None else None
+
+    @property
+    def hangs_below(self) -> float:
+        """How far the held thing reaches below the palm, as seen when it was grasped."""
+        return float(self.robot.held_notes.get("hangs_below", 0.0))
 
     # ------------------------------------------------------------------ helpers
     def distance_to(self, name: str) -> float | None:
@@ -134,9 +149,11 @@ class SkillRunner:
         g = self.robot.grasp(name, arm=arm, mode=mode)
         if not g.ok:
             return SkillResult(skill, False, g.reason)
-        self.hangs_below = float(self.robot.palm_position(arm)[2] - pts[:, 2].min())
-        self.took_from[name] = target
-        self.holding = name
+        lowest = float(pts[:, 2].min())
+        e = self.memory.language.find(name)
+        if e is not None:  # MEM holds the whole object as seen from many views (a mop's head on the floor)
+            lowest = min(lowest, float(e.position[2] - e.size[2] / 2))
+        self.robot.held_notes.update(hangs_below=float(self.robot.palm_position(arm)[2] - lowest), took_from=target)
         return SkillResult(skill, True, "", {"grasp_point": target.tolist()})
 
     def _press(self, skill: str, name: str, points: np.ndarray | None = None, part: str = "middle") -> SkillResult:
@@ -192,7 +209,7 @@ class SkillRunner:
         got = self._reach_and_grasp(skill, name)
         if not got.ok:
             return got
-        self.held_item = item
+        self.robot.held_notes["kind"] = item
         return SkillResult(skill, True, "", {"item": name})
 
     def _new_item_at(self, station: str, item: str, radius: float = 0.9) -> str | None:
@@ -218,7 +235,7 @@ class SkillRunner:
             return fail
         got = self._reach_and_grasp(skill, tool, at_top=(tool == "mop"))
         if got.ok:
-            self.held_item = tool
+            self.robot.held_notes["kind"] = tool
         return got
 
     def _skill_put_back(self) -> SkillResult:
@@ -229,14 +246,13 @@ class SkillRunner:
         fail = self._at(station, "put_back")
         if fail:
             return fail
-        res = self.robot.reach(self.took_from[grip.name], arm=grip.arm)
+        res = self.robot.reach(self.robot.held_notes["took_from"], arm=grip.arm)
         if not res.ok:
             return SkillResult("put_back", False, res.reason)
         hung = self.robot.hang_up()
         if not hung.ok:
             return SkillResult("put_back", False, hung.reason)
         self._rest()
-        self.holding = self.held_item = None
         return SkillResult("put_back", True, "", {"tool": grip.name})
 
     def _skill_place(self, target: str) -> SkillResult:
@@ -265,7 +281,6 @@ class SkillRunner:
         name = grip.name
         self.robot.release()
         self._rest()
-        self.holding = self.held_item = None
         where = self._seen_on_table(name, e, top)
         if where is None:
             return SkillResult("place", False, f"after letting go, {name} is not seen on {target}")
@@ -300,18 +315,19 @@ class SkillRunner:
             return SkillResult(skill, True, "", {"removed": [], "note": f"no mess seen at {target}"})
         removed, left = [], []
         for name, pts in near.items():
-            gone = False
-            for attempt in range(2):  # a second pass from another standing spot
+            gone, spots = False, []
+            for attempt in range(CLEAN_PASSES):  # further passes from other standing spots
                 if attempt or _distance(self.robot.pose, pts) > 0.6:
                     res = None
-                    avoid = (*self.robot.pose[:2], 0.3) if attempt else None
+                    avoid = (*spots[-1], 0.35) if spots else None
                     for reach in (0.3, 0.45, 0.6):  # as close as the room allows
                         res = self.nav.move_to(name, reach=reach, footprint=footprint(pts), avoid=avoid)
                         if res.ok:
                             break
                     if not res.ok:
                         break
-                self._strokes(pts, grip.arm, spacing)
+                spots.append(self.robot.pose[:2])
+                self._strokes(self._mess_extent(name, pts), grip.arm, spacing)
                 self._rest()
                 seen = self._mess_near(e, (name,))
                 if name not in seen:  # looked where it was and it is gone: memory forgets it
@@ -324,10 +340,19 @@ class SkillRunner:
             return SkillResult(skill, False, f"still seen at {target} after cleaning: {', '.join(left)}", {"removed": removed})
         return SkillResult(skill, True, "", {"removed": removed})
 
-    def _strokes(self, pts: np.ndarray, arm: str, spacing: float) -> int:
-        """Sweep the held tool over the seen extent of a mess, row by row; returns strokes made."""
+    def _mess_extent(self, name: str, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The mess's extent: what is seen now and what MEM has seen of it from other views."""
         lo, hi = pts.min(axis=0), pts.max(axis=0)
-        z = float(pts[:, 2].max()) + self.hangs_below
+        e = self.memory.language.find(name)
+        if e is not None:
+            c, h = np.asarray(e.position, dtype=float), np.asarray(e.size, dtype=float) / 2
+            lo, hi = np.minimum(lo, c - h), np.maximum(hi, c + h)
+        return lo, hi
+
+    def _strokes(self, extent, arm: str, spacing: float) -> int:
+        """Sweep the held tool over a mess's extent ``(lo, hi)``, row by row; returns the strokes made."""
+        lo, hi = extent
+        z = float(hi[2]) + self.hangs_below
         xs = np.arange(lo[0], hi[0] + spacing / 2, spacing) if hi[0] - lo[0] > spacing else np.array([(lo[0] + hi[0]) / 2])
         ys = np.arange(lo[1], hi[1] + spacing / 2, spacing) if hi[1] - lo[1] > spacing else np.array([(lo[1] + hi[1]) / 2])
         made = 0

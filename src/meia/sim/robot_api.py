@@ -79,6 +79,9 @@ class RobotIO:
         self._robot = world.robot
         self._contact_cache: tuple[int, np.ndarray, tuple] | None = None
         self.contacts: list[Contact] = []
+        self.held_notes: dict = {}
+        """What the robot noted about what it holds when it grasped it (its kind, where it took it from,
+        how far it hangs below the palm); kept with the body's state, cleared when the hand lets go."""
 
     # ------------------------------------------------------------------ sensors
     def observe(self, camera: str = "head", width: int = 320, height: int = 240) -> Observation:
@@ -196,11 +199,14 @@ class RobotIO:
     def grasp(self, name: str, arm: str = "right", mode: str = "grasp") -> ActionResult:
         """Close the hand (or the suction cup) on `name`, the object the cameras labelled, at the palm."""
         res = self._robot.grasp(name, arm=arm, mode=mode)
+        if res.ok:
+            self.held_notes = {}
         self._touched()
         return res
 
     def release(self, settle_steps: int = 240) -> ActionResult:
         res = self._robot.release(settle_steps=settle_steps)
+        self.held_notes = {}
         self._touched()
         return res
 
@@ -214,6 +220,7 @@ class RobotIO:
             return res
         self._robot.release(settle_steps=0)
         self._world.make_static(g.name)
+        self.held_notes = {}
         self._touched()
         return ActionResult(True, "", {"released": g.name})
 
