@@ -74,7 +74,7 @@ def messes_seen(memory) -> dict[str, frozenset]:
 
 
 def perceived_state(memory, place: str, held: str | None, holding: str | None = None,
-                    since_frame: int | None = None) -> Perceived:
+                    since_tick: int | None = None) -> Perceived:
     """The symbolic state as the robot perceives it (see the module docstring).
 
     Args:
@@ -82,16 +82,16 @@ def perceived_state(memory, place: str, held: str | None, holding: str | None = 
         place: where the robot believes it stands (the last ``move_to`` target).
         held: the kind of what it holds (``coffee`` ... ``mop``), known because it grasped it.
         holding: the held object's name (not counted as served).
-        since_frame: device states seen before this camera frame (before the request came) are
+        since_tick: device states seen before this observation of the memory (before the request) are
             stale: unknown. The ``ac`` goals' reference is the first AC reading since then.
     """
     base = CafeState()
     unknown = set()
     dev = memory.devices
-    lights = dev.lights if dev.fresh("lights", since_frame) else None
-    curtains = dev.curtains if dev.fresh("curtains", since_frame) else None
-    ac = dev.ac if dev.fresh("ac", since_frame) else None
-    first = dev.first_ac_since(since_frame) if since_frame is not None else ac
+    lights = dev.lights if dev.fresh("lights", since_tick) else None
+    curtains = dev.curtains if dev.fresh("curtains", since_tick) else None
+    ac = dev.ac if dev.fresh("ac", since_tick) else None
+    first = dev.first_ac_since(since_tick) if since_tick is not None else ac
     if lights is None:
         unknown.add("lights")
     if curtains is None:

@@ -96,7 +96,7 @@ class Executor:
         self.runner = runner or SkillRunner(robot, memory)
         self.cross_check = cross_check
         self.place = "door"
-        self.request_frame: int | None = None
+        self.request_tick: int | None = None
 
     def domain(self) -> CafeDomain:
         return domain_for(self.memory)
@@ -105,10 +105,11 @@ class Executor:
         """A request came: the robot looks where it stands, and device states seen before now are stale."""
         from meia.control.perceive import head_look  # noqa: PLC0415
 
-        self.request_frame = head_look(self.robot, self.memory).frame
+        head_look(self.robot, self.memory)
+        self.request_tick = self.memory.devices.tick
 
     def perceived(self):
-        return perceived_state(self.memory, self.place, self.runner.held_item, self.runner.holding, self.request_frame)
+        return perceived_state(self.memory, self.place, self.runner.held_item, self.runner.holding, self.request_tick)
 
     def state(self) -> CafeState:
         return self.perceived().state

@@ -417,9 +417,9 @@ class SkillRunner:
         return SkillResult("control_ac", True, "", data)
 
     def _ac_seen(self, obs):
-        """The AC reading taken from `obs` (None when the display could not be read in it)."""
+        """The AC reading taken from `obs`, the latest look (None when the display could not be read in it)."""
         dev = self.memory.devices
-        return dev.ac if dev.fresh("ac", obs.frame) else None
+        return dev.ac if dev.seen_last("ac") else None
 
     def _switch(self, skill: str, station: str, part: str, device: str, state: str) -> SkillResult:
         fail = self._at(station, skill)
@@ -428,9 +428,9 @@ class SkillRunner:
         res = self._press(skill, station, part=part)
         if not res.ok:
             return res
-        frame = head_look(self.robot, self.memory).frame  # look at the effect: the room's light, the curtains if in view
+        head_look(self.robot, self.memory)  # look at the effect: the room's light, the curtains if in view
         devices = self.memory.devices
-        seen = getattr(devices, device) if devices.fresh(device, frame) else None
+        seen = getattr(devices, device) if devices.seen_last(device) else None
         if seen is not None and seen != state:
             return SkillResult(skill, False, f"pressed the {station} but the {device} still look {seen}", res.data)
         return SkillResult(skill, True, "", {**res.data, "seen": seen})

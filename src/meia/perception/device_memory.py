@@ -15,35 +15,41 @@ class DeviceMemory:
         self.lights: str | None = None
         self.curtains: str | None = None
         self.ac = None
+        self.tick = 0  # counts the observations this memory has taken in (frame numbers are per world)
         self.seen_at: dict[str, int] = {}
-        self.ac_history: list[tuple[int, object]] = []  # (frame, reading), the last 50
+        self.ac_history: list[tuple[int, object]] = []  # (tick, reading), the last 50
 
     def update(self, obs, labeler=None) -> None:
         from meia.perception import device_state as ds  # noqa: PLC0415
 
+        self.tick += 1
         lights = ds.read_lights(obs)
         if lights is not None:
-            self.lights, self.seen_at["lights"] = lights, obs.frame
+            self.lights, self.seen_at["lights"] = lights, self.tick
         if labeler is None or obs.segmentation is None:
             return
         curtains = ds.read_curtains(obs, labeler)
         if curtains is not None:
-            self.curtains, self.seen_at["curtains"] = curtains, obs.frame
+            self.curtains, self.seen_at["curtains"] = curtains, self.tick
         ac = ds.read_ac_panel(obs, labeler)
         if ac is not None:
-            self.ac, self.seen_at["ac"] = ac, obs.frame
-            self.ac_history = (self.ac_history + [(obs.frame, ac)])[-50:]
+            self.ac, self.seen_at["ac"] = ac, self.tick
+            self.ac_history = (self.ac_history + [(self.tick, ac)])[-50:]
 
-    def fresh(self, what: str, since_frame: int | None) -> bool:
-        """Was `what` ("lights", "curtains", "ac") seen at or after `since_frame` (any time when None)?"""
+    def fresh(self, what: str, since_tick: int | None) -> bool:
+        """Was `what` ("lights", "curtains", "ac") seen at or after observation `since_tick` (ever, when None)?"""
         if what not in self.seen_at:
             return False
-        return since_frame is None or self.seen_at[what] >= since_frame
+        return since_tick is None or self.seen_at[what] >= since_tick
 
-    def first_ac_since(self, since_frame: int):
-        """The first AC reading taken at or after `since_frame` (before anything was pressed), or None."""
-        for frame, reading in self.ac_history:
-            if frame >= since_frame:
+    def seen_last(self, what: str) -> bool:
+        """Was `what` read in the latest observation?"""
+        return self.seen_at.get(what) == self.tick
+
+    def first_ac_since(self, since_tick: int):
+        """The first AC reading taken at or after observation `since_tick` (before anything was pressed), or None."""
+        for tick, reading in self.ac_history:
+            if tick >= since_tick:
                 return reading
         return None
 
