@@ -27,24 +27,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from collections import Counter
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-
-from meia.agent.builtin import BuiltinModel  # noqa: E402
-from meia.agent.nlu import load_model as load_sentence_model  # noqa: E402
-from meia.agent.instruct import floor_plan_png, plan_problems, status_text  # noqa: E402
-from meia.agent.roles import PlanRole, SummaryRole, ask  # noqa: E402
-from meia.agent.templates import estimate_tokens, image_tokens  # noqa: E402
-from meia.control.executor import domain_for  # noqa: E402
-from meia.domain import validate_plan  # noqa: E402
-from meia.models.base import image_info  # noqa: E402
+from meia.agent.builtin import BuiltinModel
+from meia.agent.nlu import load_model as load_sentence_model
+from meia.agent.instruct import floor_plan_png, plan_problems, status_text
+from meia.agent.roles import PlanRole, SummaryRole, ask
+from meia.agent.templates import estimate_tokens, image_tokens
+from meia.control.executor import domain_for
+from meia.domain import validate_plan
+from meia.models.base import image_info
 
 
 def load_memory(memory_dir):
@@ -59,11 +55,10 @@ def load_memory(memory_dir):
 
 
 def read_cases(path, limit):
-    if path is None:
-        text = resources.files("meia").joinpath("data", "cases", "instructions.jsonl").read_text(encoding="utf-8")
-    else:
-        text = Path(path).read_text(encoding="utf-8")
-    cases = [json.loads(line) for line in text.splitlines() if line.strip()]
+    from meia.data.cases import load_case_set, read_cases as read_file
+
+    cases = load_case_set("instructions") if path is None else [c for _, c, _ in read_file(path) if c is not None]
+    cases = [c.to_dict() for c in cases]
     return cases[:limit] if limit else cases
 
 
@@ -90,7 +85,7 @@ def main(argv=None) -> dict:
     world, memory, memory_s = load_memory(args.memory)
     cases = read_cases(args.cases, args.limit)
     model = BuiltinModel()
-    domain = domain_for(world, memory)
+    domain = domain_for(memory)
     known = sorted(n for n in domain.known if memory.find(n) is not None)
     summary_role, plan_role = SummaryRole(domain), PlanRole(domain)
 

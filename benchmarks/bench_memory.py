@@ -1,7 +1,7 @@
 """Benchmark of the Multimodal Environment Memory on synthetic 320x240 RGB-D views.
 
 A cafe-sized floor (20 x 14 m) with boxes on it is rendered analytically (the test
-renderer in ``tests/perception/synth.py``) from random robot poses; every view goes through
+renderer in ``meia/perception/synthetic.py``) from random robot poses; every view goes through
 ``MultimodalMemory.update``. Prints one JSON object: update time per view (median, and
 medians of the first and last tenth, which must stay alike: one update's cost does not grow
 with the map), objects found, median position error of both estimators, coverage.
@@ -13,16 +13,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from meia.perception import MultimodalMemory  # noqa: E402
-from tests.perception.synth import box, render  # noqa: E402
+from meia.perception import MultimodalMemory
+from meia.perception.synthetic import box, render
 
 
 def main(argv=None) -> dict:

@@ -7,7 +7,7 @@ from PIL import Image
 from meia.errors import BadInput
 from meia.perception.image_memory import FREE, OCCUPIED, UNKNOWN, EnvironmentalImageMemory, remove_outliers
 
-from .synth import box, render
+from meia.perception.synthetic import box, render
 
 BOX = box(7, (5.0, 4.0, 0.4), (0.6, 0.6, 0.8), rgb=(220, 30, 30))
 

@@ -10,7 +10,7 @@ from meia.perception.language_memory import EnvironmentalLanguageMemory
 from meia.perception.transforms import camera_position
 from meia.sim.types import NO_OBJECT
 
-from .synth import box, render, views_around
+from meia.perception.synthetic import box, render, views_around
 
 CAB = box(3, (6.0, 5.0, 0.9), (0.5, 0.5, 1.8), rgb=(90, 60, 30))  # taller than the camera: top never seen
 CUBE = box(7, (5.0, 4.0, 0.4), (0.6, 0.6, 0.8))

@@ -8,7 +8,7 @@ import pytest
 from meia.errors import BadInput
 from meia.perception.memory import MEMORY_FILE, MultimodalMemory
 
-from .synth import box, render, views_around
+from meia.perception.synthetic import box, render, views_around
 
 CUBE = box(7, (5.0, 4.0, 0.4), (0.6, 0.6, 0.8))
 TABLE = box(11, (7.0, 6.0, 0.375), (1.2, 0.8, 0.75), rgb=(120, 80, 40))

@@ -10,7 +10,7 @@ from meia.perception.transforms import (
     valid_depth_mask, world_to_camera_matrix, world_to_ginger, world_to_pixel,
 )
 
-from .synth import K320, extrinsics, render
+from meia.perception.synthetic import K320, extrinsics, render
 
 POSES = [  # (robot x, y, euler (alpha, beta, gamma), camera pitch)
     ((2.0, 3.0), (0.0, 0.0, 0.0), 0.0),

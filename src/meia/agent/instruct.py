@@ -36,7 +36,7 @@ from typing import Any, Sequence
 
 from meia.agent.roles import PlanRole, RoleError, SummaryRole, accepts_payload, ask
 from meia.control.executor import Executor
-from meia.domain import CafeDomain, CafeState, classify_goal_failures, parse_goals, validate_plan
+from meia.domain import CafeDomain, CafeState, classify_goal_failures, validate_plan
 from meia.errors import BadInput
 from meia.models.base import ChatModel, ModelError, one_line, redact_obj
 from meia.models.transcript import Transcript

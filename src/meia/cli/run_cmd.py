@@ -18,7 +18,6 @@ the backend names it (``builtin`` for the offline reasoner, which is not an LLM)
 
 from __future__ import annotations
 
-import copy
 import json
 import sys
 from pathlib import Path
@@ -63,7 +62,12 @@ def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcrip
         rows = rows[:limit]
     with CafeWorld(seed) as world:
         memory = memory_for(world, memory_dir)
-    progress, advance = None, None
+    progress = None
+
+    def advance(_row):
+        if progress is not None:
+            progress.advance(task)
+
     if not quiet and sys.stderr.isatty():
         from rich.console import Console
         from rich.progress import Progress
@@ -71,9 +75,6 @@ def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcrip
         progress = Progress(transient=True, console=Console(stderr=True))
         progress.start()
         task = progress.add_task("cases", total=len(rows))
-
-        def advance(_row):
-            progress.advance(task)
     try:
         result = run_rows(rows, model, summary_model, memory, seed, transcript, max_replans, send_image, advance)
     finally:

@@ -20,7 +20,7 @@ from meia.domain import AC_SETUP_KEYS, MESS_SETUP_KEYS, ON_OFF, OPEN_CLOSED, SET
 from meia.errors import BadInput
 from meia.sim import layout as L
 from meia.sim.client import BulletClient
-from meia.sim.devices import ITEMS, Devices
+from meia.sim.devices import Devices
 from meia.sim.ginger import Robot
 from meia.sim.types import NO_OBJECT
 

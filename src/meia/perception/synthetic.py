@@ -1,4 +1,4 @@
-"""Analytic RGB-D + segmentation views of axis-aligned boxes on a floor, for perception tests.
+"""Analytic RGB-D + segmentation views of axis-aligned boxes on a floor (for tests and memory benchmarks).
 
 Rays are cast from a pinhole camera mounted on the robot (conventions of `meia.sim.types`);
 each pixel gets the nearest hit among the floor (z = 0, `NO_OBJECT`) and the boxes.
