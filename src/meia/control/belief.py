@@ -73,6 +73,14 @@ def messes_seen(memory) -> dict[str, frozenset]:
     return {f: frozenset(v) for f, v in out.items()}
 
 
+def _initial(first, power: str, temp) -> tuple[str, int]:
+    """The ``ac`` goals' reference: the first reading since the request (an AC that was off shows no set
+    point: its reference temperature is the one it shows once on)."""
+    if first is None:
+        return (power, int(temp))
+    return (first.power, int(first.temperature if first.temperature is not None else temp))
+
+
 def perceived_state(memory, place: str, held: str | None, holding: str | None = None,
                     since_tick: int | None = None) -> Perceived:
     """The symbolic state as the robot perceives it (see the module docstring).
@@ -103,7 +111,7 @@ def perceived_state(memory, place: str, held: str | None, holding: str | None = 
     messes = messes_seen(memory)
     state = CafeState(
         place=place, held=held, lights=lights or base.lights, curtains=curtains or base.curtains,
-        ac_power=power, temperature=int(temp), ac_initial=(first.power, int(first.temperature)) if first is not None else (power, int(temp)),
+        ac_power=power, temperature=int(temp), ac_initial=_initial(first, power, temp),
         dirty_tables=messes["dirty_tables"], spills=messes["spills"], misplaced_chairs=frozenset(),
         served=served_seen(memory, holding),
     )

@@ -394,11 +394,13 @@ class SkillRunner:
         fail = self._at("ac_panel", "control_ac")
         if fail:
             return fail
-        obs = head_look(self.robot, self.memory)
+        obs, head = self._look_at_panel()
+        if obs is None:
+            return SkillResult("control_ac", False, "cannot read the AC panel's display from here")
         ids = labels_in_view(self.robot, obs)
         buttons = {n: i for n, i in ids.items() if n.startswith("ac_button_")}
-        if "ac_display" not in ids or not buttons:
-            return SkillResult("control_ac", False, "cannot see the AC panel's display and buttons")
+        if not buttons:
+            return SkillResult("control_ac", False, "cannot see the AC panel's buttons")
         before = self._ac_seen(obs)
         presses = self.ac_guide(action, obs, buttons, ids["ac_display"], ids.get("ac_panel"))
         done = []
@@ -408,13 +410,27 @@ class SkillRunner:
             if not res.ok:
                 return res
             done.append(button)
-            obs = head_look(self.robot, self.memory)
+            obs = head_look(self.robot, self.memory, *head)
         after = self._ac_seen(obs)
+        if after is None:
+            obs, _ = self._look_at_panel()
+            after = self._ac_seen(obs) if obs is not None else None
         data = {"pressed": done, "before": _ac_dict(before), "after": _ac_dict(after)}
-        if before is not None and after is not None and not _ac_change_seen(action, before, after, done):
+        if after is None:
+            return SkillResult("control_ac", False, "cannot read the AC panel's display after pressing", data)
+        if not _ac_change_seen(action, before, after, done):
             return SkillResult("control_ac", False, f"the panel reads {_ac_text(after)} after pressing "
                                f"{', '.join(done) or 'nothing'} (it read {_ac_text(before)}): not {action}", data)
         return SkillResult("control_ac", True, "", data)
+
+    def _look_at_panel(self):
+        """Turn the head until the AC display is read in the image: (that image, (pitch, yaw)) or (None, None)."""
+        for yaw in (0.0, 0.3, -0.3, 0.6, -0.6):
+            for pitch in (0.25, 0.0, 0.45, 0.7):
+                obs = head_look(self.robot, self.memory, pitch, yaw)
+                if self.memory.devices.seen_last("ac"):
+                    return obs, (pitch, yaw)
+        return None, None
 
     def _ac_seen(self, obs):
         """The AC reading taken from `obs`, the latest look (None when the display could not be read in it)."""
