@@ -7,6 +7,7 @@ against the world after every step (on the fields the robot has perceived)."""
 import copy
 
 import numpy as np
+import pytest
 
 from meia.eval.gym_env import sample_task
 from meia.agent.instruct import belief_state
@@ -18,6 +19,7 @@ from meia.sim.world import CafeWorld
 N_SETS = 50
 
 
+@pytest.mark.slow
 def test_fifty_oracle_plans_meet_every_goal_in_physics(explored):
     base = explored[0]
     rng = np.random.default_rng(2024)

@@ -83,3 +83,23 @@ def test_empty_segmentation_gives_no_centres():
     seg = np.full((24, 32), NO_OBJECT, dtype=np.int32)
     assert object_pixels(seg) == {}
     assert object_centers(seg) == {}
+
+
+def test_numpy_two_means_matches_scikit_learn_on_recorded_views(world):
+    """The NumPy K-Means picks the same Algorithm 1 centre as scikit-learn's KMeans on real head-camera views:
+    identical (to 1e-6 px) in nearly every case, never more than one pixel apart (summation order differs)."""
+    import numpy as np
+
+    from meia.perception.centers import kmeans_center, object_pixels
+
+    rng = np.random.default_rng(7)
+    cases = []
+    for _ in range(8):
+        world.robot.set_base_pose(float(rng.uniform(2, 18)), float(rng.uniform(2, 12)), float(rng.uniform(-3, 3)))
+        seg = world.robot.observe("head").segmentation
+        cases += [pix for pix in object_pixels(seg).values() if len(pix) >= 20]
+    assert len(cases) >= 200
+    diff = np.array([np.max(np.abs(np.subtract(kmeans_center(p, backend="numpy"), kmeans_center(p, backend="sklearn"))))
+                     for p in cases])
+    assert diff.max() <= 1.0, diff.max()
+    assert (diff < 1e-6).mean() >= 0.97, (diff < 1e-6).mean()

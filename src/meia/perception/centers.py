@@ -42,6 +42,7 @@ def kmeans_center(
     random_state: int = 0,
     n_init: int = 1,
     max_points: int | None = 4000,
+    backend: str = "numpy",
 ) -> tuple[float, float]:
     """Algorithm 1 on one object's pixel coordinates.
 
@@ -54,6 +55,8 @@ def kmeans_center(
         max_points: when the object has more pixels than this, K-Means is fitted to an
             evenly strided subset of this many (a speed bound for large objects; the
             centres barely move). ``None`` uses every pixel.
+        backend: ``numpy`` (`two_means`, scikit-learn's algorithm without its per-call overhead)
+            or ``sklearn`` (`sklearn.cluster.KMeans`; always used when ``n_init != 1``).
 
     Returns:
         ``(i, j)`` as floats. With fewer than two distinct pixels the (first) pixel itself.
@@ -71,14 +74,79 @@ def kmeans_center(
         C = C[idx]
         if np.all(C == C[0]):  # pragma: no cover - needs a pathological ordering
             return float(C[0, 0]), float(C[0, 1])
-    from sklearn.cluster import KMeans
+    if backend == "sklearn" or n_init != 1:
+        from sklearn.cluster import KMeans
 
-    clf = KMeans(n_clusters=2, random_state=random_state, n_init=n_init)
-    with _one_thread():
-        cluster = clf.fit(C).cluster_centers_
+        clf = KMeans(n_clusters=2, random_state=random_state, n_init=n_init)
+        with _one_thread():
+            cluster = clf.fit(C).cluster_centers_
+    elif backend == "numpy":
+        cluster = two_means(C, random_state)
+    else:
+        raise BadInput(f"unknown K-Means backend {backend!r}; use 'numpy' or 'sklearn'")
     d = float(np.sqrt(np.sum((cluster[0] - cluster[1]) ** 2)))
     c = cluster[0] if d > zeta else (cluster[0] + cluster[1]) / 2.0
     return float(c[0]), float(c[1])
+
+
+_DRAWS: dict[int, np.ndarray] = {}
+
+
+def _draws(seed: int) -> np.ndarray:
+    """The first three doubles of ``RandomState(seed)`` (seeding one costs ~1 ms; the draws never change)."""
+    if seed not in _DRAWS:
+        _DRAWS[seed] = np.random.RandomState(seed).random_sample(3)
+    return _DRAWS[seed]
+
+
+def two_means(X: np.ndarray, random_state: int = 0, max_iter: int = 300, tol: float = 1e-4) -> np.ndarray:
+    """Two-cluster K-Means as scikit-learn's ``KMeans(n_clusters=2, n_init=1, random_state=...)`` computes
+    it (data centred, greedy k-means++ seeding with 2 local trials drawn from the same
+    ``RandomState`` calls, Lloyd iterations until the labels stop changing or the centre shift is
+    under ``tol`` x the mean variance), in plain NumPy: a few dozen microseconds where a
+    scikit-learn fit costs milliseconds of per-call overhead. Returns the ``(2, 2)`` centres.
+
+    `tests/perception/test_centers.py` checks it against scikit-learn on recorded views.
+    """
+    X = np.asarray(X, dtype=float)
+    mean = X.mean(axis=0)
+    X = X - mean
+    n = len(X)
+    tol_abs = float(np.mean(np.var(X, axis=0))) * tol
+    u = _draws(random_state)  # the RandomState's first three doubles: choice, then uniform(size=2)
+    weights = np.ones(n)
+    cdf = (weights / weights.sum()).cumsum()
+    cdf /= cdf[-1]
+    first = int(cdf.searchsorted(u[0], side="right"))
+    sq = np.einsum("ij,ij->i", X, X)
+    d0 = np.maximum(sq - 2.0 * X @ X[first] + sq[first], 0.0)  # the expanded form, as scikit-learn computes it
+    rand_vals = u[1:3] * float(d0 @ weights)
+    cand = np.clip(np.searchsorted(np.cumsum(weights * d0), rand_vals), None, n - 1)
+    dc = np.maximum(sq[None, :] - 2.0 * X[cand] @ X.T + sq[cand][:, None], 0.0)
+    dc = np.minimum(d0[None, :], dc)
+    centers = np.stack([X[first], X[cand[int(np.argmin(dc @ weights))]]])
+    total = X.sum(axis=0)
+    labels_old = None
+    for _ in range(max_iter):
+        c2 = np.einsum("ij,ij->i", centers, centers)
+        labels = (sq - 2.0 * (X @ centers[1]) + c2[1]) < (sq - 2.0 * (X @ centers[0]) + c2[0])  # True: cluster 1
+        n1 = int(labels.sum())
+        new = centers.copy()
+        if n1:
+            s1 = labels.astype(float) @ X
+            new[1] = s1 / n1
+            if n1 < n:
+                new[0] = (total - s1) / (n - n1)
+        elif n:
+            new[0] = total / n
+        shift = float(np.sum((new - centers) ** 2))
+        centers = new
+        if labels_old is not None and np.array_equal(labels, labels_old):
+            break  # strict convergence: the labels stopped changing
+        if shift <= tol_abs:
+            break
+        labels_old = labels
+    return centers + mean
 
 
 def object_pixels(segmentation: np.ndarray) -> dict[int, np.ndarray]:
