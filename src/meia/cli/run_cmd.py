@@ -49,7 +49,20 @@ def read_cases(path: Path) -> list[tuple[int, dict | None, str | None]]:
     model (`meia.data.cases`); an unreadable file is `BadInput`."""
     from meia.data.cases import read_cases as parse_file
 
-    return [(n, case.to_dict() if case is not None else None, error) for n, case, error in parse_file(path)]
+    rows = parse_file(path)
+    lines = Path(path).read_text(encoding="utf-8").splitlines()
+    out = []
+    for n, case, error in rows:
+        if case is not None:
+            out.append((n, case.to_dict(), error))
+            continue
+        try:  # a bad case keeps its id in the report when it has one
+            raw = json.loads(lines[n - 1])
+            raw = {"id": raw["id"]} if isinstance(raw, dict) and isinstance(raw.get("id"), str) else None
+        except (json.JSONDecodeError, IndexError):
+            raw = None
+        out.append((n, raw, error))
+    return out
 
 
 def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcript, max_replans: int,

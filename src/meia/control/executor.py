@@ -129,6 +129,7 @@ class Executor:
         rep = ExecReport(validation={"valid": report.valid, "errors": report.errors}, goals_total=len(goals))
         start_m = self.robot.path_length_m
         symbolic = state
+        known_before = _known(self.perceived())
         if report.valid or force:
             rep.executed = True
             for i, raw in enumerate(steps):
@@ -145,7 +146,9 @@ class Executor:
                 if step.name == "move_to":
                     self.place = step.kw["target"]
                 seen = self.perceived()
-                rep.perceived_disagreements += [{"step": i, **x} for x in compare(symbolic, seen.state, skip=_skips(seen))]
+                symbolic = _rebase(symbolic, seen, known_before)
+                known_before = _known(seen)
+                rep.perceived_disagreements += [{"step": i, **x} for x in compare_perceived(symbolic, seen)]
                 if self.cross_check is not None:
                     rep.disagreements += [{"step": i, **x} for x in self.cross_check(symbolic, self)]
         final = self.perceived()
@@ -154,6 +157,39 @@ class Executor:
         rep.goals_believed = int(sum(met))
         rep.path_cm = (self.robot.path_length_m - start_m) * 100.0
         return rep
+
+
+MESS_FIELDS = ("dirty_tables", "spills")
+
+
+def compare_perceived(symbolic: CafeState, seen) -> list[dict]:
+    """The prediction against perception. A mess that was reported but not seen yet is no disagreement (the
+    robot has not looked there); one seen that the prediction says is gone is."""
+    out = compare(symbolic, seen.state, skip=_skips(seen) + MESS_FIELDS)
+    for f in MESS_FIELDS:
+        extra = getattr(seen.state, f) - getattr(symbolic, f)
+        if extra:
+            out.append({"field": f, "symbolic": _show(getattr(symbolic, f)), "seen": _show(getattr(seen.state, f))})
+    return out
+
+
+DEVICE_FIELDS = {"lights": ("lights",), "curtains": ("curtains",), "ac": ("ac_power", "temperature", "ac_initial")}
+
+
+def _known(seen) -> frozenset:
+    return frozenset(DEVICE_FIELDS) - frozenset(seen.unknown)
+
+
+def _rebase(symbolic: CafeState, seen, known_before) -> CafeState:
+    """A device the robot had not perceived and now has: its prediction gives way to the reading (the
+    guess it planned with was not a prediction)."""
+    from dataclasses import replace
+
+    fill = {}
+    for dev, fields in DEVICE_FIELDS.items():
+        if dev not in known_before and dev not in seen.unknown:
+            fill.update({f: getattr(seen.state, f) for f in fields})
+    return replace(symbolic, **fill) if fill else symbolic
 
 
 def _skips(seen) -> tuple:

@@ -87,6 +87,23 @@ class Navigator:
             grown |= self._bumped
         return grown
 
+    def free_where_standing(self, blocked: np.ndarray, radius: float = 0.15) -> np.ndarray:
+        """`blocked` with the cells round the robot's centre freed: the body stands there, so nothing else
+        does, and the inflation of something it stands next to must not lock it in."""
+        frame = self.frame()
+        x, y, _ = self.robot.pose
+        r0, c0 = frame.to_cell(x, y)
+        if not frame.inside(r0, c0) or not blocked[r0, c0]:
+            return blocked
+        k = int(math.ceil(radius / frame.resolution))
+        rows, cols = np.ogrid[-k:k + 1, -k:k + 1]
+        disc = rows ** 2 + cols ** 2 <= k ** 2
+        rs = slice(max(r0 - k, 0), min(r0 + k + 1, frame.shape[0]))
+        cs = slice(max(c0 - k, 0), min(c0 + k + 1, frame.shape[1]))
+        out = blocked.copy()
+        out[rs, cs] &= ~disc[rs.start - (r0 - k):rs.stop - (r0 - k), cs.start - (c0 - k):cs.stop - (c0 - k)]
+        return out
+
     def mark_bump(self, contact) -> None:
         """The bumper touched something at ``contact.point``: the map was wrong there.
 
@@ -133,7 +150,7 @@ class Navigator:
         from skimage.graph import MCP_Geometric
 
         frame = self.frame()
-        blocked = self.blocked() if blocked is None else blocked
+        blocked = self.free_where_standing(self.blocked() if blocked is None else blocked)
         cx, cy, hx, hy = (float(v) for v in footprint)
         rows, cols = np.mgrid[0:frame.shape[0], 0:frame.shape[1]]
         xs = frame.x0 + (cols + 0.5) * frame.resolution
@@ -176,7 +193,7 @@ class Navigator:
         """
         total = 0.0
         for attempt in range(self.max_replans + 1):
-            blocked = self.blocked()
+            blocked = self.free_where_standing(self.blocked())
             rx, ry, _ = self.robot.pose
             path = plan_path(blocked, self.frame(), (rx, ry), (x, y))
             if path is None:

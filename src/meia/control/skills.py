@@ -41,6 +41,8 @@ NEAR_TABLE_M = 1.8
 """A mess within this distance of a table's centre is that table's mess (as the goal checks count it)."""
 PART_FROM_TOP = {"light_switch": (0.02, 0.11), "curtains": (0.04, 0.2)}
 """Where the upper and lower halves of the two-way controls are pressed: metres below the seen top edge."""
+HEAD_HEIGHT_M = 1.45
+"""The head camera's height above the floor, near enough to aim the head at something."""
 CLEAN_PASSES = 3
 """Cleaning passes per mess (each from another standing spot) before the skill gives up."""
 TOWEL_SPACING = 0.04
@@ -329,7 +331,7 @@ class SkillRunner:
                 spots.append(self.robot.pose[:2])
                 self._strokes(self._mess_extent(name, pts), grip.arm, spacing)
                 self._rest()
-                seen = self._mess_near(e, (name,))
+                seen = self._seen_at(name, pts)
                 if name not in seen:  # looked where it was and it is gone: memory forgets it
                     self.memory.language.forget(name)
                     gone = True
@@ -339,6 +341,22 @@ class SkillRunner:
         if left:
             return SkillResult(skill, False, f"still seen at {target} after cleaning: {', '.join(left)}", {"removed": removed})
         return SkillResult(skill, True, "", {"removed": removed})
+
+    def _seen_at(self, name: str, pts: np.ndarray) -> dict:
+        """Look where `name` was seen (the head aimed at it, three pitches round it): ``{name: points}`` if it
+        is still there, ``{}`` if not."""
+        x, y, yaw = self.robot.pose
+        c = pts.mean(axis=0)
+        rel = math.atan2(c[1] - y, c[0] - x) - yaw
+        rel = (rel + math.pi) % (2 * math.pi) - math.pi
+        dist = max(math.hypot(c[0] - x, c[1] - y), 0.1)
+        pitch = math.atan2(HEAD_HEIGHT_M - float(c[2]), dist)
+        for dp in (0.0, -0.25, 0.25):
+            obs = head_look(self.robot, self.memory, float(np.clip(pitch + dp, -0.5, 0.8)), float(np.clip(rel, -1.4, 1.4)))
+            found = seen_with_prefix(self.robot, obs, (name,))
+            if name in found:
+                return {name: found[name]}
+        return {}
 
     def _mess_extent(self, name: str, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The mess's extent: what is seen now and what MEM has seen of it from other views."""
@@ -576,8 +594,11 @@ class SkillRunner:
                     nav = self.nav.go_to(float(near[0]), float(near[1]), yaw + off)
                     if nav.ok:
                         break
-            else:  # a spot beside the chair on the map, however it faces
-                nav = self.nav.move_to(chair, reach=0.3, footprint=(x, y, 0.25, 0.25))
+            else:  # a spot beside the chair on the map, however it faces, as close as the map allows
+                for reach in (0.3, 0.45, 0.6):
+                    nav = self.nav.move_to(chair, reach=reach, footprint=(x, y, 0.25, 0.25))
+                    if nav.ok:
+                        break
             if not nav.ok:
                 reason = nav.reason
                 continue

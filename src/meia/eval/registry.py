@@ -273,3 +273,15 @@ register(
     defaults={"case_set": "instructions", "seed": 0, "model": "builtin", "n": None},
     sizing=("n",),
 )
+
+register(
+    id="oracle-physics-v1",
+    description="the A* oracle's plans for seeded goal sets executed by the robot in physics, from its belief; "
+                "graded on the written goals, with the domain's prediction cross-checked against world and perception",
+    build_fn="meia.eval.oracle_physics:episodes",
+    episode_fn="meia.eval.oracle_physics:episode",
+    summarise_fn="meia.eval.oracle_physics:summary",
+    table_fn="meia.eval.oracle_physics:table",
+    defaults={"n": 50, "seed": 2024, "world_seed": 0, "memory_dir": None},
+    sizing=("n",),
+)
