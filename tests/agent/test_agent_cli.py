@@ -42,7 +42,8 @@ def test_run_cases_with_the_builtin_reasoner(saved_memory, tmp_path):
     assert data["cases_run"] == 3 and data["cases_invalid"] == 2
     assert data["esr_a"] == 1.0 and data["esr_b"] == 1.0
     transcript = [json.loads(line) for line in (tmp_path / "out" / "transcript.jsonl").read_text().splitlines()]
-    assert {e["role"] for e in transcript} == {"summary", "plan"} and {e["model"] for e in transcript} == {"builtin"}
+    # s-002 asks for a cooler room: the AC-panel guidance is asked of the same model, from the panel image
+    assert {e["role"] for e in transcript} == {"summary", "plan", "ac_panel"} and {e["model"] for e in transcript} == {"builtin"}
 
 
 def test_run_one_instruction_prints_plan_steps_and_goals(saved_memory, tmp_path, capsys):

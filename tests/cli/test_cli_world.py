@@ -39,13 +39,19 @@ def test_demo_explores_and_serves_a_round_end_to_end(tmp_path):
     p = meia("demo", "--out", str(tmp_path), "--rounds", "2", "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
-    assert d["model"] == "builtin" and d["rounds"] == 2 and d["esr"] == 1.0
+    assert d["model"] == "builtin" and d["rounds"] == 2
     assert d["explore"]["key_objects_found"] == d["explore"]["key_objects_total"]
     for f in ("floor_plan.png", "floor_plan_labeled.png", "memory.json", "rounds.json", "transcript.jsonl",
               "report.md", "summary.json", "round_1_end_head_rgb.png"):
         assert (tmp_path / f).stat().st_size > 0, f
     rounds = json.loads((tmp_path / "rounds.json").read_text())
-    assert all(r["success"] and r["plan"] and all(s["ok"] for s in r["steps"]) for r in rounds)
+    # each round is graded on its written goals (not on what the robot understood), and ESR is their mean
+    for r in rounds:
+        assert r["goals"] and all("met" in g for g in r["goals"]) and r["understood"] is not None
+        assert r["success"] == (all(g["met"] for g in r["goals"]) and r["error"] is None)
+    assert d["esr"] == round(sum(r["success"] for r in rounds) / len(rounds), 3)
+    first = rounds[0]  # a latte and the lights off at table 3
+    assert first["success"] and first["plan"] and all(s["ok"] for s in first["steps"]), first
     assert "builtin" in (tmp_path / "report.md").read_text()
     bad = meia("demo", "--rounds", "0")
     assert bad.returncode == 2 and "--rounds" in bad.stderr

@@ -19,7 +19,7 @@ def stable(records) -> list[dict]:
 
 
 def test_unknown_id_gives_a_close_match_hint():
-    with pytest.raises(BadInput, match=r"unknown benchmark 'orcale-v1'; did you mean 'oracle-v1'\?"):
+    with pytest.raises(BadInput, match=r"unknown benchmark 'orcale-v1'; did you mean 'oracle-v1'"):
         registry.get("orcale-v1")
     with pytest.raises(BadInput, match=r"known: .*oracle-v1"):
         registry.get("zzz")

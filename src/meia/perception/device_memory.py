@@ -7,6 +7,8 @@ only. A state never seen stays ``None`` (unknown to the robot).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 
 class DeviceMemory:
     """Last perceived ``lights`` ("on"/"off"), ``curtains`` ("open"/"closed") and ``ac`` (an `ACReading`)."""
@@ -28,6 +30,8 @@ class DeviceMemory:
             self.lights, self.seen_at["lights"] = lights, self.tick
         if labeler is None or obs.segmentation is None:
             return
+        if isinstance(labeler, Mapping):  # an id -> (name, category) table, as the language memory accepts
+            labeler = labeler.get
         curtains = ds.read_curtains(obs, labeler)
         if curtains is not None:
             self.curtains, self.seen_at["curtains"] = curtains, self.tick
