@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from meia.control.chairs import assign_slots, carry_pose, chair_pose, is_straight, pose_error, seat_slots
+from meia.common.ac_display import AC_BUTTON_NAMES
 from meia.control.explore import look
 from meia.control.navigation import Navigator
 from meia.control.perceive import HEAD_PITCHES, head_look, labels_in_view, locate, object_points, seen_with_prefix, visible_names
@@ -442,13 +443,20 @@ class SkillRunner:
         return SkillResult("control_ac", True, "", data)
 
     def _look_at_panel(self):
-        """Turn the head until the AC display is read in the image: (that image, (pitch, yaw)) or (None, None)."""
+        """Turn the head until the AC display is read and the buttons are in view: (that image, (pitch, yaw)),
+        else the view with the display read and the most buttons, or (None, None)."""
+        best, best_n = (None, None), -1
         for yaw in (0.0, 0.3, -0.3, 0.6, -0.6):
-            for pitch in (0.25, 0.0, 0.45, 0.7):
+            for pitch in (0.25, 0.45, 0.0, 0.7):
                 obs = head_look(self.robot, self.memory, pitch, yaw)
-                if self.memory.devices.seen_last("ac"):
+                if not self.memory.devices.seen_last("ac"):
+                    continue
+                n = sum(1 for name in labels_in_view(self.robot, obs) if name.startswith("ac_button_"))
+                if n == len(AC_BUTTON_NAMES):
                     return obs, (pitch, yaw)
-        return None, None
+                if n > best_n:
+                    best, best_n = (obs, (pitch, yaw)), n
+        return best
 
     def _ac_seen(self, obs):
         """The AC reading taken from `obs`, the latest look (None when the display could not be read in it)."""
