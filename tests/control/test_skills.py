@@ -88,8 +88,7 @@ def test_mop_removes_the_spill(cafe):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("table", ["table_10", "table_6", pytest.param("table_3", marks=pytest.mark.xfail(
-    reason="known: a second chair there is seen ~0.25 rad askew after the carry and the re-grip finds no path"))])
+@pytest.mark.parametrize("table", ["table_10", "table_6", "table_3"])
 def test_chairs_are_carried_back_to_their_places(cafe, monkeypatch, table):
     w, sr = cafe({"misplaced_chairs_at": [table]})
     assert not w.chairs_straight(table)
