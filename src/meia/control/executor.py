@@ -108,7 +108,17 @@ class Executor:
         head_look(self.robot, self.memory)
         self.request_tick = self.memory.devices.tick
 
+    def where(self) -> str:
+        """Where the robot believes it stands: its last ``move_to`` target while it is still there by odometry
+        (a skill such as ``straighten_chair`` walks about), else ``elsewhere``, so that a plan goes there first."""
+        if self.place != "door":
+            d = self.runner.distance_to(self.place)
+            if d is None or d > AT_DISTANCE:
+                return "elsewhere"
+        return self.place
+
     def perceived(self):
+        self.place = self.where()
         return perceived_state(self.memory, self.place, self.runner.held_item, self.runner.holding, self.request_tick)
 
     def state(self) -> CafeState:
