@@ -17,6 +17,7 @@ import argparse
 import copy
 import json
 import math
+import sys
 import time
 from collections import Counter, defaultdict
 
@@ -146,6 +147,7 @@ def main(argv=None) -> None:
     ap.add_argument("--tables", nargs="+", default=None, help="tables to try (default: all of the seed's cafe)")
     ap.add_argument("--skills", nargs="+", default=None, help="only these skills")
     ap.add_argument("--rows", action="store_true", help="also print every run")
+    ap.add_argument("--progress", action="store_true", help="print every run to stderr as it finishes")
     args = ap.parse_args(argv)
     rows, t0 = [], time.time()
     for seed in args.seeds:
@@ -154,7 +156,10 @@ def main(argv=None) -> None:
             memory = memory_for(world)
             tables = args.tables or world.table_names()
         for case in cases(tables, args.skills):
-            rows += run_case(seed, memory, case)
+            for row in run_case(seed, memory, case):
+                rows.append(row)
+                if args.progress:
+                    print(json.dumps(row), file=sys.stderr, flush=True)
     report = {"seeds": args.seeds, "tables": args.tables or "all", "skills": args.skills or "all",
               "seconds": round(time.time() - t0, 1), "per_skill": summarise(rows)}
     if args.rows:
