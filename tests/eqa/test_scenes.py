@@ -129,3 +129,15 @@ def test_views_find_each_object_from_a_reachable_pose(cafe):
             assert v["visible"] and v["pixels"] >= 20 and floor.ok(v["pose"][0], v["pose"][1]), (n, v)
     finally:
         S.clear_scene(cafe)
+
+
+def test_a_thin_object_between_cell_centres_still_has_a_footprint():
+    # a part 8 mm deep with its centre halfway between two rows of 1 cm cell centres covers no centre; it
+    # must still get a cell to be checked on (and a thermometer there is accepted on a free spot)
+    top = S.TableTop(S.tables()["table_4"], pad=0.0)
+    free = [(float(top.X[r, c]), float(top.Y[r, c])) for r, c in zip(*((top.inside & ~top.taken)).nonzero())]
+    x, y = free[len(free) // 2]
+    rs, cs, cells = top.footprint("box", 0.02, 0.008, x + 0.002, y + 0.005, 0.0)
+    assert cells.sum() == 1
+    assert not S._footprint(top.X[rs, cs], top.Y[rs, cs], "box", 0.02, 0.008, x + 0.002, y + 0.005, 0.0).any()
+    assert top.fits("thermometer", x + 0.002, y + 0.005, 0.0)[0]

@@ -145,7 +145,12 @@ class TableTop:
         c0, c1 = max(int((x - reach - self.x0) / RES), 0), min(int((x + reach - self.x0) / RES) + 1, self.shape[1])
         r0, r1 = max(int((y - reach - self.y0) / RES), 0), min(int((y + reach - self.y0) / RES) + 1, self.shape[0])
         rs, cs = slice(r0, max(r0, r1)), slice(c0, max(c0, c1))
-        return rs, cs, _footprint(self.X[rs, cs], self.Y[rs, cs], shape, w, d, x, y, yaw, pad)
+        cells = _footprint(self.X[rs, cs], self.Y[rs, cs], shape, w, d, x, y, yaw, pad)
+        if cells.size and not cells.any():  # thinner than a cell between cell centres: the cell under its centre
+            r, c = int((y - self.y0) / RES) - r0, int((x - self.x0) / RES) - c0
+            if 0 <= r < cells.shape[0] and 0 <= c < cells.shape[1]:
+                cells[r, c] = True
+        return rs, cs, cells
 
     def fits(self, category: str, x: float, y: float, yaw: float) -> tuple[bool, str]:
         """Whether an object of `category` with its base centre at (x, y), turned by `yaw`, fits here (and why not)."""
