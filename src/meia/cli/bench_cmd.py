@@ -3,7 +3,10 @@
     meia bench oracle-v1 --opt n=200 --workers 2
     meia bench cases-v1 --opt case_set=heldout --results out/heldout.jsonl [--scheduler tcp://127.0.0.1:8786]
 
-Results go to ``--results`` (JSON Lines, one line per finished episode; a rerun resumes).
+Results go to ``--results`` (JSON Lines, one line per finished episode; a rerun resumes). The results
+file is checked before anything runs (a folder, an unwritable place, a file another run or benchmark
+wrote: exit 2, the file untouched); SIGINT/SIGTERM stop the run with exit code 130/143 after every
+finished episode is in the file.
 """
 
 from __future__ import annotations
@@ -18,16 +21,27 @@ from meia.errors import BadInput
 
 
 def _options(pairs: list[str]) -> dict:
+    """``key=value`` pairs; a value is JSON when it parses as JSON (no NaN/Infinity), else a string."""
+    from meia.common.inputs import check_depth
+
     out = {}
     for p in pairs or []:
         key, sep, value = p.partition("=")
-        if not sep or not key:
+        if not sep or not key.strip():
             raise BadInput(f"bad --opt {p!r}: use key=value")
+        key = key.strip()
+        if key in out:
+            raise BadInput(f"--opt {key} is given twice")
+        check_depth(value, f"--opt {key}")
         try:
-            out[key] = json.loads(value)
-        except json.JSONDecodeError:
+            out[key] = json.loads(value, parse_constant=_not_a_number)
+        except ValueError:
             out[key] = value
     return out
+
+
+def _not_a_number(name: str):
+    raise ValueError(name)
 
 
 @app.command()
@@ -45,11 +59,16 @@ def bench(
     if benchmark == "list":
         emit({"benchmarks": registry.ids()}, as_json, lambda d: typer.echo("\n".join(d["benchmarks"])))
         return
+    from meia.common.inputs import check_out_file
+
     bench_ = registry.get(benchmark)
     if workers < 1:
         raise BadInput(f"bad --workers {workers}: must be >= 1")
+    if scheduler is not None and not scheduler.strip():
+        raise BadInput("bad --scheduler '': give a Dask scheduler address like tcp://127.0.0.1:8786")
     options = bench_.options(**_options(opt))
     path = results or Path("out/bench") / f"{bench_.id}.jsonl"
+    check_out_file(path)  # before any episode is built or run
     path.parent.mkdir(parents=True, exist_ok=True)
     records, summary = bench_.run(path, workers=workers, scheduler=scheduler, progress=not as_json, **options)
     out = {"benchmark": bench_.id, "results": str(path), "summary": summary}

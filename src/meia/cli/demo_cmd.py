@@ -11,15 +11,22 @@ the demo yet.)
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import typer
 
 from meia.cli import app, emit
-from meia.errors import BadInput
-from meia.eval.demo import demo_rounds
+from meia.errors import BadInput, ModelFailure
 
-ROUNDS = tuple(demo_rounds())
+
+def _rounds() -> tuple:
+    from meia.eval.demo import demo_rounds
+
+    return tuple(demo_rounds())
+
+
+ROUNDS = _rounds()
 
 
 @app.command()
@@ -32,16 +39,25 @@ def demo(
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
     """Explore the cafe, then serve rounds of guest requests end to end; write a report."""
+    from meia.cli.outputs import failures, watched
     from meia.cli.run_cmd import build_model
-    from meia.eval.demo import run_demo
-    from meia.sim.layout import check_seed
+    from meia.common.inputs import atomic_write_text, check_out_dir
+    from meia.common.inputs import check_seed
 
     check_seed(seed)
     if not 1 <= rounds <= len(ROUNDS):
         raise BadInput(f"bad --rounds {rounds}: choose 1..{len(ROUNDS)}")
-    chat = build_model(model, base_url, "OPENAI_API_KEY", 60.0)
+    check_out_dir(out)
+    chat = watched(build_model(model, base_url, "OPENAI_API_KEY", 60.0))
+    from meia.eval.demo import run_demo
+
     out.mkdir(parents=True, exist_ok=True)
     summary, results = run_demo(out, chat, rounds, seed)
+    failure = failures(chat)
+    if failure:  # the model could not be reached, refused the key or kept timing out: the summary says so
+        summary["failure"] = failure
+        atomic_write_text(out / "summary.json", json.dumps(summary, indent=2))
+        raise ModelFailure(failure)
 
     def human(s):
         typer.echo(f"model: {s['model']}")

@@ -1,45 +1,32 @@
-"""``meia exec --plan FILE``: validate a plan and carry it out in the cafe."""
+"""``meia exec --plan FILE``: validate a plan and carry it out in the cafe.
+
+The plan file is ``{"setup", "context", "steps", "goals"}`` (only ``steps`` is required), read through
+`meia.common.inputs.load_plan`: `setup`, `context` and `goals` must be what a case may hold
+(`meia.data.cases`), each step an object; whether its skill and names make sense is the validator's
+judgement, reported (and not executed unless ``--force``), not bad input.
+"""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import typer
 
 from meia.cli import app, emit
-from meia.errors import BadInput
-
-
-def read_json_file(path: Path, what: str):
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise BadInput(f"cannot read {what} {str(path)!r}: {exc.strerror or exc}") from None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise BadInput(f"{what} {str(path)!r} is not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
 
 
 def load_plan(path: Path) -> dict:
-    plan = read_json_file(path, "plan file")
-    if not isinstance(plan, dict):
-        raise BadInput(f"plan file {str(path)!r} must hold an object with 'steps'")
-    extra = set(plan) - {"setup", "context", "steps", "goals"}
-    if extra:
-        raise BadInput(f"plan file {str(path)!r} has unknown key(s) {', '.join(sorted(extra))} (allowed: setup, context, steps, goals)")
-    if not isinstance(plan.get("steps"), list):
-        raise BadInput(f"plan file {str(path)!r} needs a list 'steps'")
-    if not isinstance(plan.get("goals", []), list):
-        raise BadInput(f"plan file {str(path)!r}: 'goals' must be a list")
-    return plan
+    """The plan file through the one checked path (`meia.common.inputs.load_plan`: UTF-8, size, depth, the
+    plan model with `setup`, `context` and `goals` as a case has them)."""
+    from meia.common.inputs import load_plan as checked
+
+    return checked(path)
 
 
 def prepare_world(seed: int, memory_dir: Path | None, setup: dict | None):
     """A world with `setup` applied and the robot's memory (loaded, or built by exploring)."""
     from meia.eval.cases import memory_for
-    from meia.sim.layout import check_seed
+    from meia.common.inputs import check_seed
     from meia.sim.world import CafeWorld
 
     check_seed(seed)
@@ -62,11 +49,16 @@ def exec_(
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
     """Validate a plan against the symbolic domain and execute it in the physics world."""
+    from meia.common.inputs import check_memory_dir, check_seed
+
+    check_seed(seed)
+    p = load_plan(plan)
+    if memory is not None:
+        check_memory_dir(memory)
     from meia.agent.instruct import belief_state
     from meia.control.executor import Executor
     from meia.eval.scoring import grade, world_cross_check
 
-    p = load_plan(plan)
     world, mem = prepare_world(seed, memory, p.get("setup"))
     with world:
         ex = Executor(world.robot_io(), mem, cross_check=world_cross_check(world))

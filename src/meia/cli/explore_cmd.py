@@ -11,7 +11,11 @@ import typer
 from meia.cli import app, emit
 
 
-from meia.eval.cases import explore_world  # noqa: E402,F401 - the library function, re-exported for callers
+def explore_world(world, memory=None, max_viewpoints: int = 40, progress=None):
+    """`meia.eval.cases.explore_world` (re-exported for callers; imported when used)."""
+    from meia.eval.cases import explore_world as explore
+
+    return explore(world, memory, max_viewpoints=max_viewpoints, progress=progress)
 
 
 @app.command()
@@ -22,20 +26,23 @@ def explore(
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
     """Explore the cafe from the door and build MEM; score it against the simulator's ground truth."""
-    import numpy as np
-
+    from meia.common.inputs import atomic_write_text, check_out_dir
     from meia.errors import BadInput
-    from meia.eval.memory_eval import score_memory
-    from meia.sim.layout import check_seed
-    from meia.sim.world import CafeWorld
+    from meia.common.inputs import check_seed
 
     check_seed(seed)
     if max_viewpoints < 0:
         raise BadInput(f"bad --max-viewpoints {max_viewpoints}: must be >= 0")
+    check_out_dir(out)  # before exploring, not after
+    import numpy as np
+
+    from meia.eval.memory_eval import score_memory
+    from meia.sim.world import CafeWorld
+
     t0 = time.perf_counter()
     with CafeWorld(seed) as world:
         memory, rep = explore_world(world, max_viewpoints=max_viewpoints)
-        memory.save(out)
+        _save_whole(memory, Path(out))
         score = score_memory(world, memory)
     result = {
         "model": "builtin frontier explorer (no LLM)",
@@ -56,7 +63,7 @@ def explore(
         "seconds": round(time.perf_counter() - t0, 2),
         "out": str(out),
     }
-    (Path(out) / "explore.json").write_text(json.dumps(result, indent=2))
+    atomic_write_text(Path(out) / "explore.json", json.dumps(result, indent=2))
 
     def human(r):
         typer.echo(f"explored {r['viewpoints']} viewpoints, {r['frames']} frames, {r['path_m']} m in {r['seconds']} s")
@@ -67,3 +74,19 @@ def explore(
         typer.echo(f"wrote {out}/floor_plan.png, floor_plan_labeled.png, memory.json")
 
     emit(result, as_json, human)
+
+
+def _save_whole(memory, out: Path) -> None:
+    """`memory.save` into a hidden folder inside `out`, then each file renamed into place (whole files only)."""
+    import os
+    import shutil
+    import tempfile
+
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=".explore-", dir=out))
+    try:
+        memory.save(tmp)
+        for f in sorted(tmp.iterdir()):
+            os.replace(f, out / f.name)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)

@@ -14,6 +14,14 @@ key, bad setup) is reported with its error and the rest still run; such cases ar
 error in its row. With ``--base-url`` and no key in ``--api-key-env`` the placeholder key "none" is
 sent (local servers such as vLLM, Ollama or llama.cpp need none). The model string is reported as
 the backend names it (``builtin`` for the offline reasoner, which is not an LLM).
+
+Every argument, input file and the ``--out`` folder is checked before anything is built (exit 2, one
+line, an earlier run's files in ``--out`` untouched). With ``--out`` the transcript and, for cases, one
+line per finished case (``cases.jsonl``) grow under hidden ``.partial`` names and are renamed into
+place when the run ends; ``result.json`` is written whole. A model that cannot be reached, refuses the
+key or keeps timing out ends the run with exit code 1 and one line on stderr; ``result.json`` then has
+``"failure"`` (cases: the cases finished before it). SIGINT/SIGTERM: exit 130/143, ``result.json`` with
+``"interrupted"`` and the cases that finished.
 """
 
 from __future__ import annotations
@@ -25,12 +33,17 @@ from pathlib import Path
 import typer
 
 from meia.cli import app, emit
-from meia.errors import BadInput
+from meia.cli.outputs import RunFolder, failures, watched
+from meia.errors import BadInput, Interrupted, ModelFailure
 
-def build_model(spec: str, base_url: str | None, api_key_env: str, timeout: float):
+def build_model(spec: str, base_url: str | None, api_key_env: str, timeout: float, retries: int | None = None):
     """The `ChatModel` for `spec`; LLM settings are refused for the builtin reasoner."""
+    from meia.common.inputs import check_seconds
     from meia.models import make_model
 
+    check_seconds(timeout, "--timeout")
+    if retries is not None and (isinstance(retries, bool) or not isinstance(retries, int) or retries < 0):
+        raise BadInput(f"bad --retries {retries!r}: must be an integer >= 0")
     backend = spec.strip().partition(":")[0].lower() if isinstance(spec, str) else ""
     if backend == "builtin":
         if base_url:
@@ -39,18 +52,25 @@ def build_model(spec: str, base_url: str | None, api_key_env: str, timeout: floa
     kwargs = {"api_key_env": api_key_env, "timeout": timeout}
     if base_url:
         kwargs["base_url"] = base_url
-    if backend == "openai" and base_url:
-        kwargs["allow_no_key"] = True
+    if backend == "openai":
+        kwargs["retry_timeouts"] = True  # a model that keeps timing out fails after its retries
+        if retries is not None:
+            kwargs["max_retries"] = retries
+        if base_url:
+            kwargs["allow_no_key"] = True
     return make_model(spec, **kwargs)
 
 
 def read_cases(path: Path) -> list[tuple[int, dict | None, str | None]]:
     """(line number, case dict or None, error or None) for every non-empty line, parsed by the one case
-    model (`meia.data.cases`); an unreadable file is `BadInput`."""
+    model (`meia.data.cases`) after the checked read (`meia.common.inputs`: a regular UTF-8 file within
+    the size limit, no line nested too deeply); an unreadable file, or one where no line is a valid case,
+    is `BadInput`."""
+    from meia.common.inputs import check_json_lines
     from meia.data.cases import read_cases as parse_file
 
+    lines = check_json_lines(path, "cases file")
     rows = parse_file(path)
-    lines = Path(path).read_text(encoding="utf-8").splitlines()
     out = []
     for n, case, error in rows:
         if case is not None:
@@ -62,24 +82,33 @@ def read_cases(path: Path) -> list[tuple[int, dict | None, str | None]]:
         except (json.JSONDecodeError, IndexError):
             raw = None
         out.append((n, raw, error))
+    if not any(error is None for _, _, error in out):
+        first = next(error for _, _, error in out)
+        raise BadInput(f"no line of cases file {str(path)!r} is a valid case ({len(out)} line(s); {first})")
     return out
 
 
-def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcript, max_replans: int,
-              send_image: bool, limit: int | None, quiet: bool) -> dict:
-    from meia.eval.cases import memory_for, run_cases as run_rows
+def run_cases(rows, model, summary_model, memory_dir, seed: int, transcript, max_replans: int,
+              send_image: bool, quiet: bool, folder: RunFolder, path: Path) -> dict:
+    """Run the parsed `rows`; each finished case is appended to ``cases.jsonl`` at once. A fatal model
+    error stops the run (`ModelFailure`) and SIGINT/SIGTERM (`Interrupted`) too, after `result.json` got
+    the cases that finished."""
+    from meia.eval.cases import memory_for, run_cases as run_rows, summarise
     from meia.sim.world import CafeWorld
 
-    rows = read_cases(path)
-    if limit is not None:
-        rows = rows[:limit]
     with CafeWorld(seed) as world:
         memory = memory_for(world, memory_dir)
     progress = None
+    finished: list[dict] = []
 
-    def advance(_row):
+    def advance(row):
+        finished.append(row)
+        folder.append("cases.jsonl", row)
         if progress is not None:
             progress.advance(task)
+        failure = failures(model, summary_model)
+        if failure:
+            raise ModelFailure(f"{failure}; stopped after {len(finished)} of {len(rows)} case(s)")
 
     if not quiet and sys.stderr.isatty():
         from rich.console import Console
@@ -90,6 +119,15 @@ def run_cases(path: Path, model, summary_model, memory_dir, seed: int, transcrip
         task = progress.add_task("cases", total=len(rows))
     try:
         result = run_rows(rows, model, summary_model, memory, seed, transcript, max_replans, send_image, advance)
+    except (ModelFailure, Interrupted) as exc:
+        partial = {**summarise(finished, model, summary_model), "cases_file": str(path),
+                   "cases_not_run": len(rows) - len(finished)}
+        if isinstance(exc, ModelFailure):
+            partial["failure"] = str(exc)
+        else:
+            partial["interrupted"] = exc.name
+        folder.write_json("result.json", partial)
+        raise
     finally:
         if progress is not None:
             progress.stop()
@@ -110,6 +148,7 @@ def run(
     base_url: str = typer.Option(None, "--base-url", help="OpenAI-compatible server, e.g. http://127.0.0.1:8000/v1"),
     api_key_env: str = typer.Option("OPENAI_API_KEY", "--api-key-env", help="environment variable holding the API key"),
     timeout: float = typer.Option(60.0, "--timeout", help="seconds to wait for one model reply"),
+    retries: int = typer.Option(None, "--retries", help="retries of a failed model call (default: the backend's, 3)"),
     memory: Path = typer.Option(None, "--memory", help="a saved memory folder (from meia explore) instead of exploring"),
     seed: int = typer.Option(0, help="world seed"),
     out: Path = typer.Option(None, "--out", help="folder for transcript.jsonl and result.json"),
@@ -120,8 +159,8 @@ def run(
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
     """Plan and execute one instruction, or run a file of instruction cases and report ESR."""
-    from meia.sim.layout import check_seed
-    from meia.models.transcript import Transcript
+    from meia.common.inputs import check_instruction, check_memory_dir
+    from meia.common.inputs import check_seed
 
     if cases is None and instruction is None:
         raise BadInput("give an INSTRUCTION (what the guest says) or --cases FILE.jsonl")
@@ -129,27 +168,57 @@ def run(
         raise BadInput("give either an INSTRUCTION or --cases, not both")
     if cases is not None and table is not None:
         raise BadInput("--table is for one INSTRUCTION; each case names its guest table in 'context'")
-    if instruction is not None and not instruction.strip():
-        raise BadInput("the instruction is empty: say what the guest wants")
+    if instruction is not None:
+        check_instruction(instruction)
     if limit is not None and limit < 1:
         raise BadInput(f"bad --limit {limit}: must be >= 1")
     if max_replans < 0:
         raise BadInput(f"bad --max-replans {max_replans}: must be >= 0")
-    if timeout <= 0:
-        raise BadInput(f"bad --timeout {timeout}: must be > 0")
     check_seed(seed)
-    if cases is not None:
-        read_cases(cases)  # an unreadable file is bad input before anything is built
-    chat = build_model(model, base_url, api_key_env, timeout)
-    summary_chat = build_model(summary_model, base_url, api_key_env, timeout) if summary_model else None
-    transcript = Transcript(Path(out) / "transcript.jsonl" if out is not None else None)
-    if cases is not None:
-        result = run_cases(cases, chat, summary_chat, memory, seed, transcript, max_replans, not no_image, limit, as_json)
-    else:
-        result = run_one(instruction, table, chat, summary_chat, memory, seed, transcript, max_replans, not no_image)
-    if out is not None:
-        Path(out).mkdir(parents=True, exist_ok=True)
-        (Path(out) / "result.json").write_text(json.dumps(result, indent=2) + "\n")
+    if table is not None:
+        from meia.data.cases import case_domain
+
+        case_domain().require_table(table, "--table")
+    rows = read_cases(cases) if cases is not None else None  # an unreadable file is bad input before anything is built
+    if rows is not None and limit is not None:
+        rows = rows[:limit]
+    if memory is not None:
+        check_memory_dir(memory)
+    folder = RunFolder(out)
+    chat = watched(build_model(model, base_url, api_key_env, timeout, retries))
+    summary_chat = watched(build_model(summary_model, base_url, api_key_env, timeout, retries)) if summary_model else None
+
+    from meia.models.transcript import Transcript
+
+    folder.open()
+    transcript = Transcript(folder.partial("transcript.jsonl"))
+    if rows is not None:
+        folder.partial("cases.jsonl")
+    try:
+        if rows is not None:
+            result = run_cases(rows, chat, summary_chat, memory, seed, transcript, max_replans, not no_image,
+                               as_json, folder, cases)
+        else:
+            try:
+                result = run_one(instruction, table, chat, summary_chat, memory, seed, transcript, max_replans,
+                                 not no_image)
+            except Interrupted as exc:
+                folder.write_json("result.json", {"instruction": instruction, "guest_table": table,
+                                                  "model": chat.name, "interrupted": exc.name})
+                raise
+    except BadInput:
+        folder.discard()
+        raise
+    except BaseException:
+        folder.finish()
+        raise
+    failure = failures(chat, summary_chat) if rows is None else None
+    if failure:
+        result["failure"] = failure
+    folder.write_json("result.json", result)
+    folder.finish()
+    if failure:
+        raise ModelFailure(failure)
     emit(result, as_json, _human_cases if cases is not None else _human_one)
 
 

@@ -44,7 +44,7 @@ def info(
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
     """Describe the default cafe and the robot."""
-    from meia.sim.layout import check_seed
+    from meia.common.inputs import check_seed
     from meia.sim.world import CafeWorld
 
     check_seed(seed)

@@ -33,8 +33,9 @@ the file before it; a header that does not match this run (benchmark, episode fu
 hash or package version) raises `BadInput`; finished episodes are skipped (error records too,
 unless ``retry_errors=True``). The file is locked while a run writes it (where `fcntl` exists).
 
-An episode that raises becomes an error record. KeyboardInterrupt saves what finished, stops the
-workers and re-raises. A worker process that dies (e.g. a crash inside a native library) or a
+An episode that raises (an `Exception`) becomes an error record. KeyboardInterrupt, or any other
+`BaseException` such as the CLI's `meia.errors.Interrupted` (raised by its SIGINT/SIGTERM handlers),
+saves what finished, stops the workers and re-raises; the episodes that were running rerun on resume. A worker process that dies (e.g. a crash inside a native library) or a
 lost cluster stops the run with `MeiaError` after saving what finished; a rerun resumes.
 SIGTERM is the caller's: a handler that raises (e.g. ``SystemExit(143)``) gets the same clean stop.
 """

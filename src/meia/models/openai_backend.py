@@ -27,6 +27,7 @@ from __future__ import annotations
 import base64
 import json
 import logging
+import math
 import os
 import re
 import time
@@ -127,8 +128,14 @@ class OpenAIChatModel(ChatModel):
             raise BadInput("an OpenAI model name is required, e.g. 'openai:gpt-4o'")
         if schema_mode not in SCHEMA_MODES:
             raise BadInput(f"unknown schema_mode {schema_mode!r}; allowed: {', '.join(SCHEMA_MODES)}")
-        if timeout <= 0 or max_retries < 0 or backoff_s < 0:
-            raise BadInput("timeout must be > 0, max_retries and backoff_s must be >= 0")
+        if not _finite(timeout) or timeout <= 0:
+            raise BadInput(f"timeout must be a finite number of seconds > 0, got {timeout!r}")
+        if isinstance(max_retries, bool) or not isinstance(max_retries, int) or max_retries < 0:
+            raise BadInput(f"max_retries must be an integer >= 0, got {max_retries!r}")
+        if not _finite(backoff_s) or backoff_s < 0 or not _finite(max_backoff_s) or max_backoff_s < 0:
+            raise BadInput("backoff_s and max_backoff_s must be finite numbers >= 0")
+        if base_url is not None:
+            base_url = check_base_url(base_url)
         key = _read_key(api_key_env, allow_no_key, base_url)
         register_secret(key)
         openai = require("openai", "llm")
@@ -325,6 +332,28 @@ class OpenAIChatModel(ChatModel):
             text = text.replace(self._api_key, REDACTED)
         return Reply(text=text, model=f"openai:{served}", usage=usage, latency_s=latency,
                      finish_reason=finish, attempts=attempts)
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def check_base_url(url) -> str:
+    """`url` if it is an http(s) URL with a host (checked at once: a bad one is `BadInput`, never retried)."""
+    from urllib.parse import urlsplit
+
+    if not isinstance(url, str) or not url.strip():
+        raise BadInput("base_url must be an http(s) URL such as http://127.0.0.1:8000/v1")
+    text = url.strip()
+    try:
+        parts = urlsplit(text)
+        port = parts.port  # ValueError for a port that is not a number in 0..65535
+    except ValueError as exc:
+        raise BadInput(f"bad base_url {url!r}: {exc}") from None
+    if parts.scheme not in ("http", "https") or not parts.hostname or any(c.isspace() for c in text):
+        raise BadInput(f"bad base_url {url!r}: expected an http(s) URL with a host, such as http://127.0.0.1:8000/v1")
+    del port
+    return text
 
 
 def _read_key(api_key_env: str, allow_no_key: bool, base_url: str | None) -> str:
