@@ -9,7 +9,9 @@ after ``max_viewpoints``.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import sys
 import time
 from dataclasses import dataclass, field
 
@@ -155,3 +157,36 @@ class Explorer:
         rep.path_m = self.robot.path_length_m - start_len
         rep.seconds = time.perf_counter() - t0
         return rep
+
+
+@contextlib.contextmanager
+def explore_progress(max_viewpoints: int, enabled: bool | None = None, stream=None):
+    """A progress bar for `Explorer.run` on a terminal (rich, drawn on stderr); yields the callback.
+
+    Args:
+        max_viewpoints: the bound, the bar's length (exploration usually stops earlier, at 100%).
+        enabled: ``None`` shows it only when stdout is a terminal; callers pass ``False`` under
+            ``--json`` so machine output stays clean.
+        stream: where to draw (stderr by default).
+
+    Yields:
+        ``progress(report)`` for `Explorer.run`, or ``None`` when disabled.
+    """
+    if enabled is None:
+        enabled = sys.stdout.isatty()
+    if not enabled:
+        yield None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("exploring"), BarColumn(), TextColumn("{task.description}"), TimeElapsedColumn(),
+                  console=Console(file=stream or sys.stderr), transient=True) as bar:
+        task = bar.add_task("viewpoint 0", total=max(1, int(max_viewpoints)))
+
+        def progress(rep: ExploreReport) -> None:
+            bar.update(task, completed=rep.viewpoints,
+                       description=f"viewpoint {rep.viewpoints}/{max_viewpoints}, {rep.frames} frames")
+
+        yield progress
+        bar.update(task, completed=max(1, int(max_viewpoints)))

@@ -205,3 +205,122 @@ def object_centers(
             continue
         out[oid] = kmeans_center(pix, zeta, random_state=random_state, n_init=n_init, max_points=max_points)
     return out
+
+
+def _segment_sum(values: np.ndarray, seg: np.ndarray, n: int) -> np.ndarray:
+    """Per-segment sums of ``values`` (1-D or ``(N, k)``) for segment ids ``seg`` in ``[0, n)``."""
+    if values.ndim == 1:
+        return np.bincount(seg, weights=values, minlength=n)
+    return np.stack([np.bincount(seg, weights=values[:, a], minlength=n) for a in range(values.shape[1])], axis=1)
+
+
+def two_means_batch(groups: list, random_state: int = 0, max_iter: int = 300, tol: float = 1e-4) -> np.ndarray:
+    """`two_means` for many point sets at once: ``(G, 2, 2)`` centres, one pair per set.
+
+    The same algorithm (centring, greedy k-means++ seeding with scikit-learn's draws, Lloyd
+    iterations with the same two stopping rules per set), computed with segment sums over the
+    concatenated points, so a view's few dozen objects cost a handful of NumPy calls instead of
+    a few dozen each. Sums run in a different order than `two_means`'s dot products, so a
+    tie in the seeding can break the other way; `tests/perception/test_centers.py` checks
+    how often the centres agree. Every set needs at least two distinct points.
+    """
+    G = len(groups)
+    if G == 0:
+        return np.zeros((0, 2, 2))
+    sizes = np.array([len(g) for g in groups], dtype=np.int64)
+    if np.any(sizes < 2):
+        raise BadInput("two_means_batch needs at least two points per set")
+    X = np.concatenate([np.asarray(g, dtype=float) for g in groups])
+    seg = np.repeat(np.arange(G), sizes)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    mean = _segment_sum(X, seg, G) / sizes[:, None]
+    X = X - mean[seg]
+    var = _segment_sum(X * X, seg, G) / sizes[:, None] - (_segment_sum(X, seg, G) / sizes[:, None]) ** 2
+    tol_abs = np.mean(var, axis=1) * tol
+    u = _draws(random_state)
+    # uniform weights: the first centre is where u0 falls in the cumulative 1/n steps
+    cdf_pos = np.minimum(np.floor(u[0] * sizes).astype(np.int64), sizes - 1)
+    first = starts + cdf_pos
+    sq = np.einsum("ij,ij->i", X, X)
+    xf = X[first]
+    d0 = np.maximum(sq - 2.0 * np.einsum("ij,ij->i", X, xf[seg]) + sq[first][seg], 0.0)
+    pot = np.bincount(seg, weights=d0, minlength=G)
+    cum = np.cumsum(d0)
+    base = np.concatenate([[0.0], cum])[starts]  # cumulative sum before each set
+    cands = []
+    for r in u[1:3]:
+        target = base + r * pot
+        idx = np.searchsorted(cum, target)  # first index whose running sum reaches the target
+        cands.append(np.clip(idx, starts, starts + sizes - 1))
+    best = []
+    pots = []
+    for cidx in cands:
+        xc = X[cidx]
+        dc = np.maximum(sq - 2.0 * np.einsum("ij,ij->i", X, xc[seg]) + sq[cidx][seg], 0.0)
+        pots.append(np.bincount(seg, weights=np.minimum(d0, dc), minlength=G))
+    second = np.where(pots[1] < pots[0], cands[1], cands[0])
+    centers = np.stack([X[first], X[second]], axis=1)  # (G, 2, 2)
+    total = _segment_sum(X, seg, G)
+    active = np.ones(G, dtype=bool)
+    have_old = np.zeros(G, dtype=bool)
+    # the working set: points of the sets still iterating (shrunk as sets converge)
+    sel = np.arange(len(X))
+    s, x0, x1 = seg, X[:, 0], X[:, 1]
+    labels_old = np.zeros(len(X), dtype=bool)
+    for _ in range(max_iter):
+        c2 = np.einsum("gkd,gkd->gk", centers, centers)
+        w = 2.0 * (centers[:, 0] - centers[:, 1])  # d_1 < d_0  <=>  x . 2 (c0 - c1) < |c0|^2 - |c1|^2
+        b = c2[:, 0] - c2[:, 1]
+        labels = x0 * w[s, 0] + x1 * w[s, 1] < b[s]
+        lf = labels.astype(float)
+        n1 = np.bincount(s, weights=lf, minlength=G)
+        s1 = np.stack([np.bincount(s, weights=x0 * lf, minlength=G), np.bincount(s, weights=x1 * lf, minlength=G)], 1)
+        new = centers.copy()
+        has1 = active & (n1 > 0)
+        new[has1, 1] = s1[has1] / n1[has1, None]
+        has0 = has1 & (n1 < sizes)
+        new[has0, 0] = (total[has0] - s1[has0]) / (sizes[has0] - n1[has0])[:, None]
+        none1 = active & (n1 == 0)
+        new[none1, 0] = total[none1] / sizes[none1, None]
+        shift = np.sum((new - centers) ** 2, axis=(1, 2))
+        centers = np.where(active[:, None, None], new, centers)
+        changed = np.bincount(s, weights=(labels != labels_old).astype(float), minlength=G) > 0
+        done = active & ((have_old & ~changed) | (shift <= tol_abs))
+        have_old |= active
+        active &= ~done
+        if not active.any():
+            break
+        if done.any():
+            keep = active[s]
+            sel, s, x0, x1, labels = sel[keep], s[keep], x0[keep], x1[keep], labels[keep]
+        labels_old = labels
+    return centers + mean[:, None, :]
+
+
+def kmeans_centers_batch(pixel_sets: list, zeta: float = DEFAULT_ZETA, *, random_state: int = 0,
+                         max_points: int | None = 4000) -> list[tuple[float, float]]:
+    """Algorithm 1 for several objects of one view at once (`two_means_batch`); one ``(i, j)`` per set.
+
+    The same rules as `kmeans_center` (subsampling of large objects, the single-pixel case,
+    the ``zeta`` choice between the first centre and the mean of both).
+    """
+    out: list = [None] * len(pixel_sets)
+    todo, data = [], []
+    for k, pix in enumerate(pixel_sets):
+        C = np.asarray(pix, dtype=float)
+        if C.ndim != 2 or C.shape[1] != 2 or len(C) == 0:
+            raise BadInput(f"pixels must be a non-empty (N, 2) array of (i, j), got shape {C.shape}")
+        if max_points is not None and len(C) > max_points:
+            C = C[np.linspace(0, len(C) - 1, int(max_points)).astype(np.int64)]
+        if np.all(C == C[0]):
+            out[k] = (float(C[0, 0]), float(C[0, 1]))
+            continue
+        todo.append(k)
+        data.append(C)
+    if todo:
+        centers = two_means_batch(data, random_state)
+        d = np.sqrt(np.sum((centers[:, 0] - centers[:, 1]) ** 2, axis=1))
+        pick = np.where((d > zeta)[:, None], centers[:, 0], (centers[:, 0] + centers[:, 1]) / 2.0)
+        for k, c in zip(todo, pick):
+            out[k] = (float(c[0]), float(c[1]))
+    return out

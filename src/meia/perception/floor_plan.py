@@ -3,7 +3,8 @@
 Point samples of the floor thin out with distance (at 8 m one pixel row spans ~15 cm of
 floor), so projecting points alone leaves the far floor speckled with unseen cells.
 `visible_floor_cells` goes the other way: it projects each cell's floor point into the
-image and calls the cell seen when the pixel there shows floor - exact occlusion, no gaps.
+image and calls the cell seen when the pixel there shows that cell's floor (the pixel's hit point
+is at floor height and on the cell, within one pixel's footprint) - exact occlusion, no gaps.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ TEXT_COLOR = (255, 255, 0)
 TEXT_SHADOW = (0, 0, 0)
 
 
-def visible_floor_cells(depth, rgb, cam_to_world, K, origin, resolution, window, floor_z, max_depth):
+def visible_floor_cells(depth, rgb, cam_to_world, K, origin, resolution, window, floor_z, max_depth, skip=None):
     """Cells whose floor point is visible in one RGB-D view.
 
     Args:
@@ -33,6 +34,8 @@ def visible_floor_cells(depth, rgb, cam_to_world, K, origin, resolution, window,
         window: ``(row0, row1, col0, col1)`` inclusive cell range to test (bounds the cost).
         floor_z: ``(low, high)``: a pixel whose world point has ``low <= z < high`` shows floor.
         max_depth: pixels with larger depth are ignored.
+        skip: optional bool grid (the map's shape); cells set in it are not tested (the caller
+            knows them already: a seen floor stays seen).
 
     Returns:
         ``(rows, cols, z, colours)``: the seen cells, the world height of the floor seen
@@ -41,6 +44,9 @@ def visible_floor_cells(depth, rgb, cam_to_world, K, origin, resolution, window,
     r0, r1, c0, c1 = window
     rows, cols = np.mgrid[r0:r1 + 1, c0:c1 + 1]
     rows, cols = rows.reshape(-1), cols.reshape(-1)
+    if skip is not None:
+        todo = ~skip[r0:r1 + 1, c0:c1 + 1].reshape(-1)
+        rows, cols = rows[todo], cols[todo]
     M = np.asarray(cam_to_world, dtype=float)
     Rt = M[:3, :3].T
     world = np.stack([origin[0] + (cols + 0.5) * resolution, origin[1] + (rows + 0.5) * resolution,
@@ -57,8 +63,18 @@ def visible_floor_cells(depth, rgb, cam_to_world, K, origin, resolution, window,
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(d) & (d > 0) & (d <= max_depth)
     rows, cols, i, j, d = rows[ok], cols[ok], i[ok], j[ok], d[ok]
-    zw = M[2, 0] * (i - K.cx) / K.fx * d + M[2, 1] * (j - K.cy) / K.fy * d + M[2, 2] * d + M[2, 3]
-    floor = (zw >= floor_z[0]) & (zw < floor_z[1])
+    xc, yc = (i - K.cx) / K.fx * d, (j - K.cy) / K.fy * d
+    zw = M[2, 0] * xc + M[2, 1] * yc + M[2, 2] * d + M[2, 3]
+    # the pixel must show the floor *of this cell*: its hit point lies within the cell or within
+    # one pixel's floor footprint of it (which grows as depth^2 / (f * camera height)). Without
+    # this, every cell behind the foot of a chair leg (a pixel at floor height) counted as seen
+    # floor, in the leg's colour: the radial streaks behind every chair and table.
+    hx = M[0, 0] * xc + M[0, 1] * yc + M[0, 2] * d + M[0, 3]
+    hy = M[1, 0] * xc + M[1, 1] * yc + M[1, 2] * d + M[1, 3]
+    cx_w, cy_w = origin[0] + (cols + 0.5) * resolution, origin[1] + (rows + 0.5) * resolution
+    cam_h = max(float(M[2, 3]), 0.2)
+    tol = resolution + d * d / (min(K.fx, K.fy) * cam_h)
+    floor = (zw >= floor_z[0]) & (zw < floor_z[1]) & ((hx - cx_w) ** 2 + (hy - cy_w) ** 2 <= tol * tol)
     colours = np.asarray(rgb)[j[floor], i[floor], :3].astype(np.uint8)
     return rows[floor], cols[floor], zw[floor], colours
 

@@ -37,12 +37,41 @@ import open3d as o3d
 
 from meia.errors import BadInput
 from meia.perception.floor_plan import UNSEEN_COLOR, draw_labels, visible_floor_cells
-from meia.perception.transforms import camera_to_world_matrix, pixel_to_camera, valid_depth_mask
+from meia.perception.transforms import apply_matrix, camera_to_world_matrix, pixel_to_camera, valid_depth_mask
 from meia.sim.types import Observation
 
 FREE, OCCUPIED, UNKNOWN = 0, 1, -1
 """Occupancy values (int8): floor seen and no obstacle / obstacle points seen / neither."""
 EIM_FORMAT, EIM_VERSION = "meia-eim", 1
+FREE_TEST_HEIGHTS = (0.15, 0.45, 0.75, 1.05)
+"""Heights (m) of a cell's column that a view must see through to call the cell empty (`_free_seen`):
+chair seats, table tops, chair backs and counters all cross one of them."""
+
+
+def depth_edges(depth: np.ndarray, ratio: float = 0.05) -> np.ndarray:
+    """Pixels on the far side of a depth discontinuity, ``(H, W)`` bool.
+
+    On a plane, inverse depth is an affine function of the pixel coordinates, so its second
+    difference along a row or a column is zero whatever the plane's slant (a floor seen at a
+    grazing angle is no edge). Where a pixel lies just behind a nearer surface (the
+    background beside an object's silhouette, where a real sensor returns mixed depths and
+    the colour of the one surface lands on the other) that second difference is large and
+    positive: ``z[-1] + z[+1] - 2 z > ratio * z`` with ``z = 1 / depth``. The nearer side of
+    the same jump has a negative second difference and is kept (thin chair legs survive).
+    Holes (depth 0, NaN, inf) count as infinitely far. Border pixels are never edges.
+    """
+    d = np.asarray(depth, dtype=np.float64)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(np.isfinite(d) & (d > 0), 1.0 / d, 0.0)
+    out = np.zeros(z.shape, dtype=bool)
+    if z.shape[0] >= 3:
+        c = z[1:-1, :]
+        out[1:-1, :] |= z[:-2, :] + z[2:, :] - 2.0 * c > ratio * c
+    if z.shape[1] >= 3:
+        c = z[:, 1:-1]
+        out[:, 1:-1] |= z[:, :-2] + z[:, 2:] - 2.0 * c > ratio * c
+    out &= z > 0
+    return out
 
 
 def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float = 2.0) -> np.ndarray:
@@ -104,6 +133,9 @@ class EnvironmentalImageMemory:
         occupied_min_hits: int = 1,
         close_gaps: bool = True,
         max_cloud_points: int = 2_000_000,
+        edge_ratio: float = 0.05,
+        free_range: float = 3.5,
+        outlier_voxel: float = 0.15,
     ):
         b = tuple(float(v) for v in bounds)
         if len(b) != 4 or not (b[0] < b[1] and b[2] < b[3]) or not resolution > 0 or not voxel_size > 0:
@@ -115,6 +147,10 @@ class EnvironmentalImageMemory:
         self.pixel_stride, self.self_radius = max(1, int(pixel_stride)), float(self_radius)
         self.occupied_min_hits, self.max_cloud_points = max(1, int(occupied_min_hits)), int(max_cloud_points)
         self.close_gaps = bool(close_gaps)
+        self.edge_ratio, self.free_range = float(edge_ratio), float(free_range)
+        if not outlier_voxel > 0:
+            raise BadInput(f"outlier_voxel must be > 0, got {outlier_voxel}")
+        self.outlier_voxel = float(outlier_voxel)
         self.origin = (b[0] - self.margin, b[2] - self.margin)
         self.shape = (int(np.ceil((b[3] - b[2] + 2 * self.margin) / self.resolution)),
                       int(np.ceil((b[1] - b[0] + 2 * self.margin) / self.resolution)))
@@ -122,6 +158,10 @@ class EnvironmentalImageMemory:
         self._vshape = (int(np.ceil(self.shape[1] * self.resolution / v)) + 1,
                         int(np.ceil(self.shape[0] * self.resolution / v)) + 1,
                         int(np.ceil((self.cloud_max_z - self.floor_min_z) / v)) + 1)
+        c = self.outlier_voxel
+        self._cshape = (int(np.ceil(self.shape[1] * self.resolution / c)) + 1,
+                        int(np.ceil(self.shape[0] * self.resolution / c)) + 1,
+                        int(np.ceil((self.cloud_max_z - self.floor_min_z) / c)) + 1)
         self._pix_cache: dict = {}
         self._dense = np.zeros((0, 3))
         self.clear()
@@ -135,12 +175,17 @@ class EnvironmentalImageMemory:
         self.color = np.zeros((ny, nx, 3), dtype=np.uint8)
         self.floor_hits = np.zeros((ny, nx), dtype=np.int32)
         self.obstacle_hits = np.zeros((ny, nx), dtype=np.int32)
-        self._slots: dict[int, int] = {}
+        self._slot_grid = np.full(int(np.prod(self._vshape)), -1, dtype=np.int32)  # voxel key -> slot
+        self._size = 0
+        self._confirmed = np.zeros(int(np.prod(self._cshape)), dtype=bool)  # coarse voxels past the filter
         self._keys = np.zeros(0, dtype=np.int64)
         self._xyz = np.zeros((0, 3))
         self._rgb = np.zeros((0, 3))
         self._n = np.zeros(0, dtype=np.int64)
         self.frames = 0
+        self.freed_cells = 0
+        self.outliers_removed = 0
+        self._occ_cache = None
 
     def config(self) -> dict:
         """Constructor arguments (JSON-ready)."""
@@ -149,13 +194,14 @@ class EnvironmentalImageMemory:
                 "obstacle_band": list(self.obstacle_band), "floor_min_z": self.floor_min_z,
                 "cloud_max_z": self.cloud_max_z, "max_depth": self.max_depth, "pixel_stride": self.pixel_stride,
                 "self_radius": self.self_radius, "occupied_min_hits": self.occupied_min_hits,
-                "close_gaps": self.close_gaps, "max_cloud_points": self.max_cloud_points}
+                "close_gaps": self.close_gaps, "max_cloud_points": self.max_cloud_points,
+                "edge_ratio": self.edge_ratio, "free_range": self.free_range, "outlier_voxel": self.outlier_voxel}
 
     def grid_info(self) -> dict:
         """Grid geometry and summary counts, for ``memory.json``."""
         return {"format": EIM_FORMAT, "version": EIM_VERSION, "config": self.config(),
                 "origin": list(self.origin), "shape": list(self.shape), "frames": self.frames,
-                "cloud_points": len(self._slots), "coverage": self.coverage()}
+                "cloud_points": self._size, "coverage": self.coverage()}
 
     # --- geometry ------------------------------------------------------------------------
 
@@ -190,7 +236,66 @@ class EnvironmentalImageMemory:
     # --- update --------------------------------------------------------------------------
 
     def frame_cloud(self, obs: Observation) -> o3d.geometry.PointCloud:
-        """Steps 1-3 for one view: the cropped, down-sampled, outlier-free world cloud."""
+        """Steps 1-3 for one view: the cropped, down-sampled, outlier-free world cloud.
+
+        Pixels on the far side of a depth discontinuity (`depth_edges`) are dropped before
+        projection. The statistical filter then runs where new points land, at the cost its
+        data deserves: the view's points are binned into ``outlier_voxel`` voxels; voxels that
+        passed the filter in an earlier view are kept as they are, and Open3D's
+        ``remove_statistical_outlier`` judges the centroids of the others (a few hundred,
+        not the ~19,000 points of the view). The points of the rejected voxels are dropped;
+        the rest, at pixel density, are the view's obstacle evidence (``self._dense``) and,
+        voxel down-sampled to ``voxel_size``, its cloud.
+        """
+        pts, colors = self._frame_points(obs)
+        self._dense = np.zeros((0, 3))
+        self._frame_keys = None
+        pcd = o3d.geometry.PointCloud()
+        if len(pts) == 0:
+            return pcd
+        pts, colors = self._filter_new(pts, colors)
+        self._dense = pts
+        if len(pts) == 0:
+            return pcd
+        keys, inv = np.unique(self._voxel_keys(pts), return_inverse=True)
+        n = len(keys)
+        cnt = np.bincount(inv, minlength=n).astype(float)
+        cxyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
+        crgb = np.stack([np.bincount(inv, weights=colors[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
+        pcd.points = o3d.utility.Vector3dVector(cxyz)
+        pcd.colors = o3d.utility.Vector3dVector(crgb)
+        self._frame_keys = keys
+        return pcd
+
+    def _coarse_keys(self, pts: np.ndarray) -> np.ndarray:
+        c, (nx, ny, nz) = self.outlier_voxel, self._cshape
+        k = np.floor((pts - [self.origin[0], self.origin[1], self.floor_min_z]) / c).astype(np.int64)
+        k = np.clip(k, 0, [nx - 1, ny - 1, nz - 1])
+        return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
+
+    def _filter_new(self, pts: np.ndarray, colors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Statistical outlier removal for the view's coarse voxels not confirmed before (see `frame_cloud`)."""
+        keys, inv = np.unique(self._coarse_keys(pts), return_inverse=True)
+        new = ~self._confirmed[keys]
+        n_new = int(new.sum())
+        n = len(keys)
+        if n_new == 0 or n <= self.nb_neighbors:
+            return pts, colors
+        cnt = np.bincount(inv, minlength=n).astype(float)
+        cxyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
+        # judged among all the view's coarse voxels (the context), decided for the new ones only
+        passed = np.zeros(n, dtype=bool)
+        passed[remove_outliers(cxyz, self.nb_neighbors, self.std_ratio)] = True
+        kept = np.flatnonzero(new & passed)
+        keep_voxel = ~new
+        keep_voxel[kept] = True
+        self._confirmed[keys[kept]] = True
+        self.outliers_removed += int(n_new - len(kept))
+        keep = keep_voxel[inv]
+        return pts[keep], colors[keep]
+
+    def _frame_points(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
+        """Steps 1-2: the view's world points (edge pixels dropped, cropped to the map) and colours (0..1)."""
         depth = np.asarray(obs.depth, dtype=np.float32)
         rgb = np.asarray(obs.rgb)
         if depth.ndim != 2 or rgb.ndim != 3 or rgb.shape[:2] != depth.shape or rgb.shape[2] < 3:
@@ -204,40 +309,31 @@ class EnvironmentalImageMemory:
         ii, jj = self._pix_cache[key]
         d = depth[::s, ::s]
         ok = valid_depth_mask(d, self.max_depth)
-        i, j = ii[ok], jj[ok]
-        colors = rgb[j, i, :3].astype(np.float64) / 255.0
-        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pixel_to_camera(i, j, d[ok], obs.intrinsics)))
-        pcd.colors = o3d.utility.Vector3dVector(colors)
-        pcd.transform(M)
-        pts = np.asarray(pcd.points)
+        if self.edge_ratio > 0:
+            ok &= ~depth_edges(d, self.edge_ratio)
+        i, j, dv = ii[ok], jj[ok], d[ok].astype(np.float64)
+        pts = apply_matrix(M, pixel_to_camera(i, j, dv, obs.intrinsics)) if len(dv) else np.zeros((0, 3))
         rows, cols = self.world_to_cell(pts[:, :2])
         keep = self.in_grid(rows, cols) & (pts[:, 2] >= self.floor_min_z) & (pts[:, 2] <= self.cloud_max_z)
         if self.self_radius > 0:
             base = np.asarray(obs.robot_T, dtype=float).reshape(3)
-            keep &= np.hypot(pts[:, 0] - base[0], pts[:, 1] - base[1]) > self.self_radius
-        pcd = pcd.select_by_index(np.flatnonzero(keep))
-        self._dense = np.zeros((0, 3))
-        if len(pcd.points) == 0:
-            return pcd
-        if len(pcd.points) > self.nb_neighbors:
-            pcd, _ = pcd.remove_statistical_outlier(nb_neighbors=self.nb_neighbors, std_ratio=self.std_ratio)
-        # the outlier-free points at pixel density give the obstacle evidence; the map's cloud
-        # and top-down colour take the voxel down-sampled cloud
-        self._dense = np.asarray(pcd.points).copy()
-        return pcd.voxel_down_sample(self.voxel_size)
+            keep &= (pts[:, 0] - base[0]) ** 2 + (pts[:, 1] - base[1]) ** 2 > self.self_radius ** 2
+        keep &= np.all(np.isfinite(pts), axis=1)
+        colors = rgb[j[keep], i[keep], :3].astype(np.float64) / 255.0
+        return pts[keep], colors
 
     def update(self, obs: Observation) -> int:
         """Fuse one RGB-D view into the map; returns the number of points fused."""
         pcd = self.frame_cloud(obs)
         pts, cols = np.asarray(pcd.points), np.asarray(pcd.colors)
         self.frames += 1
-        ok = np.all(np.isfinite(pts), axis=1) & np.all(np.isfinite(cols), axis=1)
-        pts, cols = pts[ok], cols[ok]
+        self._occ_cache = None
         if len(pts):
             self._fuse_floor(obs, pts)
             self._fuse_points(pts, cols)
-            self._fuse_obstacles(self._dense)
-            self._fuse_cloud(pts, cols)
+            view_obstacles = self._fuse_obstacles(self._dense)
+            self._free_seen(obs, view_obstacles)
+            self._fuse_cloud(pts, cols, self._frame_keys)
         return int(len(pts))
 
     def _fuse_floor(self, obs: Observation, pts: np.ndarray) -> None:
@@ -250,7 +346,8 @@ class EnvironmentalImageMemory:
                   max(int(cols.min()) - 2, 0), min(int(cols.max()) + 2, self.shape[1] - 1))
         r, c, z, rgb = visible_floor_cells(obs.depth, obs.rgb, camera_to_world_matrix(obs), obs.intrinsics,
                                            self.origin, self.resolution, window,
-                                           (self.floor_min_z, self.obstacle_band[0]), self.max_depth)
+                                           (self.floor_min_z, self.obstacle_band[0]), self.max_depth,
+                                           skip=self.floor_hits > 0)
         if self.self_radius > 0 and len(r):
             xy = self.cell_to_world(r, c).reshape(-1, 2)
             far = np.hypot(xy[:, 0] - obs.robot_T[0], xy[:, 1] - obs.robot_T[1]) > self.self_radius
@@ -269,30 +366,93 @@ class EnvironmentalImageMemory:
         plan = z <= hi
         self._merge_top(lin[plan], z[plan], np.clip(np.rint(cols[plan] * 255.0), 0, 255).astype(np.uint8))
 
-    def _fuse_obstacles(self, pts: np.ndarray) -> None:
-        """Obstacle evidence: outlier-free points (before down-sampling) inside the obstacle band."""
+    def _fuse_obstacles(self, pts: np.ndarray) -> np.ndarray:
+        """Obstacle evidence: outlier-free points (before down-sampling) inside the obstacle band.
+
+        Returns the linear indices of the cells this view put obstacle points in.
+        """
         if len(pts) == 0:
-            return
-        rows, cs = self.world_to_cell(pts[:, :2])
-        ok = self.in_grid(rows, cs)
-        z = pts[ok, 2]
-        lin = rows[ok] * self.shape[1] + cs[ok]
+            return np.zeros(0, dtype=np.int64)
         lo, hi = self.obstacle_band
-        u, c = np.unique(lin[(z >= lo) & (z <= hi)], return_counts=True)
+        xy = pts[(pts[:, 2] >= lo) & (pts[:, 2] <= hi), :2]
+        rows, cs = self.world_to_cell(xy)
+        ok = self.in_grid(rows, cs)
+        u, c = np.unique(rows[ok] * self.shape[1] + cs[ok], return_counts=True)
         self.obstacle_hits.reshape(-1)[u] += c.astype(np.int32)
+        return u
+
+    def _free_seen(self, obs: Observation, view_obstacles: np.ndarray) -> None:
+        """Clear the obstacle evidence of cells this view sees empty (a moved chair's old place).
+
+        Only cells that hold obstacle evidence, lie within ``free_range`` of the camera and are
+        not next to a cell this view saw an obstacle in are tested. A cell is seen empty when
+        the points of its column at every height of ``FREE_TEST_HEIGHTS`` project into the image
+        and the depth there lies beyond them (the ray passes through the column and hits
+        something farther): nothing stands in the cell as far as this view can tell.
+        """
+        if self.free_range <= 0:
+            return
+        M = camera_to_world_matrix(obs)
+        cam = M[:3, 3]
+        r, c = self.world_to_cell(cam[:2])
+        k = int(np.ceil(self.free_range / self.resolution))
+        r0, r1 = max(r - k, 0), min(r + k + 1, self.shape[0])
+        c0, c1 = max(c - k, 0), min(c + k + 1, self.shape[1])
+        if r0 >= r1 or c0 >= c1:
+            return
+        sub = self.obstacle_hits[r0:r1, c0:c1] > 0
+        if not sub.any():
+            return
+        if len(view_obstacles):
+            seen = np.zeros(self.shape, dtype=bool)
+            seen.reshape(-1)[view_obstacles] = True
+            from scipy import ndimage
+
+            near = ndimage.binary_dilation(seen[r0:r1, c0:c1], structure=np.ones((3, 3), bool))
+            sub &= ~near
+        rows, cols = np.nonzero(sub)
+        if len(rows) == 0:
+            return
+        rows, cols = rows + r0, cols + c0
+        xy = self.cell_to_world(rows, cols).reshape(-1, 2)
+        close = (xy[:, 0] - cam[0]) ** 2 + (xy[:, 1] - cam[1]) ** 2 <= self.free_range ** 2
+        rows, cols, xy = rows[close], cols[close], xy[close]
+        if len(rows) == 0:
+            return
+        K = obs.intrinsics
+        depth = np.asarray(obs.depth)
+        Rt, t = M[:3, :3].T, M[:3, 3]
+        empty = np.ones(len(rows), dtype=bool)
+        for h in FREE_TEST_HEIGHTS:
+            pw = np.column_stack([xy, np.full(len(xy), h)])
+            pc = (pw - t) @ Rt.T
+            z = pc[:, 2]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                zs = np.where(z > 1e-6, z, 1.0)
+                i = np.rint(pc[:, 0] / zs * K.fx + K.cx)
+                j = np.rint(pc[:, 1] / zs * K.fy + K.cy)
+            inside = (z > 1e-6) & (i >= 0) & (i < K.width) & (j >= 0) & (j < K.height)
+            d = np.zeros(len(rows))
+            d[inside] = depth[j[inside].astype(np.int64), i[inside].astype(np.int64)]
+            empty &= inside & np.isfinite(d) & (d > 0) & (d > z + np.maximum(0.1, 0.03 * z))
+        if empty.any():
+            lin = rows[empty] * self.shape[1] + cols[empty]
+            self.obstacle_hits.reshape(-1)[lin] = 0
+            self.freed_cells += int(len(lin))
 
     def _merge_top(self, lin: np.ndarray, z: np.ndarray, rgb: np.ndarray) -> None:
         """Keep, per cell, the height and colour of the highest sample seen so far."""
         if len(lin) == 0:
             return
-        order = np.lexsort((z, lin))
-        lin, z, rgb = lin[order], z[order], rgb[order]
-        last = np.append(lin[1:] != lin[:-1], True)
-        lin, z, rgb = lin[last], z[last], rgb[last]
         h, c = self.height.reshape(-1), self.color.reshape(-1, 3)
+        z = z.astype(h.dtype)
         up = z > h[lin]
-        h[lin[up]] = z[up]
-        c[lin[up]] = rgb[up]
+        if not up.any():
+            return
+        lin, z, rgb = lin[up], z[up], rgb[up]
+        np.maximum.at(h, lin, z)
+        top = z == h[lin]  # the sample that set its cell's new height (ties: any of them)
+        c[lin[top]] = rgb[top]
 
     def _voxel_keys(self, pts: np.ndarray) -> np.ndarray:
         v, (nx, ny, nz) = self.voxel_size, self._vshape
@@ -300,25 +460,26 @@ class EnvironmentalImageMemory:
         k = np.clip(k, 0, [nx - 1, ny - 1, nz - 1])
         return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
 
-    def _fuse_cloud(self, pts: np.ndarray, cols: np.ndarray) -> None:
-        keys, inv = np.unique(self._voxel_keys(pts), return_inverse=True)
-        n = len(keys)
-        xyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1)
-        rgb = np.stack([np.bincount(inv, weights=cols[:, a], minlength=n) for a in range(3)], axis=1)
-        cnt = np.bincount(inv, minlength=n)
-        slots, table = np.empty(n, dtype=np.int64), self._slots
-        size = len(table)
-        for idx, k in enumerate(keys.tolist()):
-            s = table.get(k)
-            if s is None:
-                if size >= self.max_cloud_points:
-                    s = -1
-                else:
-                    s = table[k] = size
-                    size += 1
-            slots[idx] = s
-        if size > len(self._n):
-            cap = max(size, 2 * len(self._n), 4096)
+    def _fuse_cloud(self, pts: np.ndarray, cols: np.ndarray, keys: np.ndarray | None = None) -> None:
+        """Add points to the global voxel cloud; ``keys``: their voxel keys when known to be one point a voxel."""
+        if keys is not None and len(keys) == len(pts):
+            xyz, rgb, cnt = pts, cols, np.ones(len(keys), dtype=np.int64)
+        else:
+            keys, inv = np.unique(self._voxel_keys(pts), return_inverse=True)
+            n = len(keys)
+            xyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1)
+            rgb = np.stack([np.bincount(inv, weights=cols[:, a], minlength=n) for a in range(3)], axis=1)
+            cnt = np.bincount(inv, minlength=n)
+        slots = self._slot_grid[keys].astype(np.int64)
+        fresh = np.flatnonzero(slots < 0)
+        room = max(self.max_cloud_points - self._size, 0)
+        take = fresh[:room]
+        if len(take):
+            slots[take] = self._size + np.arange(len(take))
+            self._slot_grid[keys[take]] = slots[take]
+            self._size += len(take)
+        if self._size > len(self._n):
+            cap = max(self._size, 2 * len(self._n), 4096)
             self._keys, self._xyz, self._rgb, self._n = (
                 np.concatenate([a, np.zeros((cap - len(a),) + a.shape[1:], a.dtype)])
                 for a in (self._keys, self._xyz, self._rgb, self._n))
@@ -332,18 +493,20 @@ class EnvironmentalImageMemory:
     # --- views ---------------------------------------------------------------------------
 
     def occupancy(self) -> np.ndarray:
-        """``(rows, cols)`` int8 grid of `FREE`, `OCCUPIED`, `UNKNOWN`."""
-        occ = np.full(self.shape, UNKNOWN, dtype=np.int8)
-        occ[self.floor_hits > 0] = FREE
-        obstacle = self.obstacle_hits >= self.occupied_min_hits
-        if self.close_gaps:
-            # fill one-cell gaps between obstacle samples (under a table top the floor shows
-            # between sparse top points, but the space is not passable)
-            from scipy import ndimage
+        """``(rows, cols)`` int8 grid of `FREE`, `OCCUPIED`, `UNKNOWN` (a copy; computed once per map state)."""
+        if self._occ_cache is None:
+            occ = np.full(self.shape, UNKNOWN, dtype=np.int8)
+            occ[self.floor_hits > 0] = FREE
+            obstacle = self.obstacle_hits >= self.occupied_min_hits
+            if self.close_gaps:
+                # fill one-cell gaps between obstacle samples (under a table top the floor shows
+                # between sparse top points, but the space is not passable)
+                from scipy import ndimage
 
-            obstacle = ndimage.binary_closing(obstacle, structure=np.ones((3, 3), bool)) | obstacle
-        occ[obstacle] = OCCUPIED
-        return occ
+                obstacle = ndimage.binary_closing(obstacle, structure=np.ones((3, 3), bool)) | obstacle
+            occ[obstacle] = OCCUPIED
+            self._occ_cache = occ
+        return self._occ_cache.copy()
 
     def explored(self) -> np.ndarray:
         """Cells whose floor or obstacles have been seen (bool)."""
@@ -383,7 +546,7 @@ class EnvironmentalImageMemory:
 
     def point_cloud(self) -> o3d.geometry.PointCloud:
         """The fused global cloud (voxel centroids with mean colours) as a new Open3D cloud."""
-        n = len(self._slots)
+        n = self._size
         pcd = o3d.geometry.PointCloud()
         if n:
             cnt = self._n[:n, None].astype(float)
@@ -391,11 +554,18 @@ class EnvironmentalImageMemory:
             pcd.colors = o3d.utility.Vector3dVector(np.clip(self._rgb[:n] / cnt, 0.0, 1.0))
         return pcd
 
+    def save_point_cloud(self, path) -> Path:
+        """Write the fused cloud as a binary PLY (Open3D), for Open3D's viewer, MeshLab or CloudCompare."""
+        path = Path(path)
+        if not o3d.io.write_point_cloud(str(path), self.point_cloud(), write_ascii=False):
+            raise BadInput(f"cannot write point cloud {path}")
+        return path
+
     # --- persistence ---------------------------------------------------------------------
 
     def save_npz(self, path) -> Path:
         """Write grids, cloud and config to a compressed ``.npz``."""
-        n = len(self._slots)
+        n = self._size
         np.savez_compressed(path, config=np.array(json.dumps(self.config())), frames=np.array(self.frames),
                             height=self.height, color=self.color, floor_hits=self.floor_hits,
                             obstacle_hits=self.obstacle_hits, keys=self._keys[:n], xyz=self._xyz[:n],
@@ -417,6 +587,7 @@ class EnvironmentalImageMemory:
                         raise ValueError(f"{k} has shape {g.shape}, grid is {mem.shape}")
                     setattr(mem, k, g.astype(getattr(mem, k).dtype))
                 mem.frames = int(z["frames"])
+                mem._occ_cache = None
                 mem._keys, mem._xyz, mem._rgb, mem._n = z["keys"], z["xyz"], z["rgb"], z["n"]
         except BadInput:
             raise
@@ -424,5 +595,9 @@ class EnvironmentalImageMemory:
             raise BadInput(f"cannot read image memory {path}: {type(exc).__name__}: {exc}") from None
         if not (len(mem._keys) == len(mem._xyz) == len(mem._rgb) == len(mem._n)):
             raise BadInput(f"cannot read image memory {path}: cloud arrays differ in length")
-        mem._slots = dict(zip(mem._keys.tolist(), range(len(mem._keys))))
+        mem._size = len(mem._keys)
+        mem._slot_grid[mem._keys] = np.arange(mem._size, dtype=np.int32)
+        if mem._size:
+            cnt = mem._n[:, None].astype(float)
+            mem._confirmed[mem._coarse_keys(mem._xyz / np.maximum(cnt, 1))] = True
         return mem

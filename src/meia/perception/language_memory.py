@@ -25,10 +25,10 @@ from typing import Callable, Mapping
 import numpy as np
 
 from meia.errors import BadInput
-from meia.perception.centers import DEFAULT_ZETA, kmeans_center, object_pixels
+from meia.perception.centers import DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, object_pixels
 from meia.perception.surface import SurfaceVoxels
 from meia.perception.transforms import (
-    apply_matrix, camera_to_world_matrix, pixel_to_camera, pixel_to_world, valid_depth_mask,
+    apply_matrix, camera_to_world_matrix, pixel_to_camera, valid_depth_mask,
 )
 from meia.sim.types import Observation
 
@@ -112,6 +112,9 @@ class EnvironmentalLanguageMemory:
             (a straightened chair, a carried cup): its estimates restart from this view.
             ``None`` never restarts.
         random_state, n_init: K-Means seed and restarts (Algorithm 1).
+        max_view_points: at most this many of an object's valid pixels (evenly strided) feed
+            its surface set from one view (a close table fills thousands of pixels, and 2 cm
+            voxels need far fewer to cover it).
     """
 
     def __init__(
@@ -127,6 +130,7 @@ class EnvironmentalLanguageMemory:
         moved_threshold: float | None = 0.5,
         random_state: int = 0,
         n_init: int = 1,
+        max_view_points: int = 1500,
     ):
         if estimator not in ESTIMATORS:
             raise BadInput(f"unknown estimator {estimator!r}; choose one of {', '.join(ESTIMATORS)}")
@@ -140,8 +144,10 @@ class EnvironmentalLanguageMemory:
         self.moved_threshold = None if moved_threshold is None else float(moved_threshold)
         self.random_state = int(random_state)
         self.n_init = int(n_init)
+        self.max_view_points = max(1, int(max_view_points))
         self._entries: dict[int, ObjectEntry] = {}
         self._surfaces: dict[int, SurfaceVoxels] = {}
+        self._rays = None
 
     # --- queries -----------------------------------------------------------------------
 
@@ -217,7 +223,15 @@ class EnvironmentalLanguageMemory:
             raise BadInput(f"segmentation shape {seg.shape} differs from depth shape {depth.shape}")
         valid = valid_depth_mask(depth, self.max_depth)
         M = camera_to_world_matrix(obs)
-        updated = []
+        # the whole image's world points at once (one transform per view, not one per object)
+        H, W = depth.shape
+        K = obs.intrinsics
+        key = (H, W, K.fx, K.fy, K.cx, K.cy)
+        if self._rays is None or self._rays[0] != key:
+            jj, ii = np.mgrid[0:H, 0:W]
+            self._rays = (key, np.stack([(ii - K.cx) / K.fx, (jj - K.cy) / K.fy, np.ones((H, W))], axis=-1))
+        world = (self._rays[1] * np.where(valid, depth, 0.0)[..., None]) @ M[:3, :3].T + M[:3, 3]
+        todo = []
         for oid, pix in object_pixels(seg).items():
             if pix.shape[0] < self.min_pixels:
                 continue
@@ -228,28 +242,38 @@ class EnvironmentalLanguageMemory:
             if lab is None:
                 continue
             pv = pix[ok]
-            d = depth[pv[:, 1], pv[:, 0]]
-            surface_pts = apply_matrix(M, pixel_to_camera(pv[:, 0], pv[:, 1], d, obs.intrinsics))
-            paper = self._paper_estimate(pix, pv, d, obs)
-            if not (np.all(np.isfinite(surface_pts)) and np.all(np.isfinite(paper))):
+            if len(pv) > self.max_view_points:  # an evenly strided subset: the voxels still see every part
+                sub = pv[np.linspace(0, len(pv) - 1, self.max_view_points).astype(np.int64)]
+            else:
+                sub = pv
+            surface_pts = world[sub[:, 1], sub[:, 0]]
+            if not np.all(np.isfinite(surface_pts)):
+                continue
+            todo.append((oid, lab, pix, pv, surface_pts))
+        if not todo:
+            return []
+        centres = self._centres([t[2] for t in todo])
+        updated = []
+        for (oid, lab, pix, pv, surface_pts), (ci, cj) in zip(todo, centres):
+            k = int(np.argmin((pv[:, 0] - ci) ** 2 + (pv[:, 1] - cj) ** 2))
+            if abs(pv[k, 0] - ci) <= 0.5 and abs(pv[k, 1] - cj) <= 0.5:
+                i, j = ci, cj
+            else:  # the centre is not one of the object's valid pixels (a ring, a hole): the nearest one
+                i, j = float(pv[k, 0]), float(pv[k, 1])
+            d = float(depth[pv[k, 1], pv[k, 0]])
+            paper = apply_matrix(M, pixel_to_camera(i, j, d, K))
+            if not np.all(np.isfinite(paper)):
                 continue
             self._merge(oid, lab, paper, surface_pts, int(obs.frame))
             updated.append(oid)
         return sorted(updated)
 
-    def _paper_estimate(self, pix: np.ndarray, pv: np.ndarray, d: np.ndarray, obs: Observation) -> np.ndarray:
-        """Algorithm 1 centre, its depth, Eqs. 1-6.
-
-        When the centre pixel is not one of the object's pixels with a valid depth (a ring
-        shape, a hole in the depth) the nearest such pixel stands in for it.
-        """
-        ci, cj = kmeans_center(pix, self.zeta, random_state=self.random_state, n_init=self.n_init)
-        k = int(np.argmin((pv[:, 0] - ci) ** 2 + (pv[:, 1] - cj) ** 2))
-        if abs(pv[k, 0] - ci) <= 0.5 and abs(pv[k, 1] - cj) <= 0.5:
-            i, j = ci, cj
-        else:
-            i, j = float(pv[k, 0]), float(pv[k, 1])
-        return pixel_to_world(i, j, d[k], obs)
+    def _centres(self, pixel_sets: list) -> list[tuple[float, float]]:
+        """Algorithm 1 for all the view's objects together (`kmeans_centers_batch`), or one by one
+        with scikit-learn when ``n_init != 1``."""
+        if self.n_init == 1:
+            return kmeans_centers_batch(pixel_sets, self.zeta, random_state=self.random_state)
+        return [kmeans_center(p, self.zeta, random_state=self.random_state, n_init=self.n_init) for p in pixel_sets]
 
     def _merge(self, oid: int, lab: tuple[str, str], paper: np.ndarray, pts: np.ndarray, frame: int) -> None:
         surf = self._surfaces.get(oid)
@@ -289,7 +313,8 @@ class EnvironmentalLanguageMemory:
         return {"estimator": self.estimator, "zeta": self.zeta, "min_pixels": self.min_pixels,
                 "max_depth": self.max_depth, "voxel_size": self.voxel_size, "max_voxels": self.max_voxels,
                 "trim": self.trim, "moved_threshold": self.moved_threshold,
-                "random_state": self.random_state, "n_init": self.n_init}
+                "random_state": self.random_state, "n_init": self.n_init,
+                "max_view_points": self.max_view_points}
 
     def to_dict(self) -> dict:
         """JSON-ready ``{"format", "version", "config", "objects"}`` (surface points excluded)."""

@@ -46,6 +46,7 @@ class SurfaceVoxels:
         self.keys = np.zeros(0, dtype=np.int64)
         self.sums = np.zeros((0, 3))
         self.counts = np.zeros(0)
+        self._box = None  # (trim, centre, size) of the last robust_box, until the next add
 
     def __len__(self) -> int:
         return len(self.keys)
@@ -58,8 +59,10 @@ class SurfaceVoxels:
         counts = np.asarray(counts, dtype=float).reshape(-1)
         if len(sums) != len(counts) or np.any(counts <= 0) or not np.all(np.isfinite(sums)):
             raise ValueError("surface voxel arrays are inconsistent")
-        s.sums, s.counts = sums, counts
-        s.keys = _keys(sums / counts[:, None], s.voxel) if len(counts) else np.zeros(0, dtype=np.int64)
+        if len(counts):
+            keys = _keys(sums / counts[:, None], s.voxel)
+            order = np.argsort(keys, kind="stable")
+            s.keys, s.sums, s.counts = keys[order], sums[order], counts[order]
         return s
 
     def centroids(self) -> np.ndarray:
@@ -71,10 +74,21 @@ class SurfaceVoxels:
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         if len(points) == 0:
             return
-        keys = np.concatenate([self.keys, _keys(points, self.voxel)])
-        sums = np.concatenate([self.sums, points])
-        counts = np.concatenate([self.counts, np.ones(len(points))])
-        self.keys, self.sums, self.counts = _merge(keys, sums, counts)
+        self._box = None
+        uk, sums, counts = _merge(_keys(points, self.voxel), points, np.ones(len(points)))
+        # the voxel set is kept sorted by key: known voxels add in place, new ones are inserted
+        pos = np.searchsorted(self.keys, uk)
+        known = pos < len(self.keys)
+        known[known] = self.keys[pos[known]] == uk[known]
+        if known.any():
+            self.sums[pos[known]] += sums[known]
+            self.counts[pos[known]] += counts[known]
+        fresh = ~known
+        if fresh.any():
+            at = pos[fresh]
+            self.keys = np.insert(self.keys, at, uk[fresh])
+            self.sums = np.insert(self.sums, at, sums[fresh], axis=0)
+            self.counts = np.insert(self.counts, at, counts[fresh])
         while len(self.keys) > self.max_voxels:
             self.voxel *= 2.0
             self.keys, self.sums, self.counts = _merge(_keys(self.centroids(), self.voxel), self.sums, self.counts)
@@ -86,11 +100,38 @@ class SurfaceVoxels:
             trim: fraction of voxels ignored at each end of each axis (0 gives the full box).
 
         Returns:
-            ``(centre (3,), size (3,))``; both zero when the set is empty.
+            ``(centre (3,), size (3,))``; both zero when the set is empty. Computed once per
+            state of the set (the language memory asks for it twice per view: to check whether
+            the object moved, and for its new estimate).
         """
         if len(self.keys) == 0:
             return np.zeros(3), np.zeros(3)
-        c = self.centroids()
         t = min(max(float(trim), 0.0), 0.49)
-        lo, hi = np.quantile(c, [t, 1.0 - t], axis=0)
-        return (lo + hi) / 2.0, hi - lo
+        if self._box is not None and self._box[0] == t:
+            return self._box[1].copy(), self._box[2].copy()
+        lo, hi = _quantiles(self.centroids(), t)
+        centre, size = (lo + hi) / 2.0, hi - lo
+        self._box = (t, centre, size)
+        return centre.copy(), size.copy()
+
+
+def _quantiles(c: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """``np.quantile(c, [t, 1 - t], axis=0)`` (linear interpolation) with one partition call."""
+    n = len(c)
+    if n == 1:
+        return c[0].copy(), c[0].copy()
+    out = []
+    kth = set()
+    for q in (t, 1.0 - t):
+        pos = q * (n - 1)
+        f = int(np.floor(pos))
+        kth.update({f, min(f + 1, n - 1)})
+        out.append((pos, f))
+    part = np.partition(c, sorted(kth), axis=0)
+    res = []
+    for pos, f in out:
+        g = pos - f
+        a = part[f]
+        b = part[min(f + 1, n - 1)]
+        res.append(a + (b - a) * g if g > 0 else a.copy())
+    return res[0], res[1]
