@@ -39,9 +39,13 @@ def explore(
     from meia.eval.memory_eval import score_memory
     from meia.sim.world import CafeWorld
 
+    from meia.control.explore import explore_progress
+
     t0 = time.perf_counter()
     with CafeWorld(seed) as world:
-        memory, rep = explore_world(world, max_viewpoints=max_viewpoints)
+        # a progress bar on stderr when stdout is a terminal; none under --json or when piped
+        with explore_progress(max_viewpoints, enabled=False if as_json else None) as progress:
+            memory, rep = explore_world(world, max_viewpoints=max_viewpoints, progress=progress)
         _save_whole(memory, Path(out))
         score = score_memory(world, memory)
     result = {
@@ -71,7 +75,7 @@ def explore(
         typer.echo(f"position error: median {r['median_error_m']} m, p90 {r['p90_error_m']} m "
                    f"(paper's single-pixel estimator: {r['paper_estimator']['median_error_m']} / {r['paper_estimator']['p90_error_m']})")
         typer.echo(f"coverage {r['coverage']}, occupancy IoU {r['occupancy_iou']}, update {r['update_ms_median']} ms/frame")
-        typer.echo(f"wrote {out}/floor_plan.png, floor_plan_labeled.png, memory.json")
+        typer.echo(f"wrote {out}/floor_plan.png, floor_plan_labeled.png, memory.json, cloud.ply")
 
     emit(result, as_json, human)
 
@@ -86,6 +90,7 @@ def _save_whole(memory, out: Path) -> None:
     tmp = Path(tempfile.mkdtemp(prefix=".explore-", dir=out))
     try:
         memory.save(tmp)
+        memory.image.save_point_cloud(tmp / "cloud.ply")  # the fused cloud, for Open3D's viewer / MeshLab
         for f in sorted(tmp.iterdir()):
             os.replace(f, out / f.name)
     finally:
