@@ -5,8 +5,9 @@
 For each scene of the packaged eqa-v1: the default cafe plus the scene's objects (`meia.sim.scenes.build_scene`),
 one exploration from the door (`meia.eval.cases.explore_world`, the same as `meia.api.explore` and
 `meia explore`), then which added objects the language memory holds, with each object's largest side, the pixels
-of its best recorded view (the dataset's visibility record: the most a close look from a reachable pose shows)
-and, for those found, the position error. Prints JSON only (the pybullet banner goes to stderr).
+of its best recorded view (the dataset's visibility record: the most a close look from a reachable pose shows),
+the most pixels it had in any head image of the exploration and in how many images it appeared, and, for those
+found, the position error. Prints JSON only (the pybullet banner goes to stderr).
 """
 
 from __future__ import annotations
@@ -17,6 +18,30 @@ import json
 import math
 import sys
 import time
+
+
+def _count_views(world) -> dict:
+    """Wrap the head camera so that each added object's pixels in every exploration frame are counted
+    (the benchmark's own instrument on the simulator side; the explorer sees the same images)."""
+    ids = {o.id: n for n, o in world.objects.items() if o.attrs.get("added")}
+    seen = {"max": {}, "frames": {}}
+    observe = world.robot.observe
+
+    def counted(camera="head", *a, **kw):
+        obs = observe(camera, *a, **kw)
+        if obs.segmentation is not None:
+            import numpy as np
+
+            vals, counts = np.unique(obs.segmentation, return_counts=True)
+            for v, c in zip(vals.tolist(), counts.tolist()):
+                if v in ids:
+                    n = ids[v]
+                    seen["max"][n] = max(seen["max"].get(n, 0), c)
+                    seen["frames"][n] = seen["frames"].get(n, 0) + 1
+        return obs
+
+    world.robot.observe = counted
+    return seen
 
 
 def main(argv=None) -> int:
@@ -42,6 +67,7 @@ def main(argv=None) -> int:
         with contextlib.redirect_stdout(sys.stderr):
             world = build_scene(by_id[sid])
         with world:
+            seen = _count_views(world)
             memory, rep = explore_world(world, max_viewpoints=args.max_viewpoints)
             objs = []
             for o in world.scene["objects"]:
@@ -52,6 +78,8 @@ def main(argv=None) -> int:
                     "largest_side_cm": round(100 * max(ADDABLE[o["category"]].size), 1),
                     "size_cm": [round(100 * v, 1) for v in ADDABLE[o["category"]].size],
                     "best_view_px": vis[sid][o["name"]]["pixels"],
+                    "explore_max_px": seen["max"].get(o["name"], 0),
+                    "explore_frames_seen": seen["frames"].get(o["name"], 0),
                     "in_memory": e is not None,
                     "observations": e.observations if e is not None else 0,
                     "error_m": round(math.dist(e.position, truth), 3) if e is not None else None,
