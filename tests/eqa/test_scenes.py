@@ -57,7 +57,7 @@ def _scene():
 def test_bad_scene_objects_are_refused_with_a_clear_message(edit, needle):
     sc = _scene()
     edit(sc["objects"][0])
-    with pytest.raises(BadInput, match=None) as exc:
+    with pytest.raises(BadInput) as exc:
         S.validate_scene(sc)
     assert needle in str(exc.value)
 
@@ -80,7 +80,6 @@ def test_a_scene_needs_objects_or_a_seed():
 def test_build_from_objects_and_from_seed_in_one_world(cafe):
     base_count = len(cafe.objects)
     sc = _scene()
-    sc["objects"][0]["position"][0] += 0.0  # as a file gives it
     w = S.build_scene(sc, world=cafe, settle=True)
     try:
         assert len(w.objects) == base_count + 10
