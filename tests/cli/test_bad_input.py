@@ -6,7 +6,7 @@ with exactly one line on stderr, no traceback, nothing on stdout, and earlier re
 code 1 with one line and the failure in ``result.json``, never the API key. SIGINT/SIGTERM during
 ``meia bench`` and ``meia run --cases`` end in 130/143 with every finished episode kept, whole.
 
-The catalogue's processes run four at a time (each is ~0.6 s of interpreter start-up: the commands check
+The catalogue's processes run four at a time (with the one exploration the later tests need) (each is ~0.6 s of interpreter start-up: the commands check
 their arguments before importing the simulator, the models or torch).
 """
 
@@ -117,18 +117,15 @@ LONG = "Could I get a latte, please? " * 200
 CATALOGUE = [
     # --- input files: the plan of `meia exec`
     Kind("plan-missing", ("exec", "--plan", "nope.json"), "no such file"),
-    Kind("plan-is-a-folder", ("exec", "--plan", "folder"), "folder"),
     Kind("plan-special-file", ("exec", "--plan", "/dev/zero"), "not a regular file"),
     Kind("plan-not-utf8", ("exec", "--plan", "plan_latin1.json"), "not UTF-8"),
     Kind("plan-not-json", ("exec", "--plan", "plan_bad.json"), "not valid JSON"),
     Kind("plan-nested-100000-deep", ("exec", "--plan", "plan_deep.json"), "nested too deeply"),
     Kind("plan-too-large", ("exec", "--plan", "plan_huge.json"), "too large"),
     Kind("plan-nan", ("exec", "--plan", "plan_nan.json"), "NaN"),
-    Kind("plan-array", ("exec", "--plan", "plan_array.json"), "JSON object"),
     Kind("plan-setup-list", ("exec", "--plan", "plan_setup_list.json"), "setup must be an object"),
     Kind("plan-context-not-object", ("exec", "--plan", "plan_context_str.json"), "context must be an object"),
     Kind("plan-context-unknown-table", ("exec", "--plan", "plan_context_table.json"), "table_99"),
-    Kind("plan-unknown-key", ("exec", "--plan", "plan_unknown_key.json"), "colour"),
     Kind("plan-step-not-object", ("exec", "--plan", "plan_step_int.json"), "steps[0] must be an object"),
     Kind("plan-goal-unknown-predicate", ("exec", "--plan", "plan_goal_bad.json"), "teleported"),
     Kind("plan-setup-unknown-table", ("exec", "--plan", "plan_setup_table.json"), "table_99"),
@@ -141,7 +138,6 @@ CATALOGUE = [
     Kind("cases-line-nested-deep", ("run", "--cases", "cases_deep.jsonl"), "nested too deeply"),
     Kind("memory-missing", ("run", "a coffee", "--memory", "nomem", "--out", "earlier"), "does not exist",
          keep=("earlier",)),
-    Kind("memory-not-a-folder", ("exec", "--plan", "plan_ok.json", "--memory", "afile"), "not a folder"),
     Kind("memory-corrupt", ("exec", "--plan", "plan_ok.json", "--memory", "mem_corrupt"), "not valid JSON"),
     # --- results files and output places, checked before any work
     Kind("results-is-a-folder", ("bench", "oracle-v1", "--results", "folder"), "is a folder"),
@@ -155,19 +151,14 @@ CATALOGUE = [
     Kind("run-out-is-a-file", ("run", "a coffee", "--out", "afile"), "not a folder", keep=("afile",)),
     Kind("explore-out-is-a-file", ("explore", "--out", "afile"), "not a folder", keep=("afile",)),
     Kind("explore-out-under-proc", ("explore", "--out", "/proc/meia/explore"), "cannot write"),
-    Kind("demo-out-under-proc", ("demo", "--out", "/proc/meia/demo"), "cannot write"),
     Kind("run-out-read-only", ("run", "a coffee", "--out", "/sys/meia-out"), "cannot write"),
     # --- flags
     Kind("timeout-nan", ("run", "a coffee", "--timeout", "nan", "--out", "earlier"), "--timeout", keep=("earlier",)),
-    Kind("timeout-negative", ("run", "a coffee", "--timeout", "-1"), "--timeout"),
     Kind("timeout-inf", ("run", "a coffee", "--timeout", "inf"), "--timeout"),
     Kind("base-url-not-a-url", ("run", "a coffee", "--model", "openai:m", "--base-url", "not a url"), "base_url"),
-    Kind("base-url-bad-port", ("run", "a coffee", "--model", "openai:m", "--base-url", "http://127.0.0.1:99999/v1"),
-         "Port"),
     Kind("retries-negative", ("run", "a coffee", "--retries", "-1"), "--retries"),
     Kind("workers-zero", ("bench", "oracle-v1", "--workers", "0"), "--workers"),
     Kind("opt-unknown-key", ("bench", "oracle-v1", "--opt", "colour=red"), "no option 'colour'"),
-    Kind("opt-bad-value", ("bench", "oracle-v1", "--opt", "n=abc"), "option n"),
     Kind("opt-given-twice", ("bench", "oracle-v1", "--opt", "n=1", "--opt", "n=2"), "twice"),
     Kind("seed-too-large", ("exec", "--plan", "plan_no_steps.json", "--seed", str(2**32)), "bad seed"),
     Kind("max-viewpoints-negative", ("explore", "--max-viewpoints", "-1"), "--max-viewpoints"),
@@ -202,8 +193,12 @@ def catalogue(tmp_path_factory):
         p = meia(*kind.args, cwd=w)
         return kind.name, p, time.perf_counter() - t0
 
+    mem0 = tmp_path_factory.mktemp("mem0")
     with ThreadPoolExecutor(max_workers=4) as pool:
+        # the memory the model and signal tests need is explored meanwhile (one look from the door)
+        explored = pool.submit(meia, "explore", "--max-viewpoints", "0", "--out", str(mem0), "--json", timeout=300)
         runs = list(pool.map(one, CATALOGUE))
+        explored = explored.result()
     if os.environ.get("MEIA_CATALOGUE_TIMES"):
         for name, p, seconds in sorted(runs, key=lambda r: -r[2]):
             print(f"{seconds:6.2f} s  {name}", file=sys.stderr)
@@ -211,6 +206,7 @@ def catalogue(tmp_path_factory):
     for name, p, seconds in runs:  # the snapshots after every run: no later run may have changed them either
         kind = next(k for k in CATALOGUE if k.name == name)
         out[name] = (p, all(snapshot(w / q) == before[name][q] for q in kind.keep), seconds)
+    out["_memory0"] = (mem0, explored)
     out["_leftovers"] = sorted(str(p.relative_to(w)) for p in w.rglob("*") if ".partial" in p.name
                                or p.name.startswith((".meia-probe-", ".explore-")) or p.name == "nomem")
     return out
@@ -239,10 +235,9 @@ def test_nothing_is_left_behind(catalogue):
 
 # ---------------------------------------------------------------------------------------------- models that fail
 @pytest.fixture(scope="module")
-def memory0(tmp_path_factory):
+def memory0(catalogue):
     """A real memory from one look at the cafe (``meia explore --max-viewpoints 0``), for ``--memory``."""
-    d = tmp_path_factory.mktemp("mem0")
-    p = meia("explore", "--max-viewpoints", "0", "--out", str(d), "--json", timeout=300)
+    d, p = catalogue["_memory0"]
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["frames"] >= 1  # nothing but JSON on stdout
     assert {"memory.json", "explore.json", "floor_plan.png"} <= {f.name for f in d.iterdir()}

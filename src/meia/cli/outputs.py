@@ -104,6 +104,8 @@ class ModelWatch:
         self.inner.close()
 
     def __getattr__(self, name):  # anything else the agent asks of a model
+        if name == "inner":
+            raise AttributeError(name)
         return getattr(self.inner, name)
 
     def __repr__(self) -> str:
