@@ -26,7 +26,12 @@ BACK_OFFSET_M = 0.19
 BACK_HALF_THICK_M = 0.025
 BACK_MIN_Z = 0.6
 """Points above this height belong to the back (the seat's top is at 0.495 m)."""
-STRAIGHT_M, STRAIGHT_RAD = 0.06, 0.12
+BACK_WIDTH_M = 0.42
+"""The back plate's width (the chair's local y)."""
+WHOLE_BACK_M = 0.34
+"""A view whose back points span at least this much along the back shows the back whole (both ends)."""
+MIN_BACK_POINTS = 120
+STRAIGHT_M, STRAIGHT_RAD = 0.045, 0.10
 """A chair this close to its slot (centre distance, heading difference) is left alone."""
 
 
@@ -48,6 +53,28 @@ def seat_slots(center, size, n_chairs: int) -> list[tuple[float, float, float]]:
         for ox in xs:
             out.append((cx + ox, cy + side * (d / 2 + SEAT_OFFSET_M), math.pi / 2 if side < 0 else -math.pi / 2))
     return out
+
+
+def back_span(pts: np.ndarray) -> tuple[int, float]:
+    """(number of back points, their extent along the back's long axis in metres)."""
+    pts = np.asarray(pts, dtype=float)
+    back = pts[pts[:, 2] > BACK_MIN_Z][:, :2]
+    if len(back) < 8:
+        return len(back), 0.0
+    c = back - back.mean(axis=0)
+    w, v = np.linalg.eigh(np.cov(c.T))
+    u = v[:, int(np.argmax(w))]
+    proj = c @ u
+    lo, hi = np.percentile(proj, [1, 99])
+    return len(back), float(hi - lo)
+
+
+def view_shows_chair(pts) -> bool:
+    """Whether a view shows enough of a chair's back (both its ends) to estimate its pose to a few centimetres."""
+    if pts is None:
+        return False
+    n, span = back_span(pts)
+    return n >= MIN_BACK_POINTS and span >= WHOLE_BACK_M
 
 
 def chair_pose(pts: np.ndarray, viewer_xy, toward_xy) -> tuple[float, float, float] | None:
@@ -73,6 +100,10 @@ def chair_pose(pts: np.ndarray, viewer_xy, toward_xy) -> tuple[float, float, flo
     cov = np.cov((b - bc).T)
     w, v = np.linalg.eigh(cov)
     u = v[:, int(np.argmax(w))]  # along the back
+    proj = (b - bc) @ u
+    lo, hi = np.percentile(proj, [1, 99])
+    if hi - lo >= WHOLE_BACK_M:  # both ends seen: the back's middle, however unevenly its pixels fall
+        bc = bc + u * float(lo + hi) / 2
     f = np.array([-u[1], u[0]])
     ref = seat[:, :2].mean(axis=0) - bc if len(seat) >= 8 else toward - bc
     if float(np.dot(ref, f)) < 0:
@@ -138,5 +169,5 @@ def carry_pose(robot_pose, chair_from, chair_to, t: float = 1.0) -> tuple[float,
     return (cx + c * rx - s * ry, cy + s * rx + c * ry, wrap(robot_pose[2] + dth))
 
 
-__all__ = ["seat_slots", "chair_pose", "pose_error", "is_straight", "assign_slots", "carry_pose",
+__all__ = ["seat_slots", "chair_pose", "back_span", "view_shows_chair", "pose_error", "is_straight", "assign_slots", "carry_pose",
            "SEAT_OFFSET_M", "SEAT_SPACING_M", "STRAIGHT_M", "STRAIGHT_RAD"]

@@ -15,7 +15,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from meia.control.chairs import assign_slots, carry_pose, chair_pose, is_straight, pose_error, seat_slots
+from meia.control.chairs import (STRAIGHT_M, STRAIGHT_RAD, assign_slots, carry_pose, chair_pose, is_straight, pose_error,
+                                 seat_slots, view_shows_chair)
 from meia.common.ac_display import AC_BUTTON_NAMES
 from meia.control.explore import look
 from meia.control.navigation import Navigator
@@ -36,8 +37,13 @@ CHAIR_NEAR_M = 1.0
 """A remembered chair within this distance of a table's footprint (and nearest that table) is one of its chairs."""
 CHAIR_STAND_M = 0.62
 """straighten_chair stands this far behind a chair's centre to hold its back."""
-VERIFY_M, VERIFY_RAD = 0.07, 0.14
-"""A carried chair counts as straight when seen this close to its seat (the goal allows 0.1 m / 0.2 rad)."""
+VERIFY_M, VERIFY_RAD = STRAIGHT_M, STRAIGHT_RAD
+"""A carried chair counts as straight when seen this close to its seat: the goal allows 0.1 m / 0.2 rad
+from where the chair stood, which is itself up to ~4 cm / 0.05 rad off the standard seat, and a
+whole-back view estimates the pose to ~1.5 cm."""
+CHAIR_VIEW_M = (1.1, 1.45)
+"""straighten_chair looks at a chair it sees badly from these distances, on the side away from its table."""
+CHAIR_VIEW_TURNS = (0.0, 0.5, -0.5, 1.0, -1.0)
 NEAR_TABLE_M = 1.8
 """A mess within this distance of a table's centre is that table's mess (as the goal checks count it)."""
 PART_FROM_TOP = {"light_switch": (0.02, 0.11), "curtains": (0.04, 0.2)}
@@ -502,10 +508,10 @@ class SkillRunner:
         center = (float(table.position[0]), float(table.position[1]))
         poses = {}
         for chair in names:
-            pts = self._find_turning(chair)
-            if pts is None:
-                return SkillResult(skill, False, f"cannot find {chair} of {target}")
-            poses[chair] = chair_pose(pts, self.robot.pose[:2], center)
+            seen = self._see_chair(chair, center)
+            if seen is None:
+                return SkillResult(skill, False, f"cannot see {chair} of {target} well enough to tell where it stands")
+            poses[chair] = seen
         slots = seat_slots(center, table.size[:2], len(names))
         plan = assign_slots(poses, center, slots)
         moved, errors = [], {}
@@ -549,11 +555,49 @@ class SkillRunner:
         self.robot.turn_to(yaw)
         return None
 
-    def _see_chair(self, chair: str, center):
-        pts = self._find_turning(chair)
-        return None if pts is None else chair_pose(pts, self.robot.pose[:2], center)
+    def _chair_points(self, chair: str):
+        """The chair's points in every head pose from where the robot stands, merged (the chair stands still)."""
+        entry = self.memory.language.find(chair)
+        found = []
+        for yaw in CHAIR_YAWS:
+            for pitch in HEAD_PITCHES[:2]:
+                obs = head_look(self.robot, self.memory, pitch, yaw)
+                if entry is None:
+                    entry = self.memory.language.find(chair)
+                pts = None if entry is None else object_points(obs, entry.id)
+                if pts is not None:
+                    found.append(pts)
+        return np.concatenate(found) if found else None
 
-    def _carry_chair(self, chair: str, pose, slot, center, attempts: int = 3) -> SkillResult:
+    def _see_chair(self, chair: str, center):
+        """The chair's (x, y, yaw) from a view that shows its back whole, or None.
+
+        First from where the robot stands (turning round if it is not in front); when the
+        back is hidden or cut off, from viewpoints on the side of the chair away from the
+        table, facing it.
+        """
+        pts = self._find_turning(chair)
+        if pts is None:
+            return None
+        merged = self._chair_points(chair)
+        if view_shows_chair(merged):
+            return chair_pose(merged, self.robot.pose[:2], center)
+        rough = (merged if merged is not None else pts)[:, :2].mean(axis=0)
+        away = rough - np.asarray(center, dtype=float)
+        base = math.atan2(away[1], away[0])
+        for dist in CHAIR_VIEW_M:
+            for turn in CHAIR_VIEW_TURNS:
+                a = base + turn
+                vx, vy = rough[0] + dist * math.cos(a), rough[1] + dist * math.sin(a)
+                if not self.nav.go_to(float(vx), float(vy), a + math.pi).ok:
+                    continue
+                self.robot.turn_to(math.atan2(rough[1] - self.robot.pose[1], rough[0] - self.robot.pose[0]))
+                merged = self._chair_points(chair)
+                if view_shows_chair(merged):
+                    return chair_pose(merged, self.robot.pose[:2], center)
+        return None
+
+    def _carry_chair(self, chair: str, pose, slot, center, attempts: int = 4) -> SkillResult:
         """Walk behind the chair, hold its back by suction, carry it onto `slot`, let go, look again."""
         skill = "straighten_chair"
         res = SkillResult(skill, False, "not tried")
@@ -579,7 +623,7 @@ class SkillRunner:
             self._rest()
             seen = self._see_chair(chair, center)
             if seen is None:
-                return SkillResult(skill, False, f"lost sight of {chair} after moving it")
+                return SkillResult(skill, False, f"cannot see {chair} well after moving it")
             pose = seen
             dm, dr = pose_error(seen, slot)
             if is_straight(seen, slot, VERIFY_M, VERIFY_RAD):
@@ -620,7 +664,9 @@ class SkillRunner:
             if pts is None:
                 reason = f"cannot see {chair} beside it"
                 continue
-            pose = chair_pose(pts, self.robot.pose[:2], center)
+            merged = self._chair_points(chair)
+            if view_shows_chair(merged):  # close up the back may be cut off: then the last good view stands
+                pose = chair_pose(merged, self.robot.pose[:2], center)
             back = pts[(pts[:, 2] > 0.75) & (pts[:, 2] < 0.93)]
             cands = []
             if len(back):
