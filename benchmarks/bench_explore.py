@@ -5,6 +5,11 @@
 ``update_ms_at_20`` / ``update_ms_at_200``: median update time of the observations around the
 20th and the 200th (a window of 20 each); their ratio stays near 1 when one update's cost does
 not grow with the map.
+
+``gym``: the explored memory is stored as the Gymnasium environment's cache entry (in a temporary
+folder, ``MEIA_CACHE_DIR``), then ``gymnasium.make("meia/Cafe-v0")`` is timed (it loads the memory
+instead of exploring) and ``--gym-resets`` resets of it (median seconds; the first is reported
+apart). ``--gym-resets 0`` skips it.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ import time
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--gym-resets", type=int, default=6, help="resets of the Gymnasium env to time (0: none)")
     args = ap.parse_args()
 
     from meia.control.explore import Explorer
@@ -35,6 +41,8 @@ def main() -> None:
     at20 = statistics.median(ms[10:30])
     at200 = statistics.median(ms[190:210]) if len(ms) >= 210 else statistics.median(ms[-20:])
     score = score_memory(world, memory)
+    parts = {k: round(statistics.median(v), 2) for k, v in memory.update_parts_ms.items() if v}
+    gym_out = gym_resets(memory, args.seed, args.gym_resets) if args.gym_resets > 0 else None
     print(json.dumps({
         "benchmark": "explore-v1",
         "model": "builtin frontier explorer (no LLM)",
@@ -44,6 +52,7 @@ def main() -> None:
         "update_ms_at_200": round(at200, 2),
         "ratio_200_over_20": round(at200 / at20, 3),
         "update_ms_median": round(statistics.median(ms), 2),
+        "update_parts_ms_median": parts,
         "explore_seconds": round(seconds, 2),
         "viewpoints": rep.viewpoints,
         "path_m": round(rep.path_m, 2),
@@ -53,8 +62,44 @@ def main() -> None:
         "paper_estimator": score["paper_estimator"],
         "coverage": score["coverage"],
         "occupancy_iou": score["occupancy_iou"],
+        "gym": gym_out,
     }, indent=2))
     world.close()
+
+
+def gym_resets(memory, seed: int, n: int) -> dict:
+    """Store `memory` as the env's cache entry (temporary cache folder), then time make() and `n` resets."""
+    import os
+    import tempfile
+
+    import gymnasium as gym
+
+    import meia.envs  # noqa: F401 - registers meia/Cafe-v0
+    from meia.eval.gym_env import CACHE_ENV, cache_path, store_memory
+
+    with tempfile.TemporaryDirectory() as tmp:
+        old = os.environ.get(CACHE_ENV)
+        os.environ[CACHE_ENV] = tmp
+        try:
+            path, key = cache_path(seed)
+            store_memory(memory, path, key)
+            t = time.perf_counter()
+            env = gym.make("meia/Cafe-v0", world_seed=seed)
+            make_s = time.perf_counter() - t
+            resets = []
+            for k in range(n):
+                t = time.perf_counter()
+                env.reset(seed=k)
+                resets.append(time.perf_counter() - t)
+            env.close()
+        finally:
+            if old is None:
+                os.environ.pop(CACHE_ENV, None)
+            else:
+                os.environ[CACHE_ENV] = old
+    return {"make_s_cached": round(make_s, 2), "first_reset_s": round(resets[0], 2),
+            "reset_s_median_after_first": round(statistics.median(resets[1:]), 2) if n > 1 else None,
+            "resets": n}
 
 
 if __name__ == "__main__":

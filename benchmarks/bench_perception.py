@@ -8,7 +8,8 @@ The default cafe is explored once by the frontier explorer; every ``observe`` ca
 touch the world). The recorded frames are then fed, in order, into a fresh memory ``--repeats``
 times and each update is timed. Reported (medians over frames, all measured in this run):
 
-* ``render_ms`` / ``update_ms``: per camera and overall;
+* ``render_ms`` / ``update_ms``: per camera and overall; the update split into its parts (image
+  memory, language memory, device-state readers);
 * ``update_over_render``: median over frames of (update time / render time of that frame), and the
   ratio of the medians; the aim is at most 0.25;
 * ``update_ms_at_20`` / ``update_ms_at_200`` and their ratio (windows of 20 observations, aim <= 1.5);
@@ -81,6 +82,7 @@ def main(argv=None) -> dict:
     labels = {k: v for k, v in labels.items() if v is not None}
 
     per_frame = [[] for _ in frames]
+    parts = {k: [[] for _ in frames] for k in ("image", "language", "devices")}
     memory = None
     profiler = None
     if args.profile:
@@ -97,6 +99,8 @@ def main(argv=None) -> dict:
             t = time.perf_counter()
             memory.update(o, labels)
             per_frame[k].append((time.perf_counter() - t) * 1000.0)
+            for name in parts:
+                parts[name][k].append(memory.update_parts_ms[name][-1])
         if profiler is not None:
             profiler.disable()
     if profiler is not None:
@@ -125,6 +129,8 @@ def main(argv=None) -> dict:
         "render_ms_by_camera": by_camera(render_ms),
         "update_ms_median": round(statistics.median(update_ms), 2),
         "update_ms_by_camera": by_camera(update_ms),
+        "update_parts_ms_by_camera": {name: by_camera([statistics.median(v) for v in vals])
+                                      for name, vals in parts.items()},
         "update_over_render_median": round(statistics.median(ratios), 3),
         "update_over_render_p90": round(float(np.percentile(ratios, 90)), 3),
         "update_over_render_of_medians": round(statistics.median(update_ms) / statistics.median(render_ms), 3),

@@ -103,3 +103,37 @@ def test_numpy_two_means_matches_scikit_learn_on_recorded_views(world):
                      for p in cases])
     assert diff.max() <= 1.0, diff.max()
     assert (diff < 1e-6).mean() >= 0.97, (diff < 1e-6).mean()
+
+
+def test_batched_kmeans_picks_the_same_centres_as_one_object_at_a_time(world):
+    """All objects of a view in one `two_means_batch`: the same Algorithm 1 centre as `kmeans_center`
+    (NumPy, one object a call) in nearly every recorded case, never more than one pixel apart
+    (segment sums run in another order, so a seeding tie can break the other way)."""
+    from meia.perception.centers import kmeans_centers_batch
+
+    rng = np.random.default_rng(11)
+    diffs = []
+    for _ in range(8):
+        world.robot.set_base_pose(float(rng.uniform(2, 18)), float(rng.uniform(2, 12)), float(rng.uniform(-3, 3)))
+        sets = [p for p in object_pixels(world.robot.observe("head").segmentation).values() if len(p) >= 20]
+        for mp in (4000, 500):
+            one = [kmeans_center(p, max_points=mp) for p in sets]
+            batch = kmeans_centers_batch(sets, max_points=mp)
+            diffs += [max(abs(a[0] - b[0]), abs(a[1] - b[1])) for a, b in zip(one, batch)]
+    diffs = np.array(diffs)
+    assert len(diffs) >= 400
+    assert diffs.max() <= 1.0, diffs.max()
+    assert (diffs < 1e-6).mean() >= 0.97, (diffs < 1e-6).mean()
+
+
+def test_batched_kmeans_handles_single_pixel_objects_and_bad_input():
+    from meia.perception.centers import kmeans_centers_batch
+
+    rng = np.random.default_rng(4)
+    sets = [np.array([[3, 4]] * 5), _blob((40, 50), 100, 5, rng), np.array([[7, 9]])]
+    out = kmeans_centers_batch(sets)
+    assert out[0] == (3.0, 4.0) and out[2] == (7.0, 9.0)
+    np.testing.assert_allclose(out[1], kmeans_center(sets[1]))
+    assert kmeans_centers_batch([]) == []
+    with pytest.raises(BadInput):
+        kmeans_centers_batch([np.zeros((0, 2))])

@@ -158,3 +158,98 @@ def test_bad_npz_and_bad_grid_raise_bad_input(tmp_path):
         EnvironmentalImageMemory.load_npz(tmp_path / "missing.npz")
     with pytest.raises(BadInput):
         EnvironmentalImageMemory(bounds=(5, 1, 0, 3))
+
+
+def test_depth_edges_mark_the_far_side_of_a_silhouette_only():
+    from meia.perception.image_memory import depth_edges
+
+    floor_only = render([], (3.0, 4.0), 0.0)
+    assert depth_edges(floor_only.depth).sum() == 0  # a plane seen at any slant has no edges
+    obs = render([BOX], (3.0, 4.0), 0.0)
+    edges = depth_edges(obs.depth)
+    on_box = obs.segmentation == BOX.id
+    assert edges.sum() > 50
+    assert not np.any(edges & on_box)  # the nearer side (the box's own rim) is kept
+    # every flagged pixel lies beside a box pixel (4-neighbour): the background just behind its outline
+    near_box = np.zeros_like(on_box)
+    near_box[1:] |= on_box[:-1]
+    near_box[:-1] |= on_box[1:]
+    near_box[:, 1:] |= on_box[:, :-1]
+    near_box[:, :-1] |= on_box[:, 1:]
+    assert np.all(near_box[edges])
+
+
+def test_a_box_taken_away_frees_its_cells_and_one_still_there_stays():
+    eim = EnvironmentalImageMemory()
+    eim.update(render([BOX], (3.0, 4.0), 0.0))
+    cell = eim.world_to_cell((5.0, 4.0))
+    assert eim.occupancy()[cell] == OCCUPIED
+    eim.update(render([BOX], (3.0, 4.0), 0.1))  # seen again where it is: still an obstacle
+    assert eim.occupancy()[cell] == OCCUPIED and eim.freed_cells == 0
+    eim.update(render([], (3.0, 4.0), 0.0))  # the box has been carried away: its floor is seen free
+    occ = eim.occupancy()
+    assert eim.freed_cells > 20
+    assert occ[cell] == FREE
+    assert not np.any(occ == OCCUPIED)
+    far = EnvironmentalImageMemory(free_range=1.0)  # too far to judge: the evidence stays
+    far.update(render([BOX], (3.0, 4.0), 0.0))
+    far.update(render([], (3.0, 4.0), 0.0))
+    assert far.occupancy()[cell] == OCCUPIED and far.freed_cells == 0
+
+
+def test_statistical_filter_drops_floating_spikes_and_judges_only_unconfirmed_voxels():
+    obs = render([BOX], (3.0, 4.0), 0.0)
+    clean = EnvironmentalImageMemory()
+    clean.update(obs)
+    d = obs.depth.copy()
+    rng = np.random.default_rng(1)
+    rows = rng.choice(np.arange(40, 230, 2), 12, replace=False)  # pixels on the stride-2 grid
+    cols = rng.choice(np.arange(10, 310, 2), 12, replace=False)
+    d[rows, cols] *= 0.45  # isolated returns in mid-air
+    spiky = render([BOX], (3.0, 4.0), 0.0)
+    spiky.depth = d
+    eim = EnvironmentalImageMemory()
+    eim.update(spiky)
+    assert eim.outliers_removed >= clean.outliers_removed + 6
+    assert np.array_equal(eim.obstacle_hits > 0, clean.obstacle_hits > 0)  # no spike became an obstacle
+    # the same clean view again: the voxels it confirmed are not judged again, only the ones it rejected
+    first, n_cloud = clean.outliers_removed, len(clean.point_cloud().points)
+    clean.update(render([BOX], (3.0, 4.0), 0.0))
+    assert clean.outliers_removed == 2 * first
+    assert len(clean.point_cloud().points) == n_cloud
+
+
+def test_occupancy_is_computed_once_per_map_state_and_returned_as_a_copy():
+    eim = EnvironmentalImageMemory()
+    eim.update(render([BOX], (3.0, 4.0), 0.0))
+    a = eim.occupancy()
+    a[:] = OCCUPIED  # the caller's copy
+    b = eim.occupancy()
+    assert not np.all(b == OCCUPIED)
+    assert eim._occ_cache is not None
+    eim.update(render([BOX], (7.0, 4.0), np.pi))
+    assert eim._occ_cache is None and (eim.occupancy() != UNKNOWN).sum() > (b != UNKNOWN).sum()
+
+
+def test_small_enclosed_holes_are_filled_and_open_gaps_are_not():
+    from meia.perception.image_memory import fill_small_holes
+
+    m = np.zeros((30, 30), bool)
+    m[5:15, 5:15] = True
+    m[8:11, 8:11] = False  # a 9-cell hole
+    m[20:25, 5:25] = True
+    m[22, 5:25] = False  # a slot open at both ends: not a hole
+    out = fill_small_holes(m, 20)
+    assert out[8:11, 8:11].all() and not out[22, 5:25].any()
+    assert not fill_small_holes(m, 5)[9, 9]
+
+
+def test_point_cloud_written_as_ply(tmp_path):
+    import open3d as o3d
+
+    eim = EnvironmentalImageMemory()
+    eim.update(render([BOX], (3.0, 4.0), 0.0))
+    path = eim.save_point_cloud(tmp_path / "cloud.ply")
+    back = o3d.io.read_point_cloud(str(path))
+    assert len(back.points) == len(eim.point_cloud().points) > 1000
+    assert back.has_colors()

@@ -1,8 +1,10 @@
 """The cafe as a Gymnasium environment: one action = one skill call.
 
 Description:
-    The robot stands at the door of the default cafe with a memory of the room (built by
-    exploration once per environment and copied at every reset). A task is a random set
+    The robot stands at the door of the default cafe with a memory of the room, built by
+    exploration once per layout seed and kept on disk (`cached_memory`): the first
+    environment of a seed explores (~20-30 s), every later one loads it (about a second),
+    and every reset copies it. A task is a random set
     of 1-3 goals (DESIGN section 4) with the anomalies and device states they need. An
     action is one skill call from a fixed list (``env.unwrapped.actions[k]``); it runs in
     the physics world.
@@ -25,6 +27,12 @@ Success conditions:
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -33,8 +41,110 @@ from gymnasium import spaces
 from meia.control.skills import AT_DISTANCE
 from meia.domain.state import FOOD, STATIONS
 
+CACHE_ENV = "MEIA_CACHE_DIR"
+"""Environment variable naming the folder of the explored-memory cache (default: the user cache dir)."""
 MAX_GOALS = 3
 HELD = (None, "coffee", "water", "milk", "bread", "towel", "mop")
+
+
+def cache_dir() -> Path:
+    """Where explored memories are cached: ``$MEIA_CACHE_DIR``, else the user cache dir (``~/.cache/meia``)."""
+    env = os.environ.get(CACHE_ENV)
+    if env:
+        return Path(env)
+    try:
+        from platformdirs import user_cache_dir
+
+        return Path(user_cache_dir("meia"))
+    except ImportError:  # platformdirs is optional; the XDG convention otherwise
+        return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "meia"
+
+
+# the code whose change changes an explored memory: the simulator (what the cameras see), perception
+# (what it makes of it) and the exploration loop with its planner (where it looks from)
+_MEMORY_SOURCES = ("sim", "perception", "control/explore.py", "control/navigation.py", "common/gridpath.py")
+
+
+def memory_cache_key(world_seed: int, max_viewpoints: int = 40) -> dict:
+    """Everything an explored memory depends on: the layout seed, the package version, the memory
+    formats, the exploration bound and a digest of the code that builds it (simulator, perception,
+    exploration). Two equal keys give the same memory (exploration is deterministic)."""
+    import meia
+    from meia.perception import memory as mem_mod
+
+    root = Path(meia.__file__).parent
+    h = hashlib.sha256()
+    for rel in _MEMORY_SOURCES:
+        base = root / rel
+        files = sorted(base.rglob("*.py")) if base.is_dir() else [base]
+        for f in files:
+            h.update(str(f.relative_to(root)).encode())
+            h.update(f.read_bytes())
+    return {"world_seed": int(world_seed), "version": meia.__version__,
+            "memory_format": [mem_mod.MEM_FORMAT, mem_mod.MEM_VERSION], "max_viewpoints": int(max_viewpoints),
+            "code": h.hexdigest()[:16]}
+
+
+def cache_path(world_seed: int = 0, max_viewpoints: int = 40, directory=None) -> tuple[Path, dict]:
+    """The cache folder of one explored memory and its key (see `memory_cache_key`)."""
+    key = memory_cache_key(world_seed, max_viewpoints)
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:20]
+    root = Path(directory) if directory is not None else cache_dir()
+    return root / f"memory-seed{int(world_seed)}-{digest}", key
+
+
+def store_memory(memory, path: Path, key: dict) -> Path:
+    """Save `memory` as the cache entry `path` (written aside, then renamed: never half-written)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=path.name + ".", dir=path.parent))
+    try:
+        memory.save(tmp)
+        (tmp / "key.json").write_text(json.dumps(key, indent=1) + "\n")
+        if path.exists():
+            shutil.rmtree(path, ignore_errors=True)
+        try:
+            tmp.rename(path)
+        except OSError:  # another process filled the entry first: theirs is as good
+            pass
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    return path
+
+
+def cached_memory(world_seed: int = 0, max_viewpoints: int = 40, directory=None, progress=None):
+    """The memory of the cafe of `world_seed` explored from the door: loaded from the cache, or
+    explored now and saved there.
+
+    Args:
+        world_seed: the layout seed.
+        max_viewpoints: the exploration bound (part of the key).
+        directory: the cache folder; `cache_dir()` when ``None``.
+        progress: passed to `Explorer.run` when exploring.
+
+    Returns:
+        ``(memory, path, hit)``: the `MultimodalMemory`, its folder, whether it came from the cache.
+        An entry that cannot be read, or whose key differs, is explored again and replaced.
+    """
+    from meia.errors import BadInput
+    from meia.perception.memory import MultimodalMemory
+
+    path, key = cache_path(world_seed, max_viewpoints, directory)
+    if (path / "key.json").is_file():
+        try:
+            if json.loads((path / "key.json").read_text()) == key:
+                return MultimodalMemory.load(path), path, True
+        except (BadInput, OSError, ValueError):
+            pass
+    from meia.control.explore import Explorer
+    from meia.sim.world import CafeWorld
+
+    memory = MultimodalMemory()
+    with CafeWorld(world_seed) as world:
+        Explorer(world.robot_io(), memory, max_viewpoints=max_viewpoints).run(progress=progress)
+    store_memory(memory, path, key)
+    return memory, path, False
 
 
 def action_table(tables) -> list[dict]:
@@ -79,22 +189,29 @@ class CafeEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
-    def __init__(self, world_seed: int = 0, memory=None, image_size=(80, 60), max_steps: int = 30, render_mode=None):
+    def __init__(self, world_seed: int = 0, memory=None, image_size=(80, 60), max_steps: int = 30, render_mode=None,
+                 cache: bool = True, explore_viewpoints: int = 40):
         from meia.sim.world import CafeWorld
 
         self.world_seed = world_seed
         self.image_size = tuple(image_size)
         self.max_steps = max_steps
         self.render_mode = render_mode
+        self.memory_path = None
         probe = CafeWorld(world_seed)
         self.tables = probe.table_names()
-        if memory is None:
+        if memory is None and cache:
+            probe.close()
+            memory, self.memory_path, _ = cached_memory(world_seed, explore_viewpoints)
+        elif memory is None:
             from meia.control.explore import Explorer
             from meia.perception.memory import MultimodalMemory
 
             memory = MultimodalMemory()
-            Explorer(probe.robot_io(), memory).run()
-        probe.close()
+            Explorer(probe.robot_io(), memory, max_viewpoints=explore_viewpoints).run()
+            probe.close()
+        else:
+            probe.close()
         self._base_memory = memory
         self.actions = action_table(self.tables)
         w, h = self.image_size

@@ -48,6 +48,23 @@ FREE_TEST_HEIGHTS = (0.15, 0.45, 0.75, 1.05)
 chair seats, table tops, chair backs and counters all cross one of them."""
 
 
+def fill_small_holes(mask: np.ndarray, max_cells: int) -> np.ndarray:
+    """``mask`` with every hole of at most ``max_cells`` cells filled: a region of non-mask cells
+    (4-connected) enclosed by the mask and not touching the grid's border. Under a table the top
+    hides the floor between the legs from the head camera, and the waist camera sees that floor:
+    the enclosed patch is still not passable."""
+    from scipy import ndimage
+
+    lab, n = ndimage.label(~mask)
+    if n == 0:
+        return mask
+    sizes = np.bincount(lab.reshape(-1), minlength=n + 1)
+    small = sizes <= max_cells
+    small[0] = False
+    small[np.unique(np.concatenate([lab[0], lab[-1], lab[:, 0], lab[:, -1]]))] = False
+    return mask | small[lab]
+
+
 def depth_edges(depth: np.ndarray, ratio: float = 0.05) -> np.ndarray:
     """Pixels on the far side of a depth discontinuity, ``(H, W)`` bool.
 
@@ -113,6 +130,12 @@ class EnvironmentalImageMemory:
         close_gaps: fill one-cell gaps between obstacle cells (morphological closing) in
             `occupancy`; turn off to see the raw evidence.
         max_cloud_points: bound on the global cloud's voxels; new voxels beyond it are dropped.
+        edge_ratio: threshold of `depth_edges` (pixels behind a nearer surface are dropped); 0 keeps all.
+        free_range: a view clears the obstacle evidence of cells within this distance (metres)
+            that it sees empty (`_free_seen`); 0 never clears (evidence only accumulates).
+        outlier_voxel: edge (metres) of the coarse voxels the statistical filter judges.
+        fill_holes: enclosed non-obstacle patches of at most this many cells count as obstacle
+            in `occupancy` (`fill_small_holes`); 0 turns it off.
     """
 
     def __init__(
@@ -136,6 +159,7 @@ class EnvironmentalImageMemory:
         edge_ratio: float = 0.05,
         free_range: float = 3.5,
         outlier_voxel: float = 0.15,
+        fill_holes: int = 200,
     ):
         b = tuple(float(v) for v in bounds)
         if len(b) != 4 or not (b[0] < b[1] and b[2] < b[3]) or not resolution > 0 or not voxel_size > 0:
@@ -151,6 +175,7 @@ class EnvironmentalImageMemory:
         if not outlier_voxel > 0:
             raise BadInput(f"outlier_voxel must be > 0, got {outlier_voxel}")
         self.outlier_voxel = float(outlier_voxel)
+        self.fill_holes = max(0, int(fill_holes))
         self.origin = (b[0] - self.margin, b[2] - self.margin)
         self.shape = (int(np.ceil((b[3] - b[2] + 2 * self.margin) / self.resolution)),
                       int(np.ceil((b[1] - b[0] + 2 * self.margin) / self.resolution)))
@@ -195,7 +220,7 @@ class EnvironmentalImageMemory:
                 "cloud_max_z": self.cloud_max_z, "max_depth": self.max_depth, "pixel_stride": self.pixel_stride,
                 "self_radius": self.self_radius, "occupied_min_hits": self.occupied_min_hits,
                 "close_gaps": self.close_gaps, "max_cloud_points": self.max_cloud_points,
-                "edge_ratio": self.edge_ratio, "free_range": self.free_range, "outlier_voxel": self.outlier_voxel}
+                "edge_ratio": self.edge_ratio, "free_range": self.free_range, "outlier_voxel": self.outlier_voxel, "fill_holes": self.fill_holes}
 
     def grid_info(self) -> dict:
         """Grid geometry and summary counts, for ``memory.json``."""
@@ -504,6 +529,8 @@ class EnvironmentalImageMemory:
                 from scipy import ndimage
 
                 obstacle = ndimage.binary_closing(obstacle, structure=np.ones((3, 3), bool)) | obstacle
+            if self.fill_holes:
+                obstacle = fill_small_holes(obstacle, self.fill_holes)
             occ[obstacle] = OCCUPIED
             self._occ_cache = occ
         return self._occ_cache.copy()

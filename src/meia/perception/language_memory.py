@@ -115,6 +115,9 @@ class EnvironmentalLanguageMemory:
         max_view_points: at most this many of an object's valid pixels (evenly strided) feed
             its surface set from one view (a close table fills thousands of pixels, and 2 cm
             voxels need far fewer to cover it).
+        kmeans_points: Algorithm 1's K-Means is fitted to at most this many of an object's pixels
+            (an evenly strided subset, as `kmeans_center`'s ``max_points``; the centres move by
+            a fraction of a pixel).
     """
 
     def __init__(
@@ -131,6 +134,7 @@ class EnvironmentalLanguageMemory:
         random_state: int = 0,
         n_init: int = 1,
         max_view_points: int = 1500,
+        kmeans_points: int = 500,
     ):
         if estimator not in ESTIMATORS:
             raise BadInput(f"unknown estimator {estimator!r}; choose one of {', '.join(ESTIMATORS)}")
@@ -145,6 +149,7 @@ class EnvironmentalLanguageMemory:
         self.random_state = int(random_state)
         self.n_init = int(n_init)
         self.max_view_points = max(1, int(max_view_points))
+        self.kmeans_points = max(2, int(kmeans_points))
         self._entries: dict[int, ObjectEntry] = {}
         self._surfaces: dict[int, SurfaceVoxels] = {}
         self._rays = None
@@ -272,8 +277,10 @@ class EnvironmentalLanguageMemory:
         """Algorithm 1 for all the view's objects together (`kmeans_centers_batch`), or one by one
         with scikit-learn when ``n_init != 1``."""
         if self.n_init == 1:
-            return kmeans_centers_batch(pixel_sets, self.zeta, random_state=self.random_state)
-        return [kmeans_center(p, self.zeta, random_state=self.random_state, n_init=self.n_init) for p in pixel_sets]
+            return kmeans_centers_batch(pixel_sets, self.zeta, random_state=self.random_state,
+                                        max_points=self.kmeans_points)
+        return [kmeans_center(p, self.zeta, random_state=self.random_state, n_init=self.n_init,
+                              max_points=self.kmeans_points) for p in pixel_sets]
 
     def _merge(self, oid: int, lab: tuple[str, str], paper: np.ndarray, pts: np.ndarray, frame: int) -> None:
         surf = self._surfaces.get(oid)
@@ -314,7 +321,7 @@ class EnvironmentalLanguageMemory:
                 "max_depth": self.max_depth, "voxel_size": self.voxel_size, "max_voxels": self.max_voxels,
                 "trim": self.trim, "moved_threshold": self.moved_threshold,
                 "random_state": self.random_state, "n_init": self.n_init,
-                "max_view_points": self.max_view_points}
+                "max_view_points": self.max_view_points, "kmeans_points": self.kmeans_points}
 
     def to_dict(self) -> dict:
         """JSON-ready ``{"format", "version", "config", "objects"}`` (surface points excluded)."""

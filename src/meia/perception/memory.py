@@ -45,12 +45,15 @@ class MultimodalMemory:
 
     Attributes:
         update_ms: wall time in milliseconds of every observation processed by `update`.
+        update_parts_ms: the same split by part: ``image``, ``language`` and ``devices``
+            (the device-state readers), one entry per observation each.
     """
 
     def __init__(self, language: EnvironmentalLanguageMemory | None = None, image=None):
         self.language = language if language is not None else EnvironmentalLanguageMemory()
         self._image = image
         self.update_ms: list[float] = []
+        self.update_parts_ms: dict[str, list[float]] = {"image": [], "language": [], "devices": []}
         from meia.perception.device_memory import DeviceMemory  # noqa: PLC0415
 
         self.devices = DeviceMemory()
@@ -84,10 +87,17 @@ class MultimodalMemory:
                 raise BadInput(f"MultimodalMemory.update expects Observation objects, got {type(o).__name__}")
             t0 = time.perf_counter()
             self.image.update(o)
+            t1 = time.perf_counter()
             if o.segmentation is not None and labeler is not None:
                 updated.update(self.language.update(o, labeler))
+            t2 = time.perf_counter()
             self.devices.update(o, labeler)
-            self.update_ms.append((time.perf_counter() - t0) * 1000.0)
+            t3 = time.perf_counter()
+            self.update_ms.append((t3 - t0) * 1000.0)
+            parts = self.update_parts_ms
+            parts["image"].append((t1 - t0) * 1000.0)
+            parts["language"].append((t2 - t1) * 1000.0)
+            parts["devices"].append((t3 - t2) * 1000.0)
         return sorted(updated)
 
     def median_update_ms(self) -> float:
@@ -101,6 +111,7 @@ class MultimodalMemory:
         if self._image is not None:
             self._image.clear()
         self.update_ms = []
+        self.update_parts_ms = {"image": [], "language": [], "devices": []}
 
     # --- views ---------------------------------------------------------------------------
 

@@ -84,11 +84,16 @@ class SurfaceVoxels:
             self.sums[pos[known]] += sums[known]
             self.counts[pos[known]] += counts[known]
         fresh = ~known
-        if fresh.any():
-            at = pos[fresh]
-            self.keys = np.insert(self.keys, at, uk[fresh])
-            self.sums = np.insert(self.sums, at, sums[fresh], axis=0)
-            self.counts = np.insert(self.counts, at, counts[fresh])
+        nf = int(fresh.sum())
+        if nf:
+            m = len(self.keys) + nf
+            slot = pos[fresh] + np.arange(nf)  # where the new voxels go in the merged, sorted arrays
+            old = np.ones(m, dtype=bool)
+            old[slot] = False
+            keys, s3, cnt = np.empty(m, dtype=np.int64), np.empty((m, 3)), np.empty(m)
+            keys[old], s3[old], cnt[old] = self.keys, self.sums, self.counts
+            keys[slot], s3[slot], cnt[slot] = uk[fresh], sums[fresh], counts[fresh]
+            self.keys, self.sums, self.counts = keys, s3, cnt
         while len(self.keys) > self.max_voxels:
             self.voxel *= 2.0
             self.keys, self.sums, self.counts = _merge(_keys(self.centroids(), self.voxel), self.sums, self.counts)
