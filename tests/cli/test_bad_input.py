@@ -152,6 +152,8 @@ CATALOGUE = [
     Kind("explore-out-is-a-file", ("explore", "--out", "afile"), "not a folder", keep=("afile",)),
     Kind("explore-out-under-proc", ("explore", "--out", "/proc/meia/explore"), "cannot write"),
     Kind("run-out-read-only", ("run", "a coffee", "--out", "/sys/meia-out"), "cannot write"),
+    Kind("dataset-out-under-proc", ("dataset", "eqa", "--out", "/proc/meia/eqa.json", "--scenes", "1"),
+         "cannot write"),
     # --- flags
     Kind("timeout-nan", ("run", "a coffee", "--timeout", "nan", "--out", "earlier"), "--timeout", keep=("earlier",)),
     Kind("timeout-inf", ("run", "a coffee", "--timeout", "inf"), "--timeout"),

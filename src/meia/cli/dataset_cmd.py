@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from pathlib import Path
@@ -30,11 +31,14 @@ def eqa(
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
     """Generate the EQA dataset (seeded), check answers, uniqueness and balance, and write it."""
-    from meia.eqa.dataset import NAME, check_dataset, generate_dataset, write_dataset
-    from meia.eqa.visibility import record_visibility, visibility_summary
+    from meia.common.inputs import check_out_file
 
     if out.exists() and out.is_dir():
         raise BadInput(f"--out {out} is a directory; give a file name")
+    check_out_file(out, "--out file")  # an unwritable place is bad input before any scene is built
+    from meia.eqa.dataset import NAME, check_dataset, generate_dataset, write_dataset
+    from meia.eqa.visibility import record_visibility, visibility_summary
+
     t0 = time.perf_counter()
     data = generate_dataset(scenes, seed)
     vis_summary = None
@@ -42,7 +46,12 @@ def eqa(
         data["visibility"] = record_visibility(data, progress=None if as_json else _progress())
         vis_summary = visibility_summary(data["visibility"])
     report = check_dataset(data, require_visibility=visibility)
-    write_dataset(data, out)
+    partial = out.with_name(f".{out.name}.partial")  # written whole: a temporary file, then renamed
+    try:
+        write_dataset(data, partial)
+        os.replace(partial, out)
+    finally:
+        partial.unlink(missing_ok=True)
     result = {
         "dataset": NAME, "out": str(out), "seed": seed,
         "scenes": report["counts"]["scenes"], "questions": report["counts"]["questions"],

@@ -159,8 +159,7 @@ def run(
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
 ) -> None:
     """Plan and execute one instruction, or run a file of instruction cases and report ESR."""
-    from meia.common.inputs import check_instruction, check_memory_dir
-    from meia.common.inputs import check_seed
+    from meia.common.inputs import check_instruction, check_memory_dir, check_seed
 
     if cases is None and instruction is None:
         raise BadInput("give an INSTRUCTION (what the guest says) or --cases FILE.jsonl")
