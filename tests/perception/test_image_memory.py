@@ -189,7 +189,7 @@ def test_a_box_taken_away_frees_its_cells_and_one_still_there_stays():
     eim.update(render([], (3.0, 4.0), 0.0))  # the box has been carried away: its floor is seen free
     occ = eim.occupancy()
     assert eim.freed_cells > 20
-    assert occ[cell] == FREE
+    assert occ[cell] == FREE and eim.freed_at[cell] == eim.frames == 3
     assert not np.any(occ == OCCUPIED)
     far = EnvironmentalImageMemory(free_range=1.0)  # too far to judge: the evidence stays
     far.update(render([BOX], (3.0, 4.0), 0.0))

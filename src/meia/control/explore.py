@@ -64,15 +64,19 @@ class Explorer:
         min_frontier: frontier clusters with fewer cells are ignored (noise).
         view_radius: a viewpoint is a reachable free cell within this many metres of
             the frontier it is meant to reveal.
+        min_unknown: unexplored regions of fewer cells make no frontier (the pockets a cleaner
+            floor plan leaves behind furniture; 200 cells = 0.5 m^2 at 5 cm).
     """
 
-    def __init__(self, robot, memory, max_viewpoints: int = 40, min_frontier: int = 12, view_radius: float = 1.2):
+    def __init__(self, robot, memory, max_viewpoints: int = 40, min_frontier: int = 12, view_radius: float = 1.2,
+                 min_unknown: int = 200):
         self.robot = robot
         self.memory = memory
         self.nav = Navigator(robot, memory)
         self.max_viewpoints = max_viewpoints
         self.min_frontier = min_frontier
         self.view_radius = view_radius
+        self.min_unknown = int(min_unknown)
         self._tried = None
 
     def frontiers(self) -> tuple[np.ndarray, int]:
@@ -81,6 +85,15 @@ class Explorer:
 
         occ = self.memory.image.occupancy()
         unknown = (occ == UNKNOWN) & ~self.nav._been
+        if self.min_unknown > 1:
+            # pockets of unknown floor smaller than this (behind a chair leg, under a table) are not
+            # worth a trip: only larger unexplored regions make frontiers
+            lab, n = ndimage.label(unknown)
+            if n:
+                sizes = np.bincount(lab.reshape(-1), minlength=n + 1)
+                big = sizes >= self.min_unknown
+                big[0] = False
+                unknown = big[lab]
         near_unknown = ndimage.binary_dilation(unknown, structure=np.ones((3, 3), bool))
         front = (occ == FREE) & near_unknown
         if self._tried is not None:

@@ -2,26 +2,34 @@
 
 For each RGB-D `Observation` (paper, "Environmental Image Memory"):
 
-1. an Open3D coloured point cloud is built from the depth and RGB with the intrinsics
-   (Eq. 1) and moved into the world with the camera pose (`camera_to_world_matrix`);
-2. it is cropped to the map (grid bounds, a height range, not the robot's own body) and
-   voxel down-sampled (``voxel_size``);
-3. statistical outlier removal drops points whose mean distance to their ``nb_neighbors``
-   nearest neighbours exceeds the global mean of those distances by more than
-   ``std_ratio`` global standard deviations (Open3D ``remove_statistical_outlier``);
-4. the surviving points are fused into the global map.
+1. pixels on the far side of a depth discontinuity (`depth_edges`: the background just behind
+   an object's outline, where real sensors return mixed depths) are dropped; the others are
+   back-projected with the intrinsics (Eq. 1) and moved into the world with the camera pose
+   (`camera_to_world_matrix`);
+2. the points are cropped to the map (grid bounds, a height range, not the robot's own body);
+3. statistical outlier removal (Open3D ``remove_statistical_outlier``: a point whose mean
+   distance to its ``nb_neighbors`` nearest neighbours exceeds the global mean of those
+   distances by more than ``std_ratio`` standard deviations) runs where new points land: on
+   the centroids of the view's ``outlier_voxel`` voxels, judged among all of them, decided for
+   the voxels no earlier view confirmed; the points of rejected voxels are dropped;
+4. the surviving points are fused into the global map, voxel down-sampled (``voxel_size``).
 
-Everything in steps 1-3 is per frame, and the global map is updated incrementally, so one
-update costs the same however large the map has grown. The map is:
+Everything in steps 1-3 is per frame, and the global map is updated incrementally (dense
+voxel slots, floor cells already seen are not tested again), so one update costs the same
+however large the map has grown. The map is:
 
 * 2-D floor-plane grids (``resolution`` metres a cell): the height and colour of the
   highest point per cell up to the top of ``obstacle_band`` (the top-down floor plan; a
   ceiling would otherwise hide the room), counts of obstacle points (points in
-  ``obstacle_band`` above the floor) and of views that saw the cell's floor (each cell of
-  the view's floor area is projected into the image, see `visible_floor_cells`, so the
-  sparse far floor leaves no holes); from them the occupancy grid and the explored mask;
-* a voxel-hashed colour cloud (a dict from voxel index to a slot of running sums), at most
-  ``max_cloud_points`` voxels, from which `point_cloud` builds an Open3D cloud on demand.
+  ``obstacle_band`` above the floor), and the views that first saw the cell's floor (each
+  cell of the view's floor area is projected into the image and counts as seen where the
+  pixel there shows that cell's floor, see `visible_floor_cells`, so the sparse far floor
+  leaves no holes and a chair leg's foot paints no streak behind it); from them the occupancy
+  grid (cached per map state) and the explored mask;
+* obstacle evidence is not only added: a close view that sees through a cell's column clears
+  it (`_free_seen`), so a chair carried away stops being an obstacle where it stood;
+* a voxel-hashed colour cloud (dense voxel -> slot table), at most ``max_cloud_points``
+  voxels, from which `point_cloud` builds an Open3D cloud on demand (`save_point_cloud`: PLY).
 
 Grid indexing: ``grid[row, col]`` with ``col`` along world x and ``row`` along world y
 (row 0 at the smallest y). Saved images are flipped so world +y points up.
@@ -200,6 +208,7 @@ class EnvironmentalImageMemory:
         self.color = np.zeros((ny, nx, 3), dtype=np.uint8)
         self.floor_hits = np.zeros((ny, nx), dtype=np.int32)
         self.obstacle_hits = np.zeros((ny, nx), dtype=np.int32)
+        self.freed_at = np.full((ny, nx), -1, dtype=np.int32)  # `frames` when a view last saw the cell empty
         self._slot_grid = np.full(int(np.prod(self._vshape)), -1, dtype=np.int32)  # voxel key -> slot
         self._size = 0
         self._confirmed = np.zeros(int(np.prod(self._cshape)), dtype=bool)  # coarse voxels past the filter
@@ -463,6 +472,7 @@ class EnvironmentalImageMemory:
         if empty.any():
             lin = rows[empty] * self.shape[1] + cols[empty]
             self.obstacle_hits.reshape(-1)[lin] = 0
+            self.freed_at.reshape(-1)[lin] = self.frames
             self.freed_cells += int(len(lin))
 
     def _merge_top(self, lin: np.ndarray, z: np.ndarray, rgb: np.ndarray) -> None:
