@@ -10,6 +10,8 @@ not grow with the map.
 folder, ``MEIA_CACHE_DIR``), then ``gymnasium.make("meia/Cafe-v0")`` is timed (it loads the memory
 instead of exploring) and ``--gym-resets`` resets of it (median seconds; the first is reported
 apart). ``--gym-resets 0`` skips it.
+
+``--pictures docs/img`` writes the floor plan and the occupancy-vs-layout picture of the README.
 """
 
 from __future__ import annotations
@@ -25,6 +27,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--gym-resets", type=int, default=6, help="resets of the Gymnasium env to time (0: none)")
+    ap.add_argument("--pictures", default=None,
+                    help="folder to write floor_plan_<tag>.png and occupancy_<tag>.png (vs the true layout) into")
+    ap.add_argument("--tag", default="after", help="suffix of the picture names")
     args = ap.parse_args()
 
     from meia.control.explore import Explorer
@@ -41,6 +46,15 @@ def main() -> None:
     at20 = statistics.median(ms[10:30])
     at200 = statistics.median(ms[190:210]) if len(ms) >= 210 else statistics.median(ms[-20:])
     score = score_memory(world, memory)
+    if args.pictures:
+        from pathlib import Path
+
+        from meia.eval.memory_eval import save_occupancy_comparison
+
+        d = Path(args.pictures)
+        d.mkdir(parents=True, exist_ok=True)
+        memory.image.save_floor_plan(d / f"floor_plan_{args.tag}.png", scale=2)
+        save_occupancy_comparison(world, memory.image, d / f"occupancy_{args.tag}.png")
     parts = {k: round(statistics.median(v), 2) for k, v in memory.update_parts_ms.items() if v}
     gym_out = gym_resets(memory, args.seed, args.gym_resets) if args.gym_resets > 0 else None
     print(json.dumps({

@@ -100,7 +100,8 @@ def main(argv=None) -> dict:
             memory.update(o, labels)
             per_frame[k].append((time.perf_counter() - t) * 1000.0)
             for name in parts:
-                parts[name][k].append(memory.update_parts_ms[name][-1])
+                if hasattr(memory, "update_parts_ms"):  # older versions of MEM did not split the time
+                    parts[name][k].append(memory.update_parts_ms[name][-1])
         if profiler is not None:
             profiler.disable()
     if profiler is not None:
@@ -130,7 +131,7 @@ def main(argv=None) -> dict:
         "update_ms_median": round(statistics.median(update_ms), 2),
         "update_ms_by_camera": by_camera(update_ms),
         "update_parts_ms_by_camera": {name: by_camera([statistics.median(v) for v in vals])
-                                      for name, vals in parts.items()},
+                                      for name, vals in parts.items() if all(vals)},
         "update_over_render_median": round(statistics.median(ratios), 3),
         "update_over_render_p90": round(float(np.percentile(ratios, 90)), 3),
         "update_over_render_of_medians": round(statistics.median(update_ms) / statistics.median(render_ms), 3),

@@ -90,3 +90,26 @@ def score_memory(world, memory) -> dict:
         "coverage": round(float((explored & reach).sum() / max(reach.sum(), 1)), 4),
         "occupancy_iou": round(float(inter / max(union, 1)), 4),
     }
+
+
+def save_occupancy_comparison(world, eim, path, scale: int = 2):
+    """Write a PNG of the memory's occupancy against the true layout over the explored room:
+    white = occupied in both, red = occupied only in the memory, blue = occupied only in the
+    layout, dark grey = explored free, black = unexplored. World +y up. Returns the path."""
+    from PIL import Image
+
+    from meia.perception.image_memory import OCCUPIED
+
+    occ = eim.occupancy() == OCCUPIED
+    truth = true_grid(world, eim)
+    seen = eim.explored() & inside_bounds(eim)
+    img = np.zeros(eim.shape + (3,), dtype=np.uint8)
+    img[seen] = (60, 60, 60)
+    img[occ & truth & seen] = (255, 255, 255)
+    img[occ & ~truth & seen] = (230, 40, 40)
+    img[~occ & truth & seen] = (40, 120, 255)
+    pic = Image.fromarray(img[::-1])
+    if scale > 1:
+        pic = pic.resize((pic.width * scale, pic.height * scale), Image.NEAREST)
+    pic.save(path)
+    return path

@@ -45,7 +45,7 @@ import open3d as o3d
 
 from meia.errors import BadInput
 from meia.perception.floor_plan import UNSEEN_COLOR, draw_labels, visible_floor_cells
-from meia.perception.transforms import apply_matrix, camera_to_world_matrix, pixel_to_camera, valid_depth_mask
+from meia.perception.transforms import camera_to_world_matrix, valid_depth_mask
 from meia.sim.types import Observation
 
 FREE, OCCUPIED, UNKNOWN = 0, 1, -1
@@ -309,11 +309,14 @@ class EnvironmentalImageMemory:
 
     def _filter_new(self, pts: np.ndarray, colors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Statistical outlier removal for the view's coarse voxels not confirmed before (see `frame_cloud`)."""
-        keys, inv = np.unique(self._coarse_keys(pts), return_inverse=True)
+        ck = self._coarse_keys(pts)
+        if self._confirmed[ck].all():
+            return pts, colors  # every point lands where an earlier view confirmed the surface
+        keys, inv = np.unique(ck, return_inverse=True)
         new = ~self._confirmed[keys]
         n_new = int(new.sum())
         n = len(keys)
-        if n_new == 0 or n <= self.nb_neighbors:
+        if n <= self.nb_neighbors:
             return pts, colors
         cnt = np.bincount(inv, minlength=n).astype(float)
         cxyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
@@ -336,23 +339,26 @@ class EnvironmentalImageMemory:
             raise BadInput(f"rgb {rgb.shape} and depth {depth.shape} must be (H, W, 3) and (H, W)")
         M = camera_to_world_matrix(obs)
         s = self.pixel_stride
-        key = (depth.shape, s)
+        K = obs.intrinsics
+        key = (depth.shape, s, K.fx, K.fy, K.cx, K.cy)
         if key not in self._pix_cache:
             jj, ii = np.mgrid[0:depth.shape[0]:s, 0:depth.shape[1]:s]
-            self._pix_cache[key] = (ii, jj)
-        ii, jj = self._pix_cache[key]
+            rays = np.stack([(ii - K.cx) / K.fx, (jj - K.cy) / K.fy, np.ones(ii.shape)], axis=-1)  # Eq. 1 per unit depth
+            self._pix_cache[key] = (ii, jj, rays)
+        ii, jj, rays = self._pix_cache[key]
         d = depth[::s, ::s]
         ok = valid_depth_mask(d, self.max_depth)
         if self.edge_ratio > 0:
             ok &= ~depth_edges(d, self.edge_ratio)
-        i, j, dv = ii[ok], jj[ok], d[ok].astype(np.float64)
-        pts = apply_matrix(M, pixel_to_camera(i, j, dv, obs.intrinsics)) if len(dv) else np.zeros((0, 3))
-        rows, cols = self.world_to_cell(pts[:, :2])
-        keep = self.in_grid(rows, cols) & (pts[:, 2] >= self.floor_min_z) & (pts[:, 2] <= self.cloud_max_z)
+        i, j = ii[ok], jj[ok]
+        pts = (rays[ok] * d[ok].astype(np.float64)[:, None]) @ M[:3, :3].T + M[:3, 3]
+        x0, y0 = self.origin
+        x1, y1 = x0 + self.shape[1] * self.resolution, y0 + self.shape[0] * self.resolution
+        px, py, pz = pts[:, 0], pts[:, 1], pts[:, 2]
+        keep = (px >= x0) & (px < x1) & (py >= y0) & (py < y1) & (pz >= self.floor_min_z) & (pz <= self.cloud_max_z)
         if self.self_radius > 0:
             base = np.asarray(obs.robot_T, dtype=float).reshape(3)
-            keep &= (pts[:, 0] - base[0]) ** 2 + (pts[:, 1] - base[1]) ** 2 > self.self_radius ** 2
-        keep &= np.all(np.isfinite(pts), axis=1)
+            keep &= (px - base[0]) ** 2 + (py - base[1]) ** 2 > self.self_radius ** 2
         colors = rgb[j[keep], i[keep], :3].astype(np.float64) / 255.0
         return pts[keep], colors
 
