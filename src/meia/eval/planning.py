@@ -1,0 +1,210 @@
+"""The instruction-planning benchmark ``planning-v1``: SSL (DESIGN section 5), error taxonomy, table and figure.
+
+A method's run of one case (see `meia.baselines`) is scored here, against the case's written goals:
+
+* ``s_i`` - the fraction of the case's goals the simulator finds met after the run (`meia.eval.scoring.grade`);
+* ``l_g`` - the length of the domain oracle's shortest plan from the case's setup (`meia.domain.oracle_length`);
+* ``l_p`` - the length of the method's plan: every step it sent to the robot (over re-planning rounds), plus the
+  steps of its last plan that were never reached; a plan the validator rejected counts with its full length;
+* ``l_c`` - the correct steps, capped at ``l_g``: a step is correct when it executed successfully in physics and is
+  not redundant. Redundant = removing it leaves a plan that still executes and meets the same goals, checked
+  symbolically with the domain from the case's initial state after the physical run (steps that failed in physics
+  are taken as having had no effect);
+* ``SSL = s_i * min(l_c, l_g) / max(l_g, l_p)``, averaged over the cases (`meia.domain.ssl_case`).
+
+ESR(a) = cases with every goal met / cases; ESR(b) = goals met / goals (DESIGN section 5).
+
+Error taxonomy (a case counts once per kind): ``unknown_skill_or_object``, ``bad_argument``, ``missing_step``,
+``wrong_order`` (from the validator's verdict on the method's plans), ``redundant_step`` (from the SSL check),
+``execution_failure`` (a step that failed in physics), ``goal_not_met`` (a written goal unmet at the end).
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Mapping, Sequence
+
+from meia.errors import BadInput
+
+ERROR_KINDS = ("unknown_skill_or_object", "bad_argument", "missing_step", "wrong_order", "redundant_step",
+               "execution_failure", "goal_not_met")
+VALIDATOR_KIND = {"unknown_skill": "unknown_skill_or_object", "unknown_object": "unknown_skill_or_object",
+                  "bad_argument": "bad_argument", "affordance": "bad_argument", "missing_step": "missing_step",
+                  "wrong_order": "wrong_order", "redundant_step": "redundant_step"}
+KINDS = ("short", "long")
+
+PAPER = {  # the paper's Table "instruction planning" (ESR(a) %, ESR(b) %, SSL %), short and long
+    "MEIA (GPT-4)": {"short": (95.0, 97.5, 97.0), "long": (85.0, 94.2, 92.8)},
+    "MEIA w/o MEM": {"short": (50.0, 70.0, 64.1), "long": (15.0, 56.3, 47.1)},
+    "Language-Planner": {"short": (40.0, 71.7, 33.9), "long": (25.0, 64.7, 43.6)},
+    "Robot-Prompt": {"short": (55.0, 78.3, 71.8), "long": (40.0, 80.3, 73.6)},
+}
+
+__all__ = ["ERROR_KINDS", "KINDS", "PAPER", "case_errors", "oracle_length_of", "redundant_steps", "score_run",
+           "summarise", "table", "plot"]
+
+
+def _domain_state_goals(case: Mapping):
+    from meia.data.cases import case_domain
+    from meia.domain import parse_goals
+
+    domain = case_domain()
+    state = domain.initial_state(case.get("setup") or {})
+    return domain, state, parse_goals(domain, case.get("goals") or [])
+
+
+def oracle_length_of(case: Mapping) -> int:
+    """l_g of a case: the oracle's shortest plan from its setup to its written goals."""
+    from meia.domain import solve
+
+    domain, state, goals = _domain_state_goals(case)
+    return len(solve(domain, state, goals))
+
+
+def redundant_steps(case: Mapping, steps: Sequence[Mapping], ok: Sequence[bool]) -> list[int]:
+    """Indices of the steps that ran successfully but could be left out (symbolically, from the case's setup):
+    the plan without them still executes (no step that executed fails) and meets the same goals.
+
+    Steps that failed in physics (``ok[i]`` false) or never ran are taken as having changed nothing.
+    """
+    from meia.domain import StepError, parse_plan, removable_steps
+
+    if len(ok) != len(steps):
+        raise BadInput(f"ok flags ({len(ok)}) and steps ({len(steps)}) differ in length")
+    domain, state, goals = _domain_state_goals(case)
+    parsed = parse_plan(domain, [dict(s) for s in steps], domain.known)
+    parsed = [p if flag else StepError("execution_failure", "failed in physics") for p, flag in zip(parsed, ok)]
+    return removable_steps(state, parsed, goals)
+
+
+def score_run(case: Mapping, steps: Sequence[Mapping], ok: Sequence[bool], goals_met: Sequence[bool],
+              l_p: int | None = None, l_g: int | None = None) -> dict:
+    """SSL terms of one case run.
+
+    Args:
+        case: the instruction case (setup, goals).
+        steps: the steps that ran on the robot, in order (``{"skill", "args"}``).
+        ok: whether each of them executed successfully in physics.
+        goals_met: one flag per written goal, as graded in the world.
+        l_p: the plan length (default ``len(steps)``; more when planned steps were never reached or rejected).
+        l_g: the oracle length (computed when None).
+    """
+    from meia.domain import ssl_case
+
+    goals_met = [bool(m) for m in goals_met]
+    if not goals_met:
+        raise BadInput("a case has at least one goal")
+    l_p = len(steps) if l_p is None else int(l_p)
+    if l_p < len(steps):
+        raise BadInput(f"l_p ({l_p}) cannot be shorter than the steps that ran ({len(steps)})")
+    l_g = oracle_length_of(case) if l_g is None else int(l_g)
+    redundant = redundant_steps(case, steps, ok) if steps else []
+    correct = [i for i, flag in enumerate(ok) if flag and i not in redundant]
+    s = sum(goals_met) / len(goals_met)
+    return {"s": s, "l_g": l_g, "l_p": l_p, "l_c": len(correct), "correct": correct, "redundant": redundant,
+            "failed": [i for i, flag in enumerate(ok) if not flag], "ssl": ssl_case(s, len(correct), l_g, l_p)}
+
+
+def case_errors(validator_errors: Iterable[Mapping], score: Mapping, goals_met: Sequence[bool]) -> list[str]:
+    """The error kinds of one case run (each at most once, in `ERROR_KINDS` order)."""
+    found = {VALIDATOR_KIND.get(str(e.get("type")), "bad_argument") for e in validator_errors}
+    if score.get("redundant"):
+        found.add("redundant_step")
+    if score.get("failed"):
+        found.add("execution_failure")
+    if not all(goals_met):
+        found.add("goal_not_met")
+    return [k for k in ERROR_KINDS if k in found]
+
+
+# ---------------------------------------------------------------- summary, table, figure
+def _block(rows: list[dict]) -> dict:
+    goals = sum(r["goals_total"] for r in rows)
+    n = len(rows)
+    return {"esr_a": round(sum(r["success"] for r in rows) / n, 4) if n else 0.0,
+            "esr_b": round(sum(r["goals_met"] for r in rows) / goals, 4) if goals else 0.0,
+            "ssl": round(sum(r["ssl"] for r in rows) / n, 4) if n else 0.0, "n": n}
+
+
+def summarise(records: Sequence[Mapping], cases: str = "planning-v1", model: str | None = None,
+              methods: Sequence[str] | None = None) -> dict:
+    """``{"benchmark", "cases", "model", "methods": {m: {"short", "long", "all", "errors"}}, "per_case"}``.
+
+    `records` are the runner's; an episode that raised is left out of the rates and listed in ``per_case``
+    with its error.
+    """
+    per_case, by_method = [], {}
+    for rec in records:
+        res = rec.get("result")
+        if res is None:
+            method, _, cid = str(rec["id"]).partition("/")
+            per_case.append({"method": method, "id": cid, "kind": None, "internal_error": rec.get("error")})
+            by_method.setdefault(method, [])
+            continue
+        per_case.append(res)
+        by_method.setdefault(res["method"], []).append(res)
+    order = list(methods) if methods else list(by_method)
+    out_methods = {}
+    for m in order:
+        rows = by_method.get(m, [])
+        entry = {k: _block([r for r in rows if r["kind"] == k]) for k in KINDS}
+        entry["all"] = _block(rows)
+        entry["errors"] = {k: sum(k in r["errors"] for r in rows) for k in ERROR_KINDS}
+        out_methods[m] = entry
+    return {"benchmark": "planning-v1", "cases": cases, "model": model, "methods": out_methods,
+            "per_case": per_case}
+
+
+def table(summary: Mapping) -> str:
+    """The paper's layout: one row per method, ESR(a) / ESR(b) / SSL (%) for short and long, then the errors."""
+    lines = [f"cases: {summary.get('cases')}   model: {summary.get('model')}",
+             "| method | short ESR(a) | short ESR(b) | short SSL | n | long ESR(a) | long ESR(b) | long SSL | n |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for m, e in summary["methods"].items():
+        cells = []
+        for k in KINDS:
+            b = e[k]
+            cells += [f"{100 * b['esr_a']:.1f}", f"{100 * b['esr_b']:.1f}", f"{100 * b['ssl']:.1f}", str(b["n"])]
+        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+    for m, (s, lo) in ((m, (v["short"], v["long"])) for m, v in PAPER.items()):
+        lines.append(f"| paper: {m} | {s[0]:.1f} | {s[1]:.1f} | {s[2]:.1f} | 20 | {lo[0]:.1f} | {lo[1]:.1f} | "
+                     f"{lo[2]:.1f} | 20 |")
+    lines += ["", "| method | " + " | ".join(ERROR_KINDS) + " | tokens/case |",
+              "|---|" + "---:|" * (len(ERROR_KINDS) + 1)]
+    for m, e in summary["methods"].items():
+        toks = [r.get("tokens") for r in summary.get("per_case", []) if r.get("method") == m and r.get("tokens") is not None]
+        tok = f"{sum(toks) / len(toks):.0f}" if toks else "-"
+        lines.append(f"| {m} | " + " | ".join(str(e["errors"][k]) for k in ERROR_KINDS) + f" | {tok} |")
+    return "\n".join(lines)
+
+
+def plot(summary: Mapping, path, with_paper: bool = True) -> str:
+    """A grouped bar chart in the style of the paper's figure: ESR(a), ESR(b), SSL (%) per method, short and long
+    side by side; the paper's rows (hatched) next to the measured ones. Returns the path written (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [(m, {k: (100 * e[k]["esr_a"], 100 * e[k]["esr_b"], 100 * e[k]["ssl"]) for k in KINDS}, False)
+            for m, e in summary["methods"].items()]
+    if with_paper:
+        rows += [(f"{m} (paper)", v, True) for m, v in PAPER.items()]
+    metrics = ("ESR(a)", "ESR(b)", "SSL")
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+    colors = plt.get_cmap("tab10")
+    width = 0.8 / max(1, len(rows))
+    for ax, kind in zip(axes, KINDS):
+        for j, (name, vals, paper) in enumerate(rows):
+            xs = [i + (j - (len(rows) - 1) / 2) * width for i in range(len(metrics))]
+            ax.bar(xs, vals[kind], width, label=name, color=colors(j % 10), edgecolor="black", linewidth=0.5,
+                   hatch="//" if paper else None, alpha=0.75 if paper else 1.0)
+        ax.set_xticks(range(len(metrics)), metrics)
+        ax.set_title(f"{kind} instructions")
+        ax.set_ylim(0, 105)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("%")
+    axes[1].legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return str(path)
