@@ -52,8 +52,13 @@ def bench(
     workers: int = typer.Option(1, "--workers", help="parallel processes on this machine"),
     scheduler: str = typer.Option(None, "--scheduler", help="a Dask distributed scheduler address tcp://host:port"),
     as_json: bool = typer.Option(False, "--json", help="print JSON"),
+    dataset: Path = typer.Option(None, "--dataset", help="eqa: a dataset file (default: the packaged eqa-v1)"),
+    scenes: int = typer.Option(None, "--scenes", help="eqa: the first K scenes (default 6, the paper's protocol)"),
+    mode: str = typer.Option(None, "--mode", help="eqa: single, multi or single,multi"),
+    ablations: bool = typer.Option(False, "--ablations", help="eqa: also run w/o MEM, ELM, EIM (single-round)"),
+    model: str = typer.Option(None, "--model", help="eqa: builtin or openai:<model>"),
 ) -> None:
-    """Run a registered benchmark; print the table in the paper's layout."""
+    """Run a registered benchmark; print the table in the paper's layout (``meia bench eqa --scenes 6``)."""
     from meia.eval import registry
 
     if benchmark == "list":
@@ -66,7 +71,12 @@ def bench(
         raise BadInput(f"bad --workers {workers}: must be >= 1")
     if scheduler is not None and not scheduler.strip():
         raise BadInput("bad --scheduler '': give a Dask scheduler address like tcp://127.0.0.1:8786")
-    options = bench_.options(**_options(opt))
+    flags = {k: v for k, v in {"dataset": str(dataset) if dataset is not None else None, "scenes": scenes,
+                                "mode": mode, "ablations": ablations or None, "model": model}.items() if v is not None}
+    given = _options(opt)
+    for k in set(given) & set(flags):
+        raise BadInput(f"--{k} and --opt {k}=... both given: use one")
+    options = bench_.options(**given, **flags)
     path = results or Path("out/bench") / f"{bench_.id}.jsonl"
     check_out_file(path)  # before any episode is built or run
     path.parent.mkdir(parents=True, exist_ok=True)
