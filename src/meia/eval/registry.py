@@ -285,3 +285,16 @@ register(
     defaults={"n": 50, "seed": 2024, "world_seed": 0, "memory_dir": None},
     sizing=("n",),
 )
+
+register(
+    id="eqa-v1",
+    description="embodied question answering on the eqa-v1 dataset: the answer loop explores each scene and answers; "
+                "ACC, EC, UPC, PL per question type, single- and multi-round, ablations w/o MEM, ELM, EIM",
+    build_fn="meia.eval.eqa:episodes",
+    episode_fn="meia.eval.eqa:episode",
+    summarise_fn="meia.eval.eqa:summary",
+    table_fn="meia.eval.eqa:table",
+    defaults={"dataset": None, "scenes": 6, "mode": "single,multi", "ablations": False, "model": "builtin",
+              "max_steps": 40},
+    sizing=("scenes",),
+)
