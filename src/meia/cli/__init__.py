@@ -55,7 +55,7 @@ def _jsonable(v):
 
 
 def _register() -> None:
-    from meia.cli import bench_cmd, dataset_cmd, demo_cmd, exec_cmd, explore_cmd, run_cmd, world_cmds  # noqa: F401,PLC0415
+    from meia.cli import ask_cmd, bench_cmd, dataset_cmd, demo_cmd, exec_cmd, explore_cmd, run_cmd, world_cmds  # noqa: F401,PLC0415
 
 
 def main(argv=None) -> int:
