@@ -97,3 +97,42 @@ def _progress():
             bar.stop()
 
     return step
+
+
+@dataset_app.command("planning")
+def planning(
+    n: int = typer.Option(..., "--n", help="number of cases (even indices short, odd long)"),
+    seed: int = typer.Option(0, "--seed", help="generator seed (case i depends only on seed and i)"),
+    out: Path = typer.Option(None, "--out", help="file to write (JSON Lines); default: print the cases"),
+    as_json: bool = typer.Option(False, "--json", help="print JSON"),
+) -> None:
+    """Generate instruction-planning cases from the domain, worded from the template-and-paraphrase bank."""
+    from meia.common.inputs import check_out_file
+
+    if n < 1:
+        raise BadInput(f"bad --n {n}: must be >= 1")
+    if seed < 0:
+        raise BadInput(f"bad --seed {seed}: must be >= 0")
+    if out is not None:
+        if out.exists() and out.is_dir():
+            raise BadInput(f"--out {out} is a directory; give a file name")
+        check_out_file(out, "--out file")
+    from meia.data.planning_gen import generate_cases, write_cases
+
+    cases = generate_cases(n, seed)
+    if out is not None:
+        write_cases(cases, out)
+    result = {"dataset": "planning", "seed": seed, "n": len(cases), "out": None if out is None else str(out),
+              "short": sum(c["kind"] == "short" for c in cases), "long": sum(c["kind"] == "long" for c in cases),
+              "cases": cases}
+
+    def human(r):
+        if r["out"]:
+            typer.echo(f"wrote {r['out']}: {r['n']} cases ({r['short']} short, {r['long']} long), seed {r['seed']}")
+        else:
+            import json as _json
+
+            for c in r["cases"]:
+                typer.echo(_json.dumps(c))
+
+    emit(result, as_json, human)
