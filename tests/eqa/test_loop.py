@@ -150,14 +150,15 @@ def test_llm_path_repair_reachable_unreachable_and_a_wrong_answer(data, world0, 
     assert res2["answer"] == "teapot" and not eval_eqa.correct(res2["answer"], "envelope")
 
 
-def test_eqa_runner_resumes_without_rerunning(tmp_path, data, monkeypatch):
+def test_eqa_runner_resumes_without_rerunning(tmp_path, data, world0, monkeypatch):
     """The registered eqa-v1 episodes on the generic runner: a second run with more episodes runs only the new one."""
     from meia.eval import registry
     from meia.eval.runner import read_results, run_episodes
 
+    monkeypatch.setitem(eval_eqa._WORLD, "world", world0)  # the episodes rebuild scene_000 on this world
     bench = registry.get("eqa")
     assert bench.id == "eqa-v1"
-    eps = [e for e in bench.build(scenes=1, mode="single") if e["id"] in ("single/q_00002", "single/q_00003")]
+    eps = [e for e in bench.build(scenes=1, mode="single") if e["id"] in ("single/q_00002", "single/q_00005")]
     assert len(eps) == 2
     path = tmp_path / "eqa.jsonl"
     cfg = bench.config(scenes=1, mode="single")
@@ -166,10 +167,10 @@ def test_eqa_runner_resumes_without_rerunning(tmp_path, data, monkeypatch):
     real = eval_eqa.episode
     monkeypatch.setattr(eval_eqa, "episode", lambda ep, config: calls.append(ep["id"]) or real(ep, config))
     second = run_episodes(eps, bench.episode_fn, path, config=cfg, benchmark=bench.id)
-    assert calls == ["single/q_00003"]
+    assert calls == ["single/q_00005"]
     assert second[0]["result"] == first[0]["result"]
     _, records = read_results(path)
-    assert sorted(r["id"] for r in records) == ["single/q_00002", "single/q_00003"]
+    assert sorted(r["id"] for r in records) == ["single/q_00002", "single/q_00005"]
     s = bench.summarise(second)
     assert s["model"] == "builtin" and s["results"]["single"]["n"] == 2
     assert s["results"]["single"]["acc"] == 1.0, [q for r in second for q in r["result"]["questions"]]

@@ -404,7 +404,9 @@ class EqaAgent:
             answer = self.builtin_answer(parsed, exhausted=True) if parsed is not None else "unknown"
             trace.append({"event": "decision", "step": self.max_steps, "kind": "answer", "answer": answer,
                           "reason": "step limit reached: answered from what is known"})
-        return {"question": question, "answer": answer, "ec": ec, "upc": upc,
+        notes_only = sorted(n for n, v in self.notes.items() if v["category"] in vocabulary()
+                            and self.memory.language.find(n) is None)
+        return {"question": question, "answer": answer, "ec": ec, "upc": upc, "notes_only": notes_only,
                 "pl_cm": round((self.robot.path_length_m - start_len) * 100.0, 1), "forced": forced,
                 "parsed": parsed.to_dict() if parsed else None, "model": self.model_name,
                 "positions": [t["pose"] for t in trace if t["event"] == "look_around"], "trace": trace}

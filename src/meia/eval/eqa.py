@@ -150,6 +150,7 @@ def run_questions(world, questions: list[dict], mode: str = "single", ablation: 
                      "gold": q["answer"], "answer": res["answer"], "correct": correct(res["answer"], q["answer"]),
                      "ec": res["ec"], "upc": res["upc"], "pl_cm": res["pl_cm"], "forced": res["forced"],
                      "seconds": round(secs, 2), "update_seconds": round(upd, 2),
+                     "notes_only": res["notes_only"],
                      "positions": res["positions"]})
     return rows
 
