@@ -30,6 +30,7 @@ class ExploreReport:
     path_m: float = 0.0
     seconds: float = 0.0
     unreachable: int = 0
+    bump_looks: int = 0
     poses: list = field(default_factory=list)
 
 
@@ -158,7 +159,11 @@ class Explorer:
                 break
             x, y, yaw, label = vp
             labels, _ = self.frontiers()
-            res = self.nav.go_to(x, y, yaw, look=lambda: look(self.robot, self.memory))
+            def bump_look():  # after a bump: one look ahead, counted like every other frame
+                rep.frames += look(self.robot, self.memory)
+                rep.bump_looks += 1
+
+            res = self.nav.go_to(x, y, yaw, look=bump_look)
             self._tried |= labels == label  # each frontier is tried once from here
             if not res.ok:
                 rep.unreachable += 1

@@ -26,7 +26,7 @@ import numpy as np
 
 from meia.errors import BadInput
 from meia.perception.centers import DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, object_pixels
-from meia.perception.surface import SurfaceVoxels
+from meia.perception.surface import SurfaceVoxels, keys_for
 from meia.perception.transforms import (
     apply_matrix, camera_to_world_matrix, pixel_to_camera, valid_depth_mask,
 )
@@ -258,7 +258,7 @@ class EnvironmentalLanguageMemory:
         if not todo:
             return []
         centres = self._centres([t[2] for t in todo])
-        updated = []
+        ready = []
         for (oid, lab, pix, pv, surface_pts), (ci, cj) in zip(todo, centres):
             k = int(np.argmin((pv[:, 0] - ci) ** 2 + (pv[:, 1] - cj) ** 2))
             if abs(pv[k, 0] - ci) <= 0.5 and abs(pv[k, 1] - cj) <= 0.5:
@@ -269,9 +269,38 @@ class EnvironmentalLanguageMemory:
             paper = apply_matrix(M, pixel_to_camera(i, j, d, K))
             if not np.all(np.isfinite(paper)):
                 continue
-            self._merge(oid, lab, paper, surface_pts, int(obs.frame))
-            updated.append(oid)
-        return sorted(updated)
+            ready.append((oid, lab, paper, surface_pts))
+        self._merge_all(ready, int(obs.frame))
+        return sorted(oid for oid, *_ in ready)
+
+    def _merge_all(self, ready: list, frame: int) -> None:
+        """Merge every object of one view: surface points binned for all objects in one sort."""
+        if not ready:
+            return
+        sets = []
+        for oid, lab, paper, pts in ready:
+            surf = self._surfaces.get(oid)
+            old = self._entries.get(oid)
+            if surf is not None and self._moved(surf, pts):
+                surf, old = None, None
+            if surf is None:
+                surf = self._surfaces[oid] = SurfaceVoxels(self.voxel_size, self.max_voxels)
+            sets.append((surf, old))
+        sizes = np.array([len(r[3]) for r in ready])
+        P = np.concatenate([r[3] for r in ready])
+        g = np.repeat(np.arange(len(ready)), sizes)
+        keys = keys_for(P, np.repeat([s.voxel for s, _ in sets], sizes))
+        order = np.lexsort((keys, g))
+        gs, ks = g[order], keys[order]
+        first = np.flatnonzero(np.concatenate([[True], (gs[1:] != gs[:-1]) | (ks[1:] != ks[:-1])]))
+        uk, ug = ks[first], gs[first]
+        sums = np.add.reduceat(P[order], first, axis=0)
+        counts = np.diff(np.append(first, len(P))).astype(float)
+        bounds = np.searchsorted(ug, np.arange(len(ready) + 1))
+        for k, ((oid, lab, paper, _), (surf, old)) in enumerate(zip(ready, sets)):
+            a, b = bounds[k], bounds[k + 1]
+            surf.add_voxels(uk[a:b], sums[a:b], counts[a:b])
+            self._set_entry(oid, lab, paper, surf, old, frame)
 
     def _centres(self, pixel_sets: list) -> list[tuple[float, float]]:
         """Algorithm 1 for all the view's objects together (`kmeans_centers_batch`), or one by one
@@ -283,13 +312,10 @@ class EnvironmentalLanguageMemory:
                               max_points=self.kmeans_points) for p in pixel_sets]
 
     def _merge(self, oid: int, lab: tuple[str, str], paper: np.ndarray, pts: np.ndarray, frame: int) -> None:
-        surf = self._surfaces.get(oid)
-        old = self._entries.get(oid)
-        if surf is not None and self._moved(surf, pts):
-            surf, old = None, None
-        if surf is None:
-            surf = self._surfaces[oid] = SurfaceVoxels(self.voxel_size, self.max_voxels)
-        surf.add(pts)
+        """Merge one object's view (its paper estimate and surface points)."""
+        self._merge_all([(oid, lab, paper, pts)], frame)
+
+    def _set_entry(self, oid: int, lab, paper: np.ndarray, surf: SurfaceVoxels, old, frame: int) -> None:
         centre, size = surf.robust_box(self.trim)
         n = 0 if old is None else old.observations
         paper_mean = paper if old is None else (np.asarray(old.position_paper) * n + paper) / (n + 1)

@@ -20,6 +20,13 @@ def _keys(points: np.ndarray, voxel: float) -> np.ndarray:
     return (idx[:, 0] << 42) | (idx[:, 1] << 21) | idx[:, 2]
 
 
+def keys_for(points: np.ndarray, voxel: np.ndarray) -> np.ndarray:
+    """`_keys` with one voxel edge per point (``voxel`` (N,)): the keys of several objects' points at once."""
+    idx = np.floor(points / voxel[:, None]).astype(np.int64) + _OFFSET
+    idx = np.clip(idx, 0, _MASK)
+    return (idx[:, 0] << 42) | (idx[:, 1] << 21) | idx[:, 2]
+
+
 def _merge(keys: np.ndarray, sums: np.ndarray, counts: np.ndarray):
     """Combine rows with equal keys: sums and counts add."""
     uniq, inv = np.unique(keys, return_inverse=True)
@@ -74,8 +81,16 @@ class SurfaceVoxels:
         points = np.asarray(points, dtype=float).reshape(-1, 3)
         if len(points) == 0:
             return
-        self._box = None
         uk, sums, counts = _merge(_keys(points, self.voxel), points, np.ones(len(points)))
+        self.add_voxels(uk, sums, counts)
+
+    def add_voxels(self, uk: np.ndarray, sums: np.ndarray, counts: np.ndarray) -> None:
+        """Add points already binned at this set's voxel size: sorted unique keys ``uk`` (K,), the
+        sums (K, 3) and counts (K,) of their points (what `add` computes; `keys_for` gives the keys
+        of many objects' points at once)."""
+        if len(uk) == 0:
+            return
+        self._box = None
         # the voxel set is kept sorted by key: known voxels add in place, new ones are inserted
         pos = np.searchsorted(self.keys, uk)
         known = pos < len(self.keys)
