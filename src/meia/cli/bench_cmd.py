@@ -56,7 +56,11 @@ def bench(
     scenes: int = typer.Option(None, "--scenes", help="eqa: the first K scenes (default 6, the paper's protocol)"),
     mode: str = typer.Option(None, "--mode", help="eqa: single, multi or single,multi"),
     ablations: bool = typer.Option(False, "--ablations", help="eqa: also run w/o MEM, ELM, EIM (single-round)"),
-    model: str = typer.Option(None, "--model", help="eqa: builtin or openai:<model>"),
+    model: str = typer.Option(None, "--model", help="eqa, planning: builtin or openai:<model>"),
+    cases: str = typer.Option(None, "--cases", help="planning: a cases file (JSON Lines) or planning-v1 (default)"),
+    methods: str = typer.Option(None, "--methods", help="planning: comma-separated methods of meia.baselines"),
+    base_url: str = typer.Option(None, "--base-url", help="planning: an OpenAI-compatible server for openai:<model>"),
+    plot: Path = typer.Option(None, "--plot", help="planning: the bar plot PNG (default: next to the results file)"),
 ) -> None:
     """Run a registered benchmark; print the table in the paper's layout (``meia bench eqa --scenes 6``)."""
     from meia.eval import registry
@@ -72,7 +76,8 @@ def bench(
     if scheduler is not None and not scheduler.strip():
         raise BadInput("bad --scheduler '': give a Dask scheduler address like tcp://127.0.0.1:8786")
     flags = {k: v for k, v in {"dataset": str(dataset) if dataset is not None else None, "scenes": scenes,
-                                "mode": mode, "ablations": ablations or None, "model": model}.items() if v is not None}
+                                "mode": mode, "ablations": ablations or None, "model": model, "cases": cases,
+                                "methods": methods, "base_url": base_url}.items() if v is not None}
     given = _options(opt)
     for k in set(given) & set(flags):
         raise BadInput(f"--{k} and --opt {k}=... both given: use one")
@@ -80,6 +85,14 @@ def bench(
     path = results or Path("out/bench") / f"{bench_.id}.jsonl"
     check_out_file(path)  # before any episode is built or run
     path.parent.mkdir(parents=True, exist_ok=True)
+    if bench_.name == "planning":
+        plot = check_out_file(plot or path.with_suffix(".png"), "--plot file")
     records, summary = bench_.run(path, workers=workers, scheduler=scheduler, progress=not as_json, **options)
+    if bench_.name == "planning":  # --json prints the planning table's own shape (issue 10)
+        from meia.eval.planning import plot as bar_plot
+
+        bar_plot(summary, plot)
+        emit(summary, as_json, lambda d: typer.echo(bench_.table(d) + f"\nplot: {plot}\nresults: {path}"))
+        return
     out = {"benchmark": bench_.id, "results": str(path), "summary": summary}
     emit(out, as_json, lambda d: typer.echo(bench_.table(d["summary"])))

@@ -208,3 +208,142 @@ def plot(summary: Mapping, path, with_paper: bool = True) -> str:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return str(path)
+
+
+# ---------------------------------------------------------------- the planning-v1 benchmark (meia.eval.registry)
+PACKAGED = "planning-v1"
+DEFAULT_METHODS = "meia,meia-no-mem,language-planner-retrieval"
+_MEMORY: dict = {}
+
+
+def cases_path(cases: str):
+    """The file of `cases`: ``planning-v1`` (packaged), another packaged set name, or a path."""
+    from pathlib import Path
+
+    import meia.data
+
+    if cases == PACKAGED or cases in ("instructions", "heldout"):
+        return Path(meia.data.__file__).parent / "cases" / f"{cases}.jsonl"
+    return Path(cases)
+
+
+def load_cases(cases: str) -> list[dict]:
+    """The cases of `cases` as dicts; a missing file or a bad line is `BadInput` naming it."""
+    from meia.common.inputs import check_json_lines
+    from meia.data.cases import read_cases
+
+    if not isinstance(cases, str) or not cases.strip():
+        raise BadInput("--cases must name a cases file (JSON Lines) or planning-v1")
+    path = cases_path(cases)
+    check_json_lines(path, "cases file")  # a regular UTF-8 file, not too deep, not empty
+    rows = read_cases(path)
+    for _, _, error in rows:
+        if error is not None:
+            raise BadInput(f"--cases {cases}: {error}")
+    return [c.to_dict() for _, c, _ in rows]
+
+
+def interleave(rows: list[dict]) -> list[dict]:
+    """Cases with the kinds alternating (short, long, short, ...), each kind in file order: the first n are balanced."""
+    by_kind = {k: [r for r in rows if r["kind"] == k] for k in KINDS}
+    out = []
+    for i in range(max(len(v) for v in by_kind.values())):
+        out += [by_kind[k][i] for k in KINDS if i < len(by_kind[k])]
+    return out
+
+
+def planning_episodes(cases: str = PACKAGED, methods=DEFAULT_METHODS, model: str = "builtin",
+                      base_url: str | None = None, seed: int = 0, n: int | None = None,
+                      nomem_viewpoints: int = 6, samples: int = 1) -> list[dict]:
+    """One episode per (method, case); cases with kinds alternating (`interleave`), `n` takes the first n of them.
+    Ids are ``method/case-id``; episodes are ordered by case, then method."""
+    from meia import baselines
+
+    names = baselines.parse_methods(methods)
+    if not isinstance(model, str) or not model.strip():
+        raise BadInput("--model must be a model string such as builtin or openai:<model>")
+    chat = not model.strip().lower().startswith("builtin")
+    for m in names:
+        if baselines.get(m).needs_chat_model and not chat:
+            raise BadInput(f"method {m} needs a chat model: give --model openai:<model> [--base-url URL]")
+    if base_url and not chat:
+        raise BadInput("--base-url is for openai:<model> backends; the builtin reasoner runs offline")
+    if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
+        raise BadInput(f"option n must be a positive integer, got {n!r}")
+    rows = interleave(load_cases(cases))
+    rows = rows if n is None else rows[:n]
+    return [{"id": f"{m}/{c['id']}", "method": m, "case": c} for c in rows for m in names]
+
+
+def _model(config: dict):
+    from meia.models import make_model
+
+    spec = config.get("model") or "builtin"
+    if spec.strip().lower().startswith("builtin"):
+        return make_model(spec)
+    kwargs = {"api_key_env": "OPENAI_API_KEY", "timeout": float(config.get("timeout", 120.0)), "retry_timeouts": True}
+    if config.get("base_url"):
+        kwargs.update(base_url=config["base_url"], allow_no_key=True)
+    return make_model(spec, **kwargs)
+
+
+def explored_memory(seed: int):
+    """The explored memory of the cafe of `seed` (once per process; on disk in the exploration cache)."""
+    if seed not in _MEMORY:
+        from meia.eval.gym_env import cached_memory
+
+        _MEMORY[seed] = cached_memory(seed)[0]
+    return _MEMORY[seed]
+
+
+def run_method(method: str, case: dict, config: dict, model=None) -> dict:
+    """One method on one case in a fresh physics world from the case's setup; graded and scored."""
+    import copy
+    import time
+
+    from meia import baselines
+    from meia.eval.scoring import grade
+    from meia.sim.world import CafeWorld
+
+    entry = baselines.get(method)
+    seed = int(config.get("seed", 0))
+    memory = copy.deepcopy(explored_memory(seed)) if entry.uses_memory else None
+    own_model = model is None
+    model = _model(config) if own_model else model
+    t0 = time.perf_counter()
+    try:
+        with CafeWorld(seed) as world:
+            world.set_up(case.get("setup") or {})
+            table = (case.get("context") or {}).get("guest_table")
+            if table is not None:
+                world.check_table(table)
+            ctx = {"model": model, "seed": seed, "nomem_viewpoints": int(config.get("nomem_viewpoints", 6)),
+                   "samples": int(config.get("samples", 1))}
+            out = entry.function()(world.robot_io(), memory, case["instruction"], table, ctx)
+            graded = grade(world, case["goals"])
+    finally:
+        if own_model:
+            model.close()
+    met = [g["met"] for g in graded]
+    steps = out["steps"]
+    score = score_run(case, steps, [s["ok"] for s in steps], met, l_p=max(int(out["plan_length"]), len(steps)))
+    return {"method": method, "id": case["id"], "kind": case["kind"], "cases": config.get("cases"),
+            "model": model.name if entry.needs_chat_model or method.startswith("meia") else None,
+            "success": all(met), "goals_met": sum(met), "goals_total": len(met), "goals_checked": graded,
+            "ssl": round(score["ssl"], 4), "l_g": score["l_g"], "l_p": score["l_p"], "l_c": score["l_c"],
+            "redundant": score["redundant"], "errors": case_errors(out["validator_errors"], score, met),
+            "validator_errors": out["validator_errors"][:8], "tokens": out.get("tokens"),
+            "steps": steps, "plan": out["plan"], "error": out.get("error"), "extra": out.get("extra") or {},
+            "seconds": round(time.perf_counter() - t0, 2)}
+
+
+def planning_episode(episode: dict, config: dict) -> dict:
+    return run_method(episode["method"], episode["case"], config)
+
+
+def planning_summary(records: Sequence[Mapping]) -> dict:
+    done = [r["result"] for r in records if r.get("result")]
+    cases = done[0]["cases"] if done else None
+    model = next((r["model"] for r in done if r.get("model")), None)
+    methods = list(dict.fromkeys(str(r["id"]).partition("/")[0] for r in records))
+    return summarise(records, cases, model, methods)

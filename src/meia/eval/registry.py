@@ -298,3 +298,17 @@ register(
               "max_steps": 40},
     sizing=("scenes",),
 )
+
+register(
+    id="planning-v1",
+    description="instruction planning (paper section 4.2): the methods of meia.baselines on planning-v1 (20 short, 20 "
+                "long) or a --cases file, each in physics from the case's setup; ESR(a), ESR(b), SSL per method and "
+                "kind, the error taxonomy, tokens per case",
+    build_fn="meia.eval.planning:planning_episodes",
+    episode_fn="meia.eval.planning:planning_episode",
+    summarise_fn="meia.eval.planning:planning_summary",
+    table_fn="meia.eval.planning:table",
+    defaults={"cases": "planning-v1", "methods": "meia,meia-no-mem,language-planner-retrieval", "model": "builtin",
+              "base_url": None, "seed": 0, "n": None, "nomem_viewpoints": 6, "samples": 1},
+    sizing=("n", "methods"),
+)
