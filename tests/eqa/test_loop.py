@@ -49,6 +49,15 @@ def test_parse_and_normalise():
     q = parse_question("Is there anything in the cafe that I can use to start a small flame?")
     assert (q.kind, q.use) == ("affordance", "start a small flame")
     assert parse_question("Is there any hand sanitizer in the cafe?").objects == ["hand_sanitizer"]
+    # other wording than the templates'
+    for text, kind, objects in [
+            ("Tell me what else is on the table with the remote control.", "same_table_item", ["remote_control"]),
+            ("Do the bread knife and the wine glass share a table?", "same_table", ["bread_knife", "wine_glass"]),
+            ("Is the thermos nearer to the wine glass or to the calendar?", "closer", ["thermos", "wine_glass", "calendar"]),
+            ("Does the cafe have a sponge?", "exists", ["sponge"]),
+            ("Can you find a hand sanitizer anywhere in the cafe?", "exists", ["hand_sanitizer"])]:
+        q = parse_question(text)
+        assert (q.kind, q.objects) == (kind, objects), text
     assert eval_eqa.normalise("Yes, it is.") == "yes" and eval_eqa.normalise("No") == "no"
     assert eval_eqa.normalise("A bread knife.") == "bread_knife" == eval_eqa.normalise("bread_knife")
     assert eval_eqa.normalise("two alarm clocks") == "alarm_clock"

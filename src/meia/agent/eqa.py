@@ -145,7 +145,8 @@ def parse_question(text: str) -> Question:
         raise BadInput("the question is empty")
     low = " ".join(text.lower().split())
     cats = find_categories(low)
-    same = re.search(r"\bsame table\b|\bshares? (?:a|the|one) table\b|\bon one table\b|\btogether on\b", low)
+    same = re.search(r"\bsame table\b|\bshares? (?:a|the|one) table\b|\bon one table\b|\btogether on\b"
+                     r"|\b(?:on|at) the table with\b", low)
     if same and re.search(r"\b(what|which)\b", low) and len(cats) >= 1:
         return Question(text, "same_table_item", cats[:1])
     if same and len(cats) >= 2:
@@ -155,7 +156,7 @@ def parse_question(text: str) -> Question:
     m = _USE.search(low)
     if m and re.search(r"\b(anything|something|any ?thing)\b", low):
         return Question(text, "affordance", [], " ".join(m.group(1).split()))
-    if re.search(r"\b(is there|are there|any|exist|exists)\b", low) and len(cats) >= 1:
+    if re.search(r"\b(is there|are there|any|anywhere|exist|exists|have|has|find|see)\b", low) and len(cats) >= 1:
         return Question(text, "exists", cats[:1])
     raise BadInput(f"cannot understand the question {one_line(text, 120)!r}: the built-in reasoner answers the five "
                    "eqa templates (same table item, same table, closer, exists, affordance)")
