@@ -200,3 +200,14 @@ def test_bad_input_exits_2_with_one_line(argv, expect, capsys, tmp_path):
     code = main(argv + (["--results", str(tmp_path / "r.jsonl")] if argv[0] == "bench" else []))
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and expect in err, err
+
+
+def test_meia_ask_json(capsys):
+    from meia.cli import main
+
+    code = main(["ask", "What is the item on the same table as the alarm clock?", "--scene", "scene_000", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert out["answer"] == "sponge" and out["model"] == "builtin"
+    assert out["ec"] >= 1 and out["upc"] == 0 and out["pl_cm"] > 50
+    assert len(out["positions"]) == out["ec"] - out["upc"] + 1 and out["decisions"][-1]["kind"] == "answer"
