@@ -145,7 +145,7 @@ class Navigator:
                          avoid=None):
         """`standing_pose` for a footprint ``(cx, cy, half_x, half_y)`` given directly (e.g. just seen).
 
-        `avoid`: ``(x, y, radius)``, a place not to stand (e.g. to look from another side).
+        `avoid`: ``(x, y, radius)`` or a list of them, places not to stand (e.g. to look from another side).
         """
         from skimage.graph import MCP_Geometric
 
@@ -160,8 +160,9 @@ class Navigator:
         dy = np.maximum(np.abs(ys - cy) - hy, 0.0)
         dist = np.hypot(dx, dy)
         cand = (~blocked) & (dist >= BASE_RADIUS - 0.02) & (dist <= BASE_RADIUS + reach)
-        if avoid is not None:
-            cand &= np.hypot(xs - avoid[0], ys - avoid[1]) > avoid[2]
+        if avoid is not None:  # one (x, y, radius) or a list of them
+            for ax, ay, ar in ([avoid] if np.isscalar(avoid[0]) else avoid):
+                cand &= np.hypot(xs - ax, ys - ay) > ar
         if not cand.any():
             return f"no free spot within reach of {name}"
         rx, ry, _ = self.robot.pose

@@ -32,6 +32,8 @@ PRODUCERS = {
     "grab_milk": ("milk_station", "milk"),
 }
 TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
+PLACE_STANCES = 3
+"""place tries up to this many sides of a table before giving up on finding a free spot within reach."""
 CHAIR_YAWS = (0.0, 0.7, -0.7, 1.4, -1.4)
 CHAIR_NEAR_M = 1.0
 """A remembered chair within this distance of a table's footprint (and nearest that table) is one of its chairs."""
@@ -271,17 +273,25 @@ class SkillRunner:
         grip = self.robot.grip
         if grip is None or self.held_item not in PRODUCERS_ITEMS:
             return SkillResult("place", False, "not holding an item to serve")
-        pts, obs = locate(self.robot, self.memory, target)
-        if pts is None:
-            return SkillResult("place", False, f"cannot see {target}")
-        top = float(np.percentile(pts[:, 2], 95))
         e = self.memory.language.find(target)
-        clutter = _things_on(obs, e, top)  # cups, plates, served items: do not set the item on them
-        res, target_pt = None, None
-        for p in self._free_spots(e, clutter)[:40]:
-            target_pt = np.array([p[0], p[1], top + self.hangs_below + 0.03])
-            res = self.robot.reach(target_pt, arm=grip.arm)
-            if res.ok:
+        res, tried = None, []
+        for stance in range(PLACE_STANCES):
+            if stance:  # nothing free within reach from here: stand at another side of the table
+                tried.append((*self.robot.pose[:2], 0.7))
+                self._rest()
+                if not self.nav.move_to(target, avoid=list(tried)).ok:
+                    break
+            pts, obs = locate(self.robot, self.memory, target)
+            if pts is None:
+                res = res or SkillResult("place", False, f"cannot see {target}")
+                continue
+            top = float(np.percentile(pts[:, 2], 95))
+            clutter = _things_on(obs, e, top)  # cups, plates, served items: do not set the item on them
+            for p in self._free_spots(e, clutter)[:40]:
+                res = self.robot.reach(np.array([p[0], p[1], top + self.hangs_below + 0.03]), arm=grip.arm)
+                if res.ok:
+                    break
+            if res is not None and res.ok:
                 break
         if res is None:
             return SkillResult("place", False, f"no free spot on {target}")
