@@ -286,7 +286,7 @@ class SkillRunner:
                 res = res or SkillResult("place", False, f"cannot see {target}")
                 continue
             top = float(np.percentile(pts[:, 2], 95))
-            clutter = _things_on(obs, e, top)  # cups, plates, served items: do not set the item on them
+            clutter = self._clutter_on(e, top, obs)  # cups, plates, served items: do not set the item on them
             for p in self._free_spots(e, clutter)[:40]:
                 res = self.robot.reach(np.array([p[0], p[1], top + self.hangs_below + 0.03]), arm=grip.arm)
                 if res.ok:
@@ -305,14 +305,35 @@ class SkillRunner:
             return SkillResult("place", False, f"after letting go, {name} is not seen on {target}")
         return SkillResult("place", True, "", {"item": name, "at": where})
 
+    def _clutter_on(self, e, top: float, obs) -> np.ndarray:
+        """Floor-plane points of what stands on the table of entry `e`: seen from here with the head
+        looking down in several directions, and where MEM remembers things standing on it (what was
+        served there before may be out of view now)."""
+        parts = [_things_on(obs, e, top)]
+        for pitch in HEAD_PITCHES[1::2][:2]:
+            for yaw in (0.0, 0.5, -0.5):
+                parts.append(_things_on(head_look(self.robot, self.memory, pitch, yaw), e, top))
+        hx, hy = e.size[0] / 2, e.size[1] / 2
+        for m in self.memory.language.entries():
+            if m.name == e.name or m.name == self.holding:
+                continue
+            x, y, z = (float(v) for v in m.position[:3])
+            if abs(x - e.position[0]) <= hx and abs(y - e.position[1]) <= hy and top - 0.02 <= z <= top + 0.4:
+                parts.append(np.array([[x, y]]))
+        pts = np.concatenate(parts)
+        return np.unique(np.round(pts / 0.01), axis=0) * 0.01 if len(pts) else pts  # one point per square cm
+
     def _seen_on_table(self, name: str, e, top: float):
         """Where `name` is seen resting on the table of entry `e` (its top at `top`), or None."""
         pts, _ = locate(self.robot, self.memory, name)
         if pts is None:
             return None
         c = (pts.min(axis=0) + pts.max(axis=0)) / 2
+        # resting on the top: its lowest seen point near the top, or (seen only from above) its highest
+        # point no higher than a served item stands (an item on another item stands higher)
+        low, high = float(pts[:, 2].min()), float(pts[:, 2].max())
         on = (abs(c[0] - e.position[0]) <= e.size[0] / 2 + 0.02 and abs(c[1] - e.position[1]) <= e.size[1] / 2 + 0.02
-              and top - 0.04 <= pts[:, 2].min() <= top + 0.08)
+              and (top - 0.04 <= low <= top + 0.08 or top + 0.03 <= high <= top + 0.16))
         return c.tolist() if on else None
 
     def _clean(self, skill: str, target: str, tool: str, prefixes: tuple, spacing: float) -> SkillResult:
@@ -397,22 +418,33 @@ class SkillRunner:
                     made += 1
         return made
 
-    def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.13, clearance: float = 0.12) -> list:
-        """Points of the remembered table top, nearest the robot first, clear of what stands on it
-        (on a crowded table: the clearest points first)."""
-        hx, hy = max(e.size[0] / 2 - inset, 0.0), max(e.size[1] / 2 - inset, 0.0)
+    def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.13, edge: float = 0.07,
+                    clearance: float = 0.12) -> list:
+        """Points of the remembered table top where an item can go, best first.
+
+        Points clear of what stands on it (`clearance`) and `inset` in from the edge, nearest the
+        robot first; then clear points nearer the edge (down to `edge`); on a crowded table, the
+        least crowded points (largest distance to anything seen on the top).
+        """
+        hx, hy = max(e.size[0] / 2 - edge, 0.0), max(e.size[1] / 2 - edge, 0.0)
         xs = np.linspace(e.position[0] - hx, e.position[0] + hx, max(2, int(2 * hx / 0.04) + 1))
         ys = np.linspace(e.position[1] - hy, e.position[1] + hy, max(2, int(2 * hy / 0.04) + 1))
         grid = np.array([(x, y) for x in xs for y in ys])
         rx, ry, _ = self.robot.pose
         near = np.hypot(grid[:, 0] - rx, grid[:, 1] - ry)
-        if not len(clutter):
-            return list(grid[np.argsort(near)])
-        d = np.min(np.hypot(grid[:, None, 0] - clutter[None, :, 0], grid[:, None, 1] - clutter[None, :, 1]), axis=1)
+        inner = ((np.abs(grid[:, 0] - e.position[0]) <= e.size[0] / 2 - inset)
+                 & (np.abs(grid[:, 1] - e.position[1]) <= e.size[1] / 2 - inset))
+        if len(clutter):
+            d = np.min(np.hypot(grid[:, None, 0] - clutter[None, :, 0], grid[:, None, 1] - clutter[None, :, 1]), axis=1)
+        else:
+            d = np.full(len(grid), np.inf)
         clear = d >= clearance
-        if clear.any():
-            return list(grid[clear][np.argsort(near[clear])])
-        return list(grid[np.argsort(-d + 0.25 * near)])  # a crowded table: the least crowded spots within reach
+        out = []
+        for keep in (clear & inner, clear & ~inner):
+            out += list(grid[keep][np.argsort(near[keep])])
+        rest = ~clear
+        out += list(grid[rest][np.argsort(-d[rest] + 0.25 * near[rest])])  # crowded: the least crowded spots
+        return out
 
     def _mess_near(self, entry, prefixes) -> dict:
         seen = visible_names(self.robot, self.memory, prefixes)
