@@ -548,9 +548,11 @@ class SkillRunner:
         if len(names) < 2:
             return SkillResult(skill, False, f"no chairs remembered round {target}")
         center = (float(table.position[0]), float(table.position[1]))
-        poses = {}
+        poses, here, views = {}, self.robot.pose, self._sweep()
         for chair in names:
-            seen = self._see_chair(chair, center)
+            if math.dist(self.robot.pose[:2], here[:2]) > 0.05 or abs(self.robot.pose[2] - here[2]) > 0.05:
+                views, here = self._sweep(), self.robot.pose  # a look from elsewhere moved the robot
+            seen = self._see_chair(chair, center, views)
             if seen is None:
                 return SkillResult(skill, False, f"cannot see {chair} of {target} well enough to tell where it stands")
             poses[chair] = seen
@@ -597,33 +599,34 @@ class SkillRunner:
         self.robot.turn_to(yaw)
         return None
 
-    def _chair_points(self, chair: str):
-        """The chair's points in every head pose from where the robot stands, merged (the chair stands still)."""
+    def _sweep(self) -> list:
+        """Head images in every chair-finding head pose from where the robot stands (each also feeds MEM)."""
+        return [head_look(self.robot, self.memory, pitch, yaw) for yaw in CHAIR_YAWS for pitch in HEAD_PITCHES[:2]]
+
+    def _chair_points(self, chair: str, views=None):
+        """The chair's points in every image of a sweep from where the robot stands, merged (the chair stands still)."""
+        views = self._sweep() if views is None else views
         entry = self.memory.language.find(chair)
-        found = []
-        for yaw in CHAIR_YAWS:
-            for pitch in HEAD_PITCHES[:2]:
-                obs = head_look(self.robot, self.memory, pitch, yaw)
-                if entry is None:
-                    entry = self.memory.language.find(chair)
-                pts = None if entry is None else object_points(obs, entry.id)
-                if pts is not None:
-                    found.append(pts)
+        found = [] if entry is None else [p for p in (object_points(o, entry.id) for o in views) if p is not None]
         return np.concatenate(found) if found else None
 
-    def _see_chair(self, chair: str, center):
+    def _see_chair(self, chair: str, center, views=None):
         """The chair's (x, y, yaw) from a view that shows its back whole, or None.
 
-        First from where the robot stands (turning round if it is not in front); when the
-        back is hidden or cut off, from viewpoints on the side of the chair away from the
-        table, facing it.
+        First from where the robot stands (in `views`, a sweep made here, when given; else
+        turning round if it is not in front); when the back is hidden or cut off, from
+        viewpoints on the side of the chair away from the table, facing it.
         """
-        pts = self._find_turning(chair)
-        if pts is None:
-            return None
-        merged = self._chair_points(chair)
+        merged = None if views is None else self._chair_points(chair, views)
         if view_shows_chair(merged):
             return chair_pose(merged, self.robot.pose[:2], center)
+        pts = merged if merged is not None else self._find_turning(chair)
+        if pts is None:
+            return None
+        if merged is None:
+            merged = self._chair_points(chair)
+            if view_shows_chair(merged):
+                return chair_pose(merged, self.robot.pose[:2], center)
         rough = (merged if merged is not None else pts)[:, :2].mean(axis=0)
         away = rough - np.asarray(center, dtype=float)
         base = math.atan2(away[1], away[0])
