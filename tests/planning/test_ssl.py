@@ -81,3 +81,21 @@ def test_summary_rates_per_kind():
     assert m["short"] == {"esr_a": 1.0, "esr_b": 1.0, "ssl": 1.0, "n": 1}
     assert m["long"] == {"esr_a": 0.0, "esr_b": 0.25, "ssl": 0.2, "n": 1}
     assert m["all"]["esr_b"] == 0.5 and m["errors"]["goal_not_met"] == 1
+
+
+def test_recorded_steps_with_ok_and_reason_keys_are_scored_alike():
+    # the results file keeps each step as {"skill", "args", "ok", "reason"}; redundancy must see through that
+    padded = [mv("bar"), *COFFEE, mv("door"), *LIGHTS]
+    recorded = [{**s, "ok": True, "reason": None} for s in padded]
+    s = score_run(CASE, recorded, [True] * 8, [True, True])
+    assert s["redundant"] == [0, 5] and s["ssl"] == pytest.approx(6 / 8)
+
+
+def test_rescore_recomputes_from_the_recorded_outcome():
+    from meia.eval.planning import rescore
+
+    padded = [mv("bar"), *COFFEE, mv("door"), *LIGHTS]
+    result = {"steps": [{**s, "ok": True, "reason": None} for s in padded], "l_p": 8, "l_g": 6, "ssl": 1.0,
+              "goals_checked": [{**g, "met": True} for g in CASE["goals"]], "validator_errors": [], "errors": []}
+    out = rescore(result, CASE)
+    assert out["ssl"] == 0.75 and out["l_c"] == 6 and out["errors"] == ["redundant_step"]

@@ -71,7 +71,8 @@ def redundant_steps(case: Mapping, steps: Sequence[Mapping], ok: Sequence[bool])
     if len(ok) != len(steps):
         raise BadInput(f"ok flags ({len(ok)}) and steps ({len(steps)}) differ in length")
     domain, state, goals = _domain_state_goals(case)
-    parsed = parse_plan(domain, [dict(s) for s in steps], domain.known)
+    plain = [{"skill": s.get("skill"), "args": dict(s.get("args") or {})} for s in steps]  # recorded steps carry ok/reason
+    parsed = parse_plan(domain, plain, domain.known)
     parsed = [p if flag else StepError("execution_failure", "failed in physics") for p, flag in zip(parsed, ok)]
     return removable_steps(state, parsed, goals)
 
@@ -341,7 +342,33 @@ def planning_episode(episode: dict, config: dict) -> dict:
     return run_method(episode["method"], episode["case"], config)
 
 
+def rescore(result: dict, case: Mapping) -> dict:
+    """`result` with SSL, l_c, the redundant steps and the error kinds computed again from its recorded physical
+    outcome (steps, their ok flags, the graded goals, l_p): the summary always applies the current metric."""
+    steps = result.get("steps") or []
+    met = [g["met"] for g in result.get("goals_checked") or []]
+    if not met:
+        return result
+    score = score_run(case, steps, [bool(s.get("ok")) for s in steps], met, l_p=result.get("l_p"),
+                      l_g=result.get("l_g"))
+    return {**result, "ssl": round(score["ssl"], 4), "l_c": score["l_c"], "redundant": score["redundant"],
+            "errors": case_errors(result.get("validator_errors") or [], score, met)}
+
+
 def planning_summary(records: Sequence[Mapping]) -> dict:
+    records = [dict(r) for r in records]
+    by_set: dict = {}
+    for r in records:
+        res = r.get("result")
+        if res and res.get("cases"):
+            if res["cases"] not in by_set:
+                try:
+                    by_set[res["cases"]] = {c["id"]: c for c in load_cases(res["cases"])}
+                except BadInput:
+                    by_set[res["cases"]] = {}
+            case = by_set[res["cases"]].get(res["id"])
+            if case is not None:
+                r["result"] = rescore(res, case)
     done = [r["result"] for r in records if r.get("result")]
     cases = done[0]["cases"] if done else None
     model = next((r["model"] for r in done if r.get("model")), None)
