@@ -186,7 +186,8 @@ def plot(summary: Mapping, path, with_paper: bool = True) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = [(m, {k: (100 * e[k]["esr_a"], 100 * e[k]["esr_b"], 100 * e[k]["ssl"]) for k in KINDS}, False)
+    rows = [(f"{m} (n={e['short']['n']}+{e['long']['n']})",
+             {k: (100 * e[k]["esr_a"], 100 * e[k]["esr_b"], 100 * e[k]["ssl"]) for k in KINDS}, False)
             for m, e in summary["methods"].items()]
     if with_paper:
         rows += [(f"{m} (paper)", v, True) for m, v in PAPER.items()]
