@@ -54,6 +54,7 @@ class Navigator:
         self.max_replans = max_replans
         self._been = np.zeros(memory.image.shape, dtype=bool)
         self._bumped = np.zeros(memory.image.shape, dtype=bool)
+        self._bumped_at = np.full(memory.image.shape, -1, dtype=np.int64)  # the memory's view count at the bump
         self.bumps: list[tuple[float, float]] = []
         self.mark_been(*robot.pose[:2])
 
@@ -84,7 +85,11 @@ class Navigator:
         if not uf:
             grown |= (occ == UNKNOWN) & ~self._been
         if self.bumps:
-            grown |= self._bumped
+            bumped = self._bumped
+            freed = getattr(self.memory.image, "freed_at", None)
+            if freed is not None and freed.shape == bumped.shape:  # seen empty since the bump: it moved away
+                bumped = bumped & ~(freed > self._bumped_at)
+            grown |= bumped
         return grown
 
     def free_where_standing(self, blocked: np.ndarray, radius: float = 0.15) -> np.ndarray:
@@ -108,7 +113,7 @@ class Navigator:
         """The bumper touched something at ``contact.point``: the map was wrong there.
 
         Only the touched spot is marked (a disc of `CONTACT_BLOCK_RADIUS`); the cells stay
-        blocked for planning.
+        blocked for planning until a later view sees them empty (what was touched, a chair, has moved).
         """
         frame = self.frame()
         x, y = contact.point
@@ -120,7 +125,9 @@ class Navigator:
         cs = slice(max(c0 - k, 0), min(c0 + k + 1, frame.shape[1]))
         if rs.start >= rs.stop or cs.start >= cs.stop:
             return
-        self._bumped[rs, cs] |= disc[rs.start - (r0 - k):rs.stop - (r0 - k), cs.start - (c0 - k):cs.stop - (c0 - k)]
+        hit = disc[rs.start - (r0 - k):rs.stop - (r0 - k), cs.start - (c0 - k):cs.stop - (c0 - k)]
+        self._bumped[rs, cs] |= hit
+        self._bumped_at[rs, cs] = np.where(hit, int(getattr(self.memory.image, "frames", 0)), self._bumped_at[rs, cs])
         self.bumps.append((float(x), float(y)))
 
     def reset_bumper(self) -> None:
