@@ -91,15 +91,13 @@ def episodes(dataset=None, scenes=6, mode="single,multi", ablations=False, model
     qs = {sid: [q["id"] for q in data["questions"] if q["scene"] == sid] for sid in chosen}
     modes = _modes(mode)
     out = []
-    if "single" in modes or ablations:
-        out += [{"id": f"single/{q}", "mode": "single", "ablation": "full", "scene": s, "questions": [q]}
-                for s in chosen for q in qs[s]]
+    rows = ("full", *ABLATION_ROWS) if ablations else ("full",)
+    if "single" in modes or ablations:  # a question's ablation rows beside it: a partial run stays comparable
+        out += [{"id": f"single/{q}" if a == "full" else f"{a}/{q}", "mode": "single", "ablation": a, "scene": s,
+                 "questions": [q]} for s in chosen for q in qs[s] for a in rows]
     if "multi" in modes:
         out += [{"id": f"multi/{s}", "mode": "multi", "ablation": "full", "scene": s, "questions": qs[s]}
                 for s in chosen if qs[s]]
-    if ablations:
-        out += [{"id": f"{a}/{q}", "mode": "single", "ablation": a, "scene": s, "questions": [q]}
-                for a in ABLATION_ROWS for s in chosen for q in qs[s]]
     return out
 
 
