@@ -221,6 +221,8 @@ def table(s: dict) -> str:
     for mode, m in s["results"].items():
         lines += ["", f"{mode}-round by type:", "| type | ACC | EC | UPC | PL (cm) | n |", "|---|---|---|---|---|---|"]
         for t, v in m["by_type"].items():
+            if not v["n"]:
+                continue
             lines.append(f"| {t} | {100 * v['acc']:.1f}% | {v['ec']:.2f} | {v['upc']:.2f} | {v['pl_cm']:.1f} | {v['n']} |")
     if s.get("ablations"):
         names = {"full": "MEIA", "no_mem": "MEIA w/o MEM", "no_elm": "MEIA w/o ELM", "no_eim": "MEIA w/o EIM"}
@@ -228,7 +230,7 @@ def table(s: dict) -> str:
         for a in ("no_mem", "no_elm", "no_eim", "full"):
             if a in s["ablations"]:
                 v = s["ablations"][a]
-                cells = " | ".join(f"{100 * v['by_type'][t]['acc']:.1f}%" for t in TYPES)
+                cells = " | ".join(f"{100 * v['by_type'][t]['acc']:.1f}%" if v["by_type"][t]["n"] else "-" for t in TYPES)
                 lines.append(f"| {names[a]} | {cells} | {100 * v['acc']:.1f}% | {v['ec']:.2f} | {v['pl_cm']:.1f} |")
     if s.get("errors"):
         lines += ["", f"{len(s['errors'])} episode(s) failed: " + "; ".join(f"{e['id']}: {e['error']}" for e in s["errors"][:5])]
