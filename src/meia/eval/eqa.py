@@ -200,7 +200,10 @@ def summary(records) -> dict:
     ab = {a: [q for r in done if r["ablation"] == a for q in r["questions"]] for a in ABLATION_ROWS}
     if any(ab.values()):
         single = [q for r in done if r["mode"] == "single" and r["ablation"] == "full" for q in r["questions"]]
+        present = [rows for rows in (single, *ab.values()) if rows]
+        common = set.intersection(*({q["qid"] for q in rows} for rows in present))  # like with like (a partial run)
         for a, rows in (("full", single), *ab.items()):
+            rows = [q for q in rows if q["qid"] in common]
             if rows:
                 m = _with_types(rows)
                 out["ablations"][a] = {"acc": m["acc"], "ec": m["ec"], "upc": m["upc"], "pl_cm": m["pl_cm"],
