@@ -249,7 +249,7 @@ class EqaAgent:
     def reset(self, clear_memory: bool = True) -> None:
         """Forget everything (single-round: before each question)."""
         if clear_memory:
-            self.memory.clear()
+            self._clear_memory()
         self.notes: dict[str, dict] = {}
         self.close_looked: Counter = Counter()
         self.stood_at: dict[str, list] = {}
@@ -264,9 +264,17 @@ class EqaAgent:
             self.blind = Navigator(self.robot, MultimodalMemory(), unknown_is_free=True, max_replans=3)
         self.last_view = None
 
+    def _clear_memory(self) -> None:
+        self._cleared_ms = getattr(self, "_cleared_ms", 0.0) + float(sum(self.memory.update_ms))
+        self.memory.clear()
+
+    def update_seconds(self) -> float:
+        """Seconds spent in memory updates since this agent was made (across memory clears)."""
+        return (getattr(self, "_cleared_ms", 0.0) + float(sum(self.memory.update_ms))) / 1000.0
+
     def _forget_for_look(self) -> None:
         if self.ablation == "no_mem":
-            self.memory.clear()
+            self._clear_memory()
             self.explorer._tried[:] = False
         if self.ablation in ("no_mem", "no_elm"):
             self.memory.language.clear()

@@ -140,10 +140,10 @@ def run_questions(world, questions: list[dict], mode: str = "single", ablation: 
             _to_door(world)
             agent.reset()
         t0 = time.perf_counter()
-        n_updates = len(memory.update_ms)
+        before = agent.update_seconds()
         res = agent.ask(q["question"])
         secs = time.perf_counter() - t0
-        upd = sum(memory.update_ms[n_updates:]) / 1000.0 if len(memory.update_ms) >= n_updates else 0.0
+        upd = agent.update_seconds() - before
         rows.append({"qid": q["id"], "type": q["type"], "template": q["template"], "question": q["question"],
                      "gold": q["answer"], "answer": res["answer"], "correct": correct(res["answer"], q["answer"]),
                      "ec": res["ec"], "upc": res["upc"], "pl_cm": res["pl_cm"], "forced": res["forced"],
