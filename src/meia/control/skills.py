@@ -33,7 +33,13 @@ PRODUCERS = {
 }
 TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
 PLACE_STANCES = 3
-"""place tries up to this many sides of a table before giving up on finding a free spot within reach."""
+"""place tries up to this many stances at a table (here, closer in, another side) before giving up."""
+ARM_REACH_XY_M = 0.85
+"""Table-top points farther than this from the base's centre are tried last by place (the arm rarely gets there)."""
+MIN_GAP_M = 0.065
+"""A spot this close to something on the table is a last resort (a cup is 8.5 cm across)."""
+PLACE_REACH_M = 0.3
+"""A stance taken for place stands at most this far beyond the robot's radius from the table's edge."""
 CHAIR_YAWS = (0.0, 0.7, -0.7, 1.4, -1.4)
 CHAIR_NEAR_M = 1.0
 """A remembered chair within this distance of a table's footprint (and nearest that table) is one of its chairs."""
@@ -276,10 +282,10 @@ class SkillRunner:
         e = self.memory.language.find(target)
         res, tried = None, []
         for stance in range(PLACE_STANCES):
-            if stance:  # nothing free within reach from here: stand at another side of the table
+            if stance:  # nothing free within reach from here: step in closer, then try another side
                 tried.append((*self.robot.pose[:2], 0.7))
                 self._rest()
-                if not self.nav.move_to(target, avoid=list(tried)).ok:
+                if not self.nav.move_to(target, reach=PLACE_REACH_M, avoid=list(tried) if stance > 1 else None).ok:
                     break
             pts, obs = locate(self.robot, self.memory, target)
             if pts is None:
@@ -440,10 +446,14 @@ class SkillRunner:
             d = np.full(len(grid), np.inf)
         clear = d >= clearance
         out = []
-        for keep in (clear & inner, clear & ~inner):
-            out += list(grid[keep][np.argsort(near[keep])])
-        rest = ~clear
-        out += list(grid[rest][np.argsort(-d[rest] + 0.25 * near[rest])])  # crowded: the least crowded spots
+        roomy = ~clear & (d >= MIN_GAP_M)
+        for reach in (near <= ARM_REACH_XY_M, near > ARM_REACH_XY_M):  # what the arm can reach from here first
+            for keep in (clear & inner & reach, clear & ~inner & reach):
+                out += list(grid[keep][np.argsort(near[keep])])
+            rest = roomy & reach
+            out += list(grid[rest][np.argsort(-d[rest] + 0.25 * near[rest])])  # crowded: the least crowded spots
+        rest = ~clear & ~roomy
+        out += list(grid[rest][np.argsort(-d[rest] + 0.25 * near[rest])])
         return out
 
     def _mess_near(self, entry, prefixes) -> dict:
