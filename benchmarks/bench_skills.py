@@ -79,8 +79,10 @@ def cases(tables, skills):
         out.append(("control_curtains", state, {"curtains": setup},
                     [("move_to", {"target": "curtains"}), ("control_curtains", {"state": state})],
                     lambda w, k, s=state: grade(w, [{"predicate": "curtains", "state": s}])[0]["met"], 1))
-    for action in ("cooler", "warmer", "power"):
-        out.append(("control_ac", action, {},
+    for action, setup in (("cooler", {}), ("warmer", {}), ("off", {"ac": {"power": "on", "temperature": 24}}),
+                          ("on", {"ac": {"power": "off", "temperature": 24}}),
+                          ("warmer", {"ac": {"power": "off", "temperature": 22}})):
+        out.append(("control_ac", action + (" (from off)" if setup.get("ac", {}).get("power") == "off" else ""), setup,
                     [("move_to", {"target": "ac_panel"}), ("control_ac", {"action": action})],
                     lambda w, k, a=action: grade(w, [{"predicate": "ac", "change": a}])[0]["met"], 1))
     out.append(("say", "display", {}, [("say", {"text": "Your coffee is ready."})],

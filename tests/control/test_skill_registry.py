@@ -54,6 +54,12 @@ def test_the_toy_skill_runs_on_the_robot(wave, world):
     from meia.perception.memory import MultimodalMemory
 
     runner = SkillRunner(world.robot_io(), MultimodalMemory())
+    before = world.robot.joint_positions()["left_shoulder_pitch"]
+    # the runner checks a call against the skill's spec before anything moves
+    for bad in ({"side": "both"}, {}, {"side": "left", "speed": 2}):
+        res = runner.run("wave", bad)
+        assert not res.ok and res.reason.startswith("bad argument"), (bad, res)
+    assert world.robot.joint_positions()["left_shoulder_pitch"] == before
     res = runner.run("wave", {"side": "right"})
     assert res.ok and world.robot.joint_positions()["right_shoulder_pitch"] == pytest.approx(-1.2, abs=1e-6)
     assert not runner.run("no_such_skill", {}).ok

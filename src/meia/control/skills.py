@@ -199,10 +199,13 @@ class SkillRunner:
         from meia.control.registry import entry  # noqa: PLC0415
 
         try:
-            run = entry(skill).run
+            found = entry(skill)
         except Exception:  # noqa: BLE001 - an unknown skill is a failed step with its reason
             return SkillResult(skill, False, f"unknown skill {skill!r}")
-        return run(self, **args)
+        bad = _bad_arguments(found.spec, args)
+        if bad:  # nothing moves on a call the skill's spec does not allow
+            return SkillResult(skill, False, f"bad argument: {bad}")
+        return found.run(self, **args)
 
     # ------------------------------------------------------------------ skills
     def _skill_move_to(self, target: str) -> SkillResult:
@@ -781,6 +784,22 @@ def _ac_dict(r):
 
 def _ac_text(r) -> str:
     return "off" if r.power == "off" else f"on at {r.temperature}"
+
+
+def _bad_arguments(spec, args) -> str:
+    """Why `args` do not fit the skill's spec (missing, unexpected, or a choice not offered), or ''."""
+    names = [p.name for p in spec.params]
+    if not isinstance(args, dict):
+        return f"arguments must be a mapping, got {type(args).__name__}"
+    extra = sorted(set(args) - set(names))
+    if extra:
+        return f"{spec.name} takes no argument {', '.join(map(repr, extra))}"
+    for p in spec.params:
+        if p.name not in args:
+            return f"{spec.name} needs {p.name!r}"
+        if p.kind == "choice" and args[p.name] not in p.choices:
+            return f"{p.name} must be one of {'/'.join(p.choices)}, got {args[p.name]!r}"
+    return ""
 
 
 def _ac_change_seen(action: str, before, after, pressed=()) -> bool:
