@@ -5,8 +5,8 @@ graded against its written goals in the simulator, and the domain's prediction i
 against the world and against the robot's perception after every step. The sets run as the
 registered benchmark ``oracle-physics-v1`` on two worker processes (`meia.eval.runner`).
 
-Known shortfall: ``straighten_chair`` (chairs carried by hand) fails in a share of the chair sets; the
-test demands that such failures are the skill's own report, never a false success."""
+Chairs are carried by the hand and base (suction on the back) and checked by eye; cleaning goes by
+tool coverage. Measured: 50/50 (README)."""
 
 import pytest
 
@@ -27,15 +27,9 @@ def test_fifty_oracle_plans_meet_every_goal_in_physics(explored, tmp_path):
     for r in results:  # honest: whatever the robot believes done is done in the world, and its model never drifts
         assert not (r["believed_success"] and r["unmet"]), r
         assert r["disagreements"] == [] and r["perceived_disagreements"] == [], r
-    chairs = [r for r in results if "chairs_straight" in r["predicates"]]
-    others = [r for r in results if "chairs_straight" not in r["predicates"]]
-    # every set without misplaced chairs is carried out completely
-    assert [r for r in others if not r["success"]] == []
-    # chairs are moved by the hand and base, and checked by eye: a failure is reported by the skill itself,
-    # never claimed as done; at least half of those sets succeed (measured: see the README)
-    for r in chairs:
-        assert r["success"] or any(s["skill"] == "straighten_chair" for s in r["failed_steps"]), r
-    assert sum(r["success"] for r in chairs) >= len(chairs) / 2, [r["failed_steps"] for r in chairs if not r["success"]]
+    # every set is carried out completely, misplaced chairs included
+    assert [(r["predicates"], r["failed_steps"]) for r in results if not r["success"]] == []
+    assert sum("chairs_straight" in r["predicates"] for r in results) >= 5  # the chair skill is really exercised
     assert set(summary["predicates_used"]) == {"served", "lights", "curtains", "ac", "table_clean", "floor_clean",
                                                "chairs_straight"}
     assert set(summary["skills_used"]) == set(SKILL_NAMES) - {"say"}, set(SKILL_NAMES) - set(summary["skills_used"])
