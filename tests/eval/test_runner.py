@@ -183,7 +183,9 @@ def test_keyboard_interrupt_in_process_saves_finished_and_reraises(tmp_path):
 
 def test_sigint_with_workers_saves_finished_and_stops_the_workers(tmp_path):
     results, counter = tmp_path / "r.jsonl", tmp_path / "counter.txt"
-    proc = start(results, counter, 40, 0.3, 2)
+    # 40 episodes of 1 s on 2 workers: ~20 s of work, so a loaded machine that is slow to send the signal
+    # cannot let the run finish first
+    proc = start(results, counter, 40, 1.0, 2)
     wait_records(results, 2, proc)
     proc.send_signal(signal.SIGINT)
     t0 = time.time()
