@@ -32,8 +32,11 @@ def results_of(records) -> dict:
 def start(results, counter, n, sleep, workers) -> subprocess.Popen:
     code = f"import sys; from {E.__name__} import main; sys.exit(main(sys.argv[1:]))"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    # the runner gets SIGINT as a shell gives it (default disposition), whatever the test process inherited:
+    # an ignored SIGINT survives exec, and a runner started with it ignored never sees Ctrl-C
     return subprocess.Popen([sys.executable, "-c", code, str(results), str(counter), str(n), str(sleep), str(workers)],
-                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
 
 
 def wait_records(path, k: int, proc: subprocess.Popen, timeout: float = 30.0) -> None:
