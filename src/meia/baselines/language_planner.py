@@ -88,12 +88,16 @@ def _guest(text: str, guest_table: str | None) -> str:
     return text.replace(GUEST, guest_table.replace("_", " ")) if guest_table else text
 
 
-def act_retrieval(robot, memory, instruction: str, guest_table: str | None, ctx: dict) -> dict:
-    executor = make_executor(robot, memory)
+def _start(robot, memory, instruction: str, guest_table: str | None):
+    """What both variants begin with: the executor, the task line, the retrieved example (index, cosine) and
+    the translator onto the admissible actions of this memory."""
     task = task_line(instruction, guest_table)
     index, sim = retrieve(task)
-    example = pool()[index]
-    tr = Translator(admissible_actions(memory))
+    return (make_executor(robot, memory), task, index, sim, pool()[index], Translator(admissible_actions(memory)))
+
+
+def act_retrieval(robot, memory, instruction: str, guest_table: str | None, ctx: dict) -> dict:
+    executor, task, index, sim, example, tr = _start(robot, memory, instruction, guest_table)
     plan, trace = [], []
     for text in example["steps"]:
         action, score, words = tr.nearest(_guest(text, guest_table))
@@ -155,11 +159,7 @@ def plan_with_lm(model, tr: Translator, example: dict, task: str, samples: int =
 
 
 def act_lm(robot, memory, instruction: str, guest_table: str | None, ctx: dict) -> dict:
-    executor = make_executor(robot, memory)
-    task = task_line(instruction, guest_table)
-    index, sim = retrieve(task)
-    example = pool()[index]
-    tr = Translator(admissible_actions(memory))
+    executor, task, index, sim, example, tr = _start(robot, memory, instruction, guest_table)
     plan, trace, tokens = plan_with_lm(ctx["model"], tr, example, task, int(ctx.get("samples", 1)))
     out = execute_plan(executor, plan)
     out.update(tokens=tokens, extra={"example": index, "example_cos": round(sim, 4), "generation": trace})
