@@ -61,6 +61,9 @@ def bench(
     methods: str = typer.Option(None, "--methods", help="planning: comma-separated methods of meia.baselines"),
     base_url: str = typer.Option(None, "--base-url", help="planning: an OpenAI-compatible server for openai:<model>"),
     plot: Path = typer.Option(None, "--plot", help="planning: the bar plot PNG (default: next to the results file)"),
+    trials: int = typer.Option(None, "--trials", help="subtasks: trials per sub-task (default 50, the paper's)"),
+    rounds: int = typer.Option(None, "--rounds", help="pipeline: rounds (default 20, the paper's)"),
+    split: str = typer.Option(None, "--split", help="pipeline: guest phrasings, train or heldout"),
 ) -> None:
     """Run a registered benchmark; print the table in the paper's layout (``meia bench eqa --scenes 6``)."""
     from meia.eval import registry
@@ -77,7 +80,11 @@ def bench(
         raise BadInput("bad --scheduler '': give a Dask scheduler address like tcp://127.0.0.1:8786")
     flags = {k: v for k, v in {"dataset": str(dataset) if dataset is not None else None, "scenes": scenes,
                                 "mode": mode, "ablations": ablations or None, "model": model, "cases": cases,
-                                "methods": methods, "base_url": base_url}.items() if v is not None}
+                                "methods": methods, "base_url": base_url, "trials": trials, "rounds": rounds,
+                                "split": split}.items() if v is not None}
+    for name, value in (("--trials", trials), ("--rounds", rounds)):
+        if value is not None and value < 1:
+            raise BadInput(f"bad {name} {value}: must be >= 1")
     given = _options(opt)
     for k in set(given) & set(flags):
         raise BadInput(f"--{k} and --opt {k}=... both given: use one")
@@ -93,6 +100,9 @@ def bench(
 
         bar_plot(summary, plot)
         emit(summary, as_json, lambda d: typer.echo(bench_.table(d) + f"\nplot: {plot}\nresults: {path}"))
+        return
+    if bench_.name in ("subtasks", "pipeline"):  # --json prints the issue-12 layout: the summary itself
+        emit(summary, as_json, lambda d: typer.echo(bench_.table(d) + f"\nresults: {path}"))
         return
     out = {"benchmark": bench_.id, "results": str(path), "summary": summary}
     emit(out, as_json, lambda d: typer.echo(bench_.table(d["summary"])))

@@ -312,3 +312,30 @@ register(
               "base_url": None, "seed": 0, "n": None, "nomem_viewpoints": 6, "samples": 1},
     sizing=("n", "methods"),
 )
+
+register(
+    id="subtasks-v1",
+    description="the paper's sub-task evaluation: VQA (the AC panel: from the head camera image of a random panel "
+                "state, the right button for a random wish) and spatial (seating: a suitable free table for a random "
+                "group and wish, chosen from the floor plan and MEM); success rate per sub-task",
+    build_fn="meia.eval.subtasks:episodes",
+    episode_fn="meia.eval.subtasks:episode",
+    summarise_fn="meia.eval.subtasks:summary",
+    table_fn="meia.eval.subtasks:table",
+    defaults={"trials": 50, "seed": 0, "model": "builtin", "base_url": None, "world_seed": 0, "memory_dir": None},
+    sizing=("trials",),
+)
+
+register(
+    id="pipeline-v1",
+    description="the closed-loop cafe with guests (paper: Full Pipeline Evaluation): each round a group arrives, is "
+                "seated, talks, is served while anomalies turn up, asks about the space; graded on the scenario's "
+                "own goals; ESR and per-round seconds, path length, model calls, tokens",
+    build_fn="meia.eval.pipeline:episodes",
+    episode_fn="meia.eval.pipeline:episode",
+    summarise_fn="meia.eval.pipeline:summary",
+    table_fn="meia.eval.pipeline:table",
+    defaults={"rounds": 20, "seed": 0, "split": "train", "model": "builtin", "base_url": None, "world_seed": 0,
+              "memory_dir": None},
+    sizing=("rounds",),
+)
