@@ -24,7 +24,8 @@ Every model call goes through a `Transcript` (``role`` = "summary" or "plan"). T
 ``{instruction, guest_table, model, summary_model, goals, unknown, summary_attempts, plan, attempts,
 steps, goals_believed, believed_success, error, calls}`` (``attempts``: one entry per planning call,
 with its plan, parse error, validator errors, and what ran; ``goals``: the understood goals;
-``believed_met``: one flag per understood goal, as the robot sees it after its last look).
+``believed_met``: one flag per understood goal, as the robot sees it after its last look; ``dialogue``:
+the conversation's turns, when the summary read a conversation, see `meia.agent.dialogue`).
 Every string in it is passed through secret redaction.
 """
 
@@ -164,10 +165,18 @@ class InstructionAgent:
         self._png_key: tuple | None = None
 
     # ------------------------------------------------------------------ public
-    def handle(self, instruction: str, guest_table: str | None = None) -> dict:
-        """Understand, plan, check and carry out `instruction` said by the guest at `guest_table`."""
+    def handle(self, instruction: str, guest_table: str | None = None, *, conversation=None, clarify=None) -> dict:
+        """Understand, plan, check and carry out `instruction` said by the guest at `guest_table`.
+
+        `conversation`: the whole exchange as turns ``[{"speaker", "text"}]`` (`meia.agent.dialogue`); the
+        summary then reads all of it (`instruction` is still what the planner is shown). `clarify`:
+        ``clarify(summary, turns) -> turns | None``, called when the summary has unknown items or no goals;
+        a longer conversation it returns is summarised again (``dialogue.Clarifier`` asks one question).
+        """
         if not isinstance(instruction, str) or not instruction.strip():
             raise BadInput("the instruction is empty: say what the guest wants")
+        if conversation is None and clarify is not None:
+            conversation = [{"speaker": "guest", "text": instruction}]
         domain = self.executor.domain()
         if guest_table is not None:
             domain.require_table(guest_table, "guest table")
@@ -179,8 +188,10 @@ class InstructionAgent:
             "attempts": [],
             "steps": [], "believed_met": [], "goals_believed": 0, "believed_success": False, "error": None,
         }
+        if conversation is not None:
+            result["dialogue"] = [dict(t) for t in conversation]
         try:
-            self._run(instruction, guest_table, domain, result)
+            self._run(instruction, guest_table, domain, result, clarify)
         except ModelError as exc:
             result["error"] = f"{exc.__class__.__name__}: {exc}"
         entries = self.transcript.entries[calls_before:]
@@ -201,10 +212,26 @@ class InstructionAgent:
         return self._png
 
     # ------------------------------------------------------------------ stages
-    def _run(self, instruction: str, guest_table: str | None, domain: CafeDomain, result: dict) -> None:
-        summary_role = SummaryRole(domain)
-        inputs = {"dialogue": instruction, "guest_table": guest_table}
-        summary, problem = self._call_with_repair(summary_role, self.summariser, inputs, result, None)
+    def _summarise(self, instruction: str, guest_table: str | None, domain: CafeDomain, result: dict, clarify):
+        """The summary role over the words (or the whole conversation), with one clarifying exchange."""
+        if "dialogue" not in result:
+            return self._call_with_repair(SummaryRole(domain), self.summariser,
+                                          {"dialogue": instruction, "guest_table": guest_table}, result, None)
+        from meia.agent.dialogue import ConversationSummaryRole, needs_clarifying  # noqa: PLC0415
+
+        role = ConversationSummaryRole(domain)
+        summary, problem = self._call_with_repair(role, self.summariser, {"turns": result["dialogue"],
+                                                                          "guest_table": guest_table}, result, None)
+        if clarify is not None and summary is not None and needs_clarifying(summary):
+            longer = clarify(summary, list(result["dialogue"]))
+            if longer and len(longer) > len(result["dialogue"]):
+                result["dialogue"] = [dict(t) for t in longer]
+                summary, problem = self._call_with_repair(role, self.summariser, {"turns": result["dialogue"],
+                                                                                  "guest_table": guest_table}, result, None)
+        return summary, problem
+
+    def _run(self, instruction: str, guest_table: str | None, domain: CafeDomain, result: dict, clarify=None) -> None:
+        summary, problem = self._summarise(instruction, guest_table, domain, result, clarify)
         if summary is None:
             result["error"] = f"the summary could not be used after one repair: {problem}"
             return
