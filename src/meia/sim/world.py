@@ -453,17 +453,20 @@ class CafeWorld:
         return True
 
     # ------------------------------------------------------------------ ground-truth layout (evaluation, sim motion)
-    def occupancy(self, resolution: float = 0.05, band=(0.05, 1.9), bounds=((-0.5, 20.5), (-0.5, 14.5))) -> "np.ndarray":
+    def occupancy(self, resolution: float = 0.05, band=(0.05, 1.9), bounds=((-0.5, 20.5), (-0.5, 14.5)),
+                  skip=()) -> "np.ndarray":
         """True occupancy grid (bool, [row=y, col=x]): the floor-plane footprint of every shape in a height band.
 
         Each part of each body is rasterised as what it is (a turned rectangle for a box,
-        a disc for a cylinder or sphere), at the body's current pose.
+        a disc for a cylinder or sphere), at the body's current pose. `skip`: names left out
+        (e.g. the guests being placed, see `meia.sim.guests`).
         """
         (x0, x1), (y0, y1) = bounds
         nx, ny = int(round((x1 - x0) / resolution)), int(round((y1 - y0) / resolution))
         grid = np.zeros((ny, nx), dtype=bool)
+        skip = set(skip)
         for obj in self.objects.values():
-            if obj.name in ("floor", "ceiling") or obj.name == self.held:
+            if obj.name in ("floor", "ceiling") or obj.name == self.held or obj.name in skip:
                 continue
             pos, orn = self.client.getBasePositionAndOrientation(obj.body)
             yaw = self.client.getEulerFromQuaternion(orn)[2]
