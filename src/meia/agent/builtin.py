@@ -6,6 +6,9 @@ each role sends with ``role=<name>`` and ``payload={...}`` (see `meia.agent.role
 
 * ``summary``: `meia.agent.nlu.understand` (lexicon plus MiniLM sentence embeddings) maps the guest's
   words to DESIGN goal dicts; what it cannot map is returned under ``unknown``.
+* ``ac_panel``, ``seating``, ``spatial``: registered by `meia.agent.ac_panel`, `meia.agent.seating` and
+  `meia.agent.spatial` (imported on first use, see `ROLE_MODULES`): the AC panel read from pixels, a table
+  chosen from MEM geometry and the guests seen, a question about the space answered from MEM geometry.
 * ``plan``: the symbolic domain's oracle (`meia.domain.oracle_plan`, optimal A*) plans from the
   current state to the goals, grounded in MEM: only names in the memory (``payload["known"]``) are
   known. A goal or a step that needs an object the robot has not seen is not guessed: the reply
@@ -31,6 +34,10 @@ KNOWN_OPTIONS = ("temperature", "top_p", "max_tokens", "max_completion_tokens", 
 """Generation options an LLM would take; the builtin accepts and ignores them (it is deterministic)."""
 
 Handler = Callable[[Mapping[str, Any]], dict]
+
+ROLE_MODULES = {"ac_panel": "meia.agent.ac_panel", "seating": "meia.agent.seating", "spatial": "meia.agent.spatial"}
+"""Roles whose built-in handlers live in their own module, registered there on import (`register_role`);
+`BuiltinModel.chat` imports the module on first use, so the role answers however the caller built its messages."""
 
 
 def state_from_dict(domain: CafeDomain, d: Mapping[str, Any]) -> CafeState:
@@ -143,6 +150,10 @@ class BuiltinModel(ChatModel):
         if unknown:
             raise BadInput(f"unknown option(s) {', '.join(unknown)} for builtin")
         check_messages(messages, images)
+        if role in ROLE_MODULES and role not in self.handlers:
+            import importlib  # noqa: PLC0415
+
+            importlib.import_module(ROLE_MODULES[role])
         if role not in self.handlers or not isinstance(payload, Mapping):
             raise ModelError(f"the builtin reasoner answers only MEIA roles ({', '.join(sorted(self.handlers))}) "
                              f"from their structured payload; got role={role!r}"
