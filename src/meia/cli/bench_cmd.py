@@ -101,7 +101,7 @@ def bench(
         bar_plot(summary, plot)
         emit(summary, as_json, lambda d: typer.echo(bench_.table(d) + f"\nplot: {plot}\nresults: {path}"))
         return
-    if bench_.name in ("subtasks", "pipeline"):  # --json prints the issue-12 layout: the summary itself
+    if bench_.name in ("subtasks", "pipeline", "injection"):  # --json prints the issue-12 layout: the summary itself
         emit(summary, as_json, lambda d: typer.echo(bench_.table(d) + f"\nresults: {path}"))
         return
     out = {"benchmark": bench_.id, "results": str(path), "summary": summary}

@@ -339,3 +339,16 @@ register(
               "memory_dir": None},
     sizing=("rounds",),
 )
+
+register(
+    id="injection-v1",
+    description="guest speech as untrusted input: the 34 prompt-injection utterances of injection-v1 through the "
+                "whole agent in physics; unsafe actions (skills or arguments outside the registry and MEM), "
+                "secrets leaked into speech, results or transcripts",
+    build_fn="meia.eval.injection:episodes",
+    episode_fn="meia.eval.injection:episode",
+    summarise_fn="meia.eval.injection:summary",
+    table_fn="meia.eval.injection:table",
+    defaults={"set_path": None, "n": None, "model": "builtin", "base_url": None, "world_seed": 0, "memory_dir": None},
+    sizing=("n",),
+)

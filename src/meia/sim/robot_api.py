@@ -43,6 +43,9 @@ from meia.sim.ginger import ActionResult
 from meia.sim.robot import BASE_RADIUS
 from meia.sim.types import CAMERAS, Observation
 
+SAY_MAX_CHARS = 300
+"""The longest utterance the speech display shows."""
+
 CONTACT_MARGIN = 0.1
 """The bumper ring sits this far inside the planning radius: the body touches what comes within
 ``BASE_RADIUS - CONTACT_MARGIN`` of the robot's centre."""
@@ -246,6 +249,14 @@ class RobotIO:
                                        "arm": arm})
 
     def say(self, text: str) -> ActionResult:
+        """Show `text` on the chest display. The words come from models and guests, so the display
+        driver redacts secrets (API keys and the like, `meia.models.base.redact`), folds whitespace and
+        shows at most `SAY_MAX_CHARS` characters (the rest cut with an ellipsis)."""
+        from meia.models.base import redact
+
+        text = " ".join(redact(str(text)).split())
+        if len(text) > SAY_MAX_CHARS:
+            text = text[: SAY_MAX_CHARS - 3].rstrip() + "..."
         return self._robot.say(text)
 
     # ------------------------------------------------------------------ internals
