@@ -4,7 +4,8 @@
 
 Each trial sets a random AC state (power, set temperature 16..30, mode) and the room lights (on and
 off in turn), places the robot at a standing spot within reach of the panel facing it (every fifth
-trial exactly where ``move_to ac_panel`` stands after exploring), aims the head at the display,
+trial exactly where ``move_to ac_panel`` stands after exploring), aims the head at the display
+(`meia.eval.subtasks.panel_state` / `set_panel`, shared with the subtasks-v1 VQA trials),
 renders the 320x240 head image and reads it with `meia.perception.device_state.read_ac_panel`. A trial
 is correct when power, temperature and mode all match the simulator's state (the truth is read
 only here, for scoring). "unread" counts trials where the reader said the display was not in view.
@@ -14,33 +15,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import platform
 import random
 import statistics
 import time
 
-PANEL = (19.985, 6.4)
-SKILL_POSE = (19.625, 6.075, 0.518)
-
-
-def panel_pose(rng: random.Random) -> tuple[float, float, float]:
-    while True:
-        d, bearing = rng.uniform(0.35, 0.85), rng.uniform(-0.9, 0.9)
-        x, y = PANEL[0] - d * math.cos(bearing), PANEL[1] - d * math.sin(bearing)
-        if x <= 20.0 - 0.32:
-            return x, y, math.atan2(PANEL[1] - y, PANEL[0] - x) + rng.uniform(-0.2, 0.2)
-
-
-def look_at_panel(w, pose) -> None:
-    w.robot.set_base_pose(*pose)
-    w.robot.set_joint_positions({"neck_yaw": 0.0, "neck_pitch": 0.0})
-    target = w.center_of("ac_display")
-    for _ in range(2):
-        eye, _ = w.robot.camera_pose_world("head")
-        yaw = math.atan2(target[1] - eye[1], target[0] - eye[0]) - pose[2]
-        pitch = math.atan2(eye[2] - target[2], math.hypot(target[0] - eye[0], target[1] - eye[1]))
-        w.robot.set_joint_positions({"neck_yaw": (yaw + math.pi) % (2 * math.pi) - math.pi, "neck_pitch": pitch})
+from meia.eval.subtasks import panel_state, set_panel
 
 
 def main() -> None:
@@ -52,7 +32,6 @@ def main() -> None:
         ap.error("--n must be at least 1")
 
     from meia.perception.device_state import read_ac_panel
-    from meia.sim.devices import AC_MODES
     from meia.sim.world import CafeWorld
 
     rng = random.Random(args.seed)
@@ -61,11 +40,9 @@ def main() -> None:
     fields = {"power": 0, "temperature": [0, 0], "mode": [0, 0]}
     unread, read_ms, render_ms, confidences = 0, [], [], []
     for k in range(args.n):
-        lights = "on" if k % 2 == 0 else "off"
-        power = "on" if rng.random() < 0.75 else "off"
-        w.devices.set_lights(lights)
-        w.devices.set_ac(power=power, temperature=rng.randint(16, 30), mode=rng.choice(AC_MODES))
-        look_at_panel(w, SKILL_POSE if k % 5 == 0 else panel_pose(rng))
+        state = panel_state(rng, k)  # the same draws as the subtasks-v1 VQA trials
+        lights = state["lights"]
+        set_panel(w, state)
         t = time.perf_counter()
         obs = w.robot.observe("head")
         render_ms.append((time.perf_counter() - t) * 1000)
