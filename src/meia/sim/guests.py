@@ -390,6 +390,24 @@ def seat(world, group: GuestGroup, table: str) -> list[str]:
     return used
 
 
+def seated_group(world, table: str, size: int, profiles, group_id: str | None = None) -> GuestGroup:
+    """A group that is already sitting at `table` (guests who came before the round): bodies made seated."""
+    size = _check_size(size)
+    profiles = [profiles] * size if isinstance(profiles, str) else list(profiles)
+    chairs = free_chairs(world, table)
+    if len(chairs) < size:
+        raise BadInput(f"{table} has {len(chairs)} free chairs for a group of {size}")
+    group = GuestGroup(group_id or _next_group_id(world), [], profiles, None, table, chairs[:size])
+    for chair, profile in zip(chairs, profiles):
+        n = _next_number(world)
+        p = world.position(chair)
+        name = f"guest_{n}"
+        _rebuild(world, name, "seated", (p[0], p[1]), world.yaw(chair), number=n, group=group.id, profile=profile,
+                 chair=chair, seated_at=table)
+        group.guests.append(name)
+    return group
+
+
 def leave(world, group: GuestGroup) -> None:
     """The guests of `group` leave the cafe: their bodies are removed."""
     for name in group.guests:
@@ -427,19 +445,29 @@ def _rect_of(world, name: str):
     return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
 
 
-def table_features(world) -> dict[str, set[str]]:
-    """Truth: table -> its tags among ``window``, ``bar``, ``quiet``, ``door`` (thresholds in the module doc)."""
-    windows = [n for n, o in world.objects.items() if o.category == "structure" and n.startswith("window_")]
-    win_rects = [_rect_of(world, n) for n in windows]
-    door = _rect_of(world, "door")
-    bar = _rect_of(world, "bar")
-    service = [_rect_of(world, n) for n in SERVICE_STATIONS if n in world.objects]
+def _spec_rect(spec) -> tuple:
+    """Floor-plane bounding rectangle of a layout `ObjectSpec` (its parts at its pose)."""
+    x, y, _ = spec.position
+    c, s_ = math.cos(spec.yaw), math.sin(spec.yaw)
+    xs, ys = [], []
+    for _shape, (w, d, _h), (ox, oy, _oz), _ in spec.parts:
+        for u in (ox - w / 2, ox + w / 2):
+            for v in (oy - d / 2, oy + d / 2):
+                xs.append(x + c * u - s_ * v)
+                ys.append(y + s_ * u + c * v)
+    return (min(xs), min(ys), max(xs), max(ys))
+
+
+def _features(tables: dict, rects: dict) -> dict[str, set[str]]:
+    windows = [r for n, r in rects.items() if n.startswith("window_")]
+    door, bar = rects["door"], rects["bar"]
+    service = [rects[n] for n in SERVICE_STATIONS if n in rects]
     out = {}
-    for name, t in world.tables.items():
+    for name, t in tables.items():
         (cx, cy), (w, d) = t.center, t.size
         top = (cx - w / 2, cy - d / 2, cx + w / 2, cy + d / 2)
         tags = set()
-        if win_rects and min(_rect_gap(top, r) for r in win_rects) <= WINDOW_M:
+        if windows and min(_rect_gap(top, r) for r in windows) <= WINDOW_M:
             tags.add("window")
         if _rect_gap(top, bar) <= BAR_M:
             tags.add("bar")
@@ -449,6 +477,27 @@ def table_features(world) -> dict[str, set[str]]:
             tags.add("quiet")
         out[name] = tags
     return out
+
+
+_LAYOUT_FEATURES: dict | None = None
+
+
+def table_features(world=None) -> dict[str, set[str]]:
+    """Truth: table -> its tags among ``window``, ``bar``, ``quiet``, ``door`` (thresholds in the module doc).
+
+    From `world`'s bodies, or (no world) from the default layout's geometry, which gives the same tags.
+    """
+    global _LAYOUT_FEATURES
+    if world is None:
+        if _LAYOUT_FEATURES is None:
+            specs, tables = L.build_layout(0)
+            rects = {s.name: _spec_rect(s) for s in specs
+                     if s.name.startswith("window_") or s.name in ("door",) + SERVICE_STATIONS}
+            _LAYOUT_FEATURES = _features({t.name: t for t in tables}, rects)
+        return {k: set(v) for k, v in _LAYOUT_FEATURES.items()}
+    names = [n for n, o in world.objects.items() if o.category == "structure" and n.startswith("window_")]
+    rects = {n: _rect_of(world, n) for n in names + ["door"] + [n for n in SERVICE_STATIONS if n in world.objects]}
+    return _features(world.tables, rects)
 
 
 def suitable_tables(world, size: int, wish: str | None, taken=None) -> list[str]:
@@ -475,5 +524,5 @@ def positions(world) -> list[tuple[str, float, float]]:
 
 __all__ = ["BAR_M", "DOOR_M", "FEATURES", "GUEST_CATEGORY", "GUEST_KIND", "GUEST_RADIUS", "GuestGroup",
            "QUIET_DOOR_M", "QUIET_SERVICE_M", "WINDOW_M", "arrive", "follow", "free_chairs", "guest_look", "guests",
-           "leave", "occupied", "positions", "remove_all", "seat", "seated_parts", "standing_parts",
+           "leave", "occupied", "positions", "remove_all", "seat", "seated_group", "seated_parts", "standing_parts",
            "suitable_tables", "table_features"]
