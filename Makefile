@@ -1,4 +1,4 @@
-.PHONY: setup demo test bench
+.PHONY: setup setup-test demo test bench
 OUT ?= out/demo
 
 setup: .venv/.meia-installed
@@ -7,10 +7,14 @@ setup: .venv/.meia-installed
 	bash scripts/setup.sh
 	touch $@
 
+# test-only system packages (chromium for the report screenshot test); the demo does not need them
+setup-test: setup
+	bash scripts/setup.sh test
+
 demo: setup
 	.venv/bin/meia demo --out $(OUT)
 
-test: setup
+test: setup-test
 	.venv/bin/python -m pytest -q
 
 bench: setup
