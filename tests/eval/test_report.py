@@ -59,14 +59,19 @@ def _records(out_dir: Path) -> tuple[dict, list[dict]]:
                                {"skill": "make_coffee", "args": {"kind": "cappuccino"}, "ok": True, "reason": None},
                                {"skill": "place", "args": {"table": "table_6"}, "ok": True, "reason": None}]}],
           "trajectory": [[2.0, 0.8], [2.0, 3.0], [6.5, 4.7], [7.2, 6.4], [3.0, 11.9], [7.5, 6.4]],
-          "guests_xy": [["guest_1", 8.5, 7.3], ["guest_2", 9.3, 6.4]], "frames": f1}
+          "guests_xy": [["guest_1", 8.5, 7.3], ["guest_2", 9.3, 6.4]], "frames": f1,
+          "answers": [{"question": {"guest": 1, "kind": "where", "text": "Where can I charge my phone?"},
+                       "answer": {"text": "The phone charger is on the bar.", "target": "phone_charger"},
+                       "asker": "guest_2", "error": None}],
+          "notes": ["waiting spot: near the door, clear of the tables"]}
     r2 = {**base, "round": 2, "id": "r002", "success": False, "group": ["guest_3"], "wish": None, "table": "table_1",
           "seated_ok": True, "needs_met": 0, "needs_total": 1, "questions_correct": 0, "questions_total": 0,
           "anomalies_handled": 0, "anomalies_total": 0, "path_m": 9.8, "failures": ["need n2 not met: " + HOSTILE],
           "dialogue": [{"speaker": "guest_3", "text": HOSTILE, "t": 5.0},
                        {"speaker": "robot", "text": "Sorry, what would you like?", "t": 6.0}],
           "plans": [{"request": HOSTILE, "steps": [{"skill": "navigate", "args": {"target": "bar"}, "ok": False,
-                                                   "reason": "path blocked <b>by</b> a chair"}]}],
+                                                   "reason": "path blocked <b>by</b> a chair"}],
+                     "error": "gave up after 2 re-plans"}],
           "trajectory": [[2.0, 0.8], [3.0, 2.2], "not a point", [4.0, 2.2]],
           "guests_xy": [["guest_3", 4.5, 2.3]], "frames": f2 + ["r002_gone_rgb.png", "../../etc/passwd"]}
     summary = {"benchmark": "pipeline-v1", "model": "builtin", "rounds": 2, "esr": 0.5, "split": "train"}
@@ -135,7 +140,8 @@ def test_report_is_self_contained_escaped_and_draws_the_path(small_plan, tmp_pat
     assert page.count('<use href="#floorplan"/>') == 2  # the rounds' plans re-use it
     # untrusted text is escaped everywhere it appears (dialogue, failures, plan request)
     assert page.count("&lt;script&gt;alert(&quot;x&quot;)&lt;/script&gt;") >= 3
-    assert "path blocked &lt;b&gt;by&lt;/b&gt; a chair" in page
+    assert "path blocked &lt;b&gt;by&lt;/b&gt; a chair" in page and "plan error: gave up after 2 re-plans" in page
+    assert "<td>phone_charger</td>" in page and "waiting spot: near the door" in page
     # transcript, the model said honestly, metrics beside the paper's
     assert ROBOT_SAYS in page and "It&#x27;s a bit cold in here." in page
     assert 'class="msg robot"' in page and 'class="msg guest"' in page

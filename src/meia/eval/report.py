@@ -307,8 +307,34 @@ def _plans(plans) -> str:
                         f"<td><code>{html.escape(args)}</code></td><td>{res}</td><td>{html.escape(str(s.get('reason') or ''))}</td></tr>")
         table = ('<table class="steps"><tr><th>#</th><th>skill</th><th>args</th><th>result</th><th>reason</th></tr>'
                  + "".join(rows) + "</table>") if rows else '<p class="note">no steps</p>'
-        out.append(f'<div class="plan-block"><div class="request">Plan {k}: {html.escape(str(p.get("request") or ""))}</div>{table}</div>')
+        err = f'<p class="bad">plan error: {html.escape(str(p["error"]))}</p>' if p.get("error") else ""
+        out.append(f'<div class="plan-block"><div class="request">Plan {k}: {html.escape(str(p.get("request") or ""))}</div>{table}{err}</div>')
     return "\n".join(out)
+
+
+def _answers(answers) -> str:
+    """The spatial questions and what the robot answered (records may carry ``answers``)."""
+    rows = []
+    for a in answers or []:
+        if not isinstance(a, dict):
+            continue
+        q, ans = a.get("question"), a.get("answer")
+        q = q.get("text") if isinstance(q, dict) else q
+        said = ans.get("text") if isinstance(ans, dict) else ans
+        target = ans.get("target") if isinstance(ans, dict) else None
+        rows.append(f"<tr><td>{html.escape(str(a.get('asker') or ''))}</td><td>{html.escape(str(q or ''))}</td>"
+                    f"<td>{html.escape(str(said or ''))}</td><td>{_fmt(target)}</td>"
+                    f"<td>{html.escape(str(a.get('error') or ''))}</td></tr>")
+    if not rows:
+        return ""
+    return ('<h3>Questions about the space</h3><table class="answers"><tr><th>asked by</th><th>question</th>'
+            '<th>the robot said</th><th>target</th><th>error</th></tr>' + "".join(rows) + "</table>")
+
+
+def _notes(notes) -> str:
+    if not notes:
+        return ""
+    return '<h3>Notes</h3><ul class="notes">' + "".join(f"<li>{html.escape(str(n))}</li>" for n in notes) + "</ul>"
 
 
 def _failures(fails) -> str:
@@ -374,7 +400,8 @@ def write_html(out_dir, summary: dict, rounds: list[dict], floor_plan, plan_meta
         out_dir: the run's output folder; the rounds' ``frames`` are file names relative to it.
         summary: the run's summary (``model``, ``esr``, and any other scalar entries, shown as given).
         rounds: round records in `meia.eval.pipeline`'s format (``round``, ``id``, ``success``, ``group``,
-            ``table``, ``dialogue``, ``plans``, ``trajectory``, ``guests_xy``, ``frames``, ...).
+            ``table``, ``dialogue``, ``plans``, ``trajectory``, ``guests_xy``, ``frames``, ...;
+            ``answers``, ``notes`` and a plan's ``error`` are shown when present).
         floor_plan: the floor-plan PNG to draw on (``floor_plan_labeled.png`` of the saved memory).
         plan_meta: its geometry, from `plan_meta`.
 
@@ -470,7 +497,8 @@ def write_html(out_dir, summary: dict, rounds: list[dict], floor_plan, plan_meta
             f'<h3>Failures</h3>{_failures(r.get("failures"))}'
             f'<h3>The robot\'s path and the guests</h3>{_plan_svg(meta, size, [layer], embed=None, legend=None)}{notes_html}'
             f'<h3>Dialogue</h3>{_chat(r.get("dialogue"))}'
-            f'<h3>Plans and step results</h3>{_plans(r.get("plans"))}'
+            f'{_answers(r.get("answers"))}'
+            f'<h3>Plans and step results</h3>{_plans(r.get("plans"))}{_notes(r.get("notes"))}'
             f'<h3>Camera frames</h3>{frames_html}</section>')
 
     overview = _plan_svg(meta, size, layers, embed=_png_data_uri(plan), legend=legend)
