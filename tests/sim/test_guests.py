@@ -58,9 +58,11 @@ def test_group_arrives_is_seen_labelled_seated_and_leaves(fresh_world):
     assert "table_2" not in G.suitable_tables(w, 2, None)
     with pytest.raises(BadInput, match="free chairs"):
         G.seat(w, G.arrive(w, 2, "student"), "table_2")  # one chair left
+    moved = G.seat(w, group, "table_3")  # moving to another table frees the old chairs
+    assert set(moved) <= set(w.chairs_of("table_3")) and len(G.free_chairs(w, "table_2")) == 4
     G.leave(w, group)
     assert not any(n in w.objects for n in group.guests)
-    assert G.occupied(w)["table_2"] == []
+    assert G.occupied(w)["table_2"] == [] and G.occupied(w)["table_3"] == []
 
 
 def test_seated_guests_stay_in_the_chair_footprint_and_leave_the_table_ends_free(fresh_world):

@@ -359,10 +359,10 @@ def follow(world, group: GuestGroup, path_xy) -> list[tuple[str, float, float]]:
     return out
 
 
-def free_chairs(world, table: str) -> list[str]:
-    """Chairs of `table` that no guest sits on, in seat order."""
+def free_chairs(world, table: str, ignore=()) -> list[str]:
+    """Chairs of `table` that no guest sits on (guests in `ignore` not counted), in seat order."""
     world.check_table(table)
-    taken = {world.objects[g].attrs.get("chair") for g in guests(world)}
+    taken = {world.objects[g].attrs.get("chair") for g in guests(world) if g not in set(ignore)}
     chairs = [c for c in world.chairs_of(table) if c not in taken]
     return sorted(chairs, key=lambda c: world.objects[c].attrs.get("seat", 0))
 
@@ -377,7 +377,7 @@ def seat(world, group: GuestGroup, table: str) -> list[str]:
     names = [n for n in group.guests if n in world.objects]
     if not names:
         raise BadInput(f"seat: {group.id} has no guests in the cafe")
-    chairs = free_chairs(world, table)
+    chairs = free_chairs(world, table, ignore=names)
     if len(chairs) < len(names):
         raise BadInput(f"{table} has {len(chairs)} free chairs for a group of {len(names)}")
     used = []
