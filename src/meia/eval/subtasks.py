@@ -7,7 +7,8 @@ VQA (the AC panel). A trial draws a panel state with `panel_state` (room lights 
 three times in four, a set temperature 16..30, a mode; the robot within reach of the panel facing it, every fifth
 trial exactly where ``move_to ac_panel`` stands after exploring; the same draws as
 ``benchmarks/bench_ac_panel.py``) and a wish among ``cooler``, ``warmer``, ``on``, ``off``. The robot's head camera
-image goes to the AC-panel role (`meia.agent.ac_panel.ACPanelGuide`: the built-in reader of the display's pixels,
+image (`panel_view`: the head pitched until the display and the four buttons are in view, as the
+``control_ac`` skill looks) goes to the AC-panel role (`meia.agent.ac_panel.ACPanelGuide`: the built-in reader of the display's pixels,
 or a VLM through ``--model``). Success: the presses it chose equal those the wish needs from the true state
 (`meia.agent.ac_panel.decide` on the simulator's AC state, read here for scoring only).
 
@@ -83,6 +84,31 @@ def look_at_panel(world, pose) -> None:
         yaw = math.atan2(target[1] - eye[1], target[0] - eye[0]) - pose[2]
         pitch = math.atan2(eye[2] - target[2], math.hypot(target[0] - eye[0], target[1] - eye[1]))
         world.robot.set_joint_positions({"neck_yaw": (yaw + math.pi) % (2 * math.pi) - math.pi, "neck_pitch": pitch})
+
+
+PANEL_PITCHES = (0.0, 0.15, 0.3, -0.1, 0.45)
+"""Neck pitch offsets (down is positive) tried from the set-up's aim at the display (`panel_view`)."""
+
+
+def panel_view(robot):
+    """The robot's own picture of the panel: from where the head points, pitch it down in steps until the
+    display and all four buttons are in the image (the semantic sensor says which); else the view with the
+    display and the most buttons. Returns ``(observation, {name: segmentation id})``."""
+    from meia.common.ac_display import AC_BUTTON_NAMES
+    from meia.control.perceive import labels_in_view
+
+    start = robot.joint_positions()
+    best, best_n = None, -1
+    for dp in PANEL_PITCHES:
+        robot.set_joints({"neck_pitch": start["neck_pitch"] + dp, "neck_yaw": start["neck_yaw"]})
+        obs = robot.observe("head")
+        ids = labels_in_view(robot, obs)
+        n = sum(b in ids for b in AC_BUTTON_NAMES) if "ac_display" in ids else -1
+        if n == len(AC_BUTTON_NAMES):
+            return obs, ids
+        if n > best_n:
+            best, best_n = (obs, ids), n
+    return best
 
 
 def _check_int(name: str, value, low: int) -> int:
@@ -173,12 +199,7 @@ def vqa_trial(ep: dict, config: dict) -> dict:
     world = _panel_world(int(config.get("world_seed", 0)))
     set_panel(world, ep["panel"])
     robot = world.robot_io()
-    obs = robot.observe("head")
-    labels = {}
-    for oid in set(obs.segmentation.ravel().tolist()):
-        lab = robot.label(int(oid))
-        if lab is not None:
-            labels[lab[0]] = int(oid)
+    obs, labels = panel_view(robot)
     buttons = {n: i for n, i in labels.items() if n.startswith("ac_button_")}
     guide = ACPanelGuide(None if model.name == "builtin" else model)
     error = None
