@@ -123,6 +123,7 @@ def _structure(r):
     keep["needs"] = [{k: v for k, v in n.items() if k not in ("text", "vague")} | {"vague": n["vague"] is not None}
                      for n in r["needs"]]
     keep["questions"] = [{k: v for k, v in q.items() if k != "text"} for q in r["questions"]]
+    keep["anomalies"] = [{k: v for k, v in a.items() if k != "mention"} for a in r["anomalies"]]
     return keep
 
 
@@ -175,6 +176,8 @@ def test_train_and_heldout_rounds_share_the_situation_not_the_words(rounds):
             assert norm_text(q["text"]) in heldout_texts
         if b["group"]["wish"]:
             assert norm_text(b["group"]["wish_text"]) in heldout_texts
+        for a in b["anomalies"]:
+            assert {norm_text(t) for t in a["mention"].values()} <= heldout_texts
 
 
 def test_question_targets_exist_in_the_pipeline_scene(rounds):
@@ -216,9 +219,12 @@ def test_apply_round_seat_and_anomalies_in_the_world(rounds):
         G.seat(world, group, table)
         made = S.after_seating(world, r, table)
         assert made and not SG.table_clean(world, table)
-        results = [S.inject_anomaly(world, a, table) for a in
+        mention = {"own_table": "It's wet by us.", "other_table": "It's wet by {table}."}
+        results = [S.inject_anomaly(world, {**a, "mention": mention}, table) for a in
                    ({"kind": "spill", "where": "floor"}, {"kind": "garbage", "where": "own_table"}, {"kind": "chair"})]
         assert results[0]["table"] != table and not SG.floor_clean(world, results[0]["table"])
+        assert results[0]["text"] == f"It's wet by {results[0]['table'].replace('_', ' ')}."
+        assert results[1]["text"] == "It's wet by us."
         assert results[1]["table"] == table and not SG.floor_clean(world, table)
         chair = results[2]["objects"][0]
         assert chair not in group.chairs and not world.chairs_straight(results[2]["table"])

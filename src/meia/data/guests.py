@@ -14,6 +14,10 @@ The file (``{"version": 1, ...}``) holds
     name or an addable catalogue category; null for free_window_table) and ``phrasings``;
 ``wishes``
     how a group asks for a kind of table: ``{"window" | "quiet" | "bar": {"train": [...], "heldout": [...]}}``;
+``mentions``
+    how a guest points out an anomaly (garbage, spill, chair) the robot has not dealt with:
+    ``{kind: {"own_table": {train, heldout}, "other_table": {train, heldout}}}``, the latter with ``"{table}"``
+    for the table where it is (filled as ``"table 7"``);
 ``profiles``
     kinds of guests: ``id``, ``description`` and the ids of the needs, questions and wishes they draw from.
 
@@ -169,6 +173,27 @@ class Question(_Strict):
         return self
 
 
+ANOMALY_KINDS = ("garbage", "spill", "chair")
+
+
+class Mention(_Strict):
+    """How a guest points out an anomaly: at the group's own table, or at another (``{table}`` in each phrasing)."""
+
+    own_table: Phrasings
+    other_table: Phrasings
+
+    @model_validator(mode="after")
+    def _slots(self):
+        for split in SPLITS:
+            for t in self.own_table.of(split):
+                if TABLE_SLOT in t:
+                    raise ValueError(f"own_table phrasing {t!r} must not name a table")
+            for t in self.other_table.of(split):
+                if TABLE_SLOT not in t:
+                    raise ValueError(f"other_table phrasing {t!r} must say which table ({TABLE_SLOT})")
+        return self
+
+
 class Profile(_Strict):
     id: str = Field(min_length=1)
     description: str = ""
@@ -185,6 +210,7 @@ class Profiles(_Strict):
     needs: list[Need] = Field(min_length=1)
     questions: list[Question] = Field(min_length=1)
     wishes: dict[Literal[WISHES], Phrasings]
+    mentions: dict[Literal[ANOMALY_KINDS], Mention]
     profiles: list[Profile] = Field(min_length=1)
 
     @model_validator(mode="after")
@@ -205,6 +231,9 @@ class Profiles(_Strict):
             for w in p.wishes:
                 if w not in self.wishes:
                     raise ValueError(f"profile {p.id!r} names a wish {w!r} with no phrasings")
+        missing = [k for k in ANOMALY_KINDS if k not in self.mentions]
+        if missing:
+            raise ValueError(f"mentions has no phrasings for the anomaly {missing[0]!r}")
         train = {norm_text(t) for t in self.all_phrasings("train")}
         clash = train & {norm_text(t) for t in self.all_phrasings("heldout")}
         if clash:
@@ -235,6 +264,8 @@ class Profiles(_Strict):
             out += q.phrasings.of(split)
         for w in self.wishes.values():
             out += w.of(split)
+        for m in self.mentions.values():
+            out += m.own_table.of(split) + m.other_table.of(split)
         return out
 
 
@@ -297,6 +328,6 @@ def load_profiles(path=None) -> Profiles:
     return parse_profiles(data, repr(str(p)))
 
 
-__all__ = ["Clarification", "NEED_KINDS", "Need", "PROFILES_FILE", "Phrasings", "Profile", "Profiles", "QUESTION_KINDS",
+__all__ = ["ANOMALY_KINDS", "Clarification", "Mention", "NEED_KINDS", "Need", "PROFILES_FILE", "Phrasings", "Profile", "Profiles", "QUESTION_KINDS",
            "Question", "SPLITS", "TABLE_SLOT", "Vague", "WISHES", "fill_table", "load_profiles", "norm_text",
            "parse_profiles"]

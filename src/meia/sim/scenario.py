@@ -9,7 +9,8 @@ A round spec is a JSON-able dict, deterministic from ``(seed, index)``::
                "dirty_tables": ["{table}"]},
      "needs": [{"guest": 0, "need": "too_dark", "kind": "lights", "text": "...", "goals": [...], "vague": null}],
      "questions": [{"guest": 1, "id": "where_charger", "kind": "where", "target": "phone_charger", "text": "..."}],
-     "anomalies": [{"kind": "spill", "when": "after_needs", "where": "floor"}]}
+     "anomalies": [{"kind": "spill", "when": "after_needs", "where": "floor",
+                    "mention": {"own_table": "...", "other_table": "... by {table}."}}]}
 
 ``"{table}"`` stands for the table the group ends up at (chosen by the robot). A need's ``text`` is what the
 guest says first; when ``vague`` is set, ``text`` is the vague wording (``vague["text"]``) and
@@ -110,6 +111,9 @@ def make_round(seed: int, index: int, split: str = "train", profiles=None) -> di
     wants_window = any(q["kind"] == "free_window_table" for q in questions)
     occupied = _occupied(rng, size, wish, wants_window)
     anomalies = _anomalies(rng, needs)
+    for a in anomalies:
+        m = prof.mentions[a["kind"]]
+        a["mention"] = {"own_table": say.choice(m.own_table.of(split)), "other_table": say.choice(m.other_table.of(split))}
     return {"id": f"r{index:03d}", "seed": seed, "index": index, "split": split,
             "group": {"size": size, "profiles": members, "wish": wish, "wish_text": wish_text},
             "occupied": occupied, "setup": setup, "needs": needs, "questions": questions, "anomalies": anomalies}
@@ -283,8 +287,10 @@ def knock_chair(world, chair: str) -> None:
 def inject_anomaly(world, anomaly: dict, table: str) -> dict:
     """Make `anomaly` (one of a round's ``anomalies``) happen; `table` is the group's table.
 
-    Returns ``{"kind", "table", "objects", "goal"}``: the table it is at, the objects made or moved, and the
-    goal that handling it means (``floor_clean`` or ``chairs_straight`` of that table).
+    Returns ``{"kind", "table", "objects", "text", "goal"}``: the table it is at, the objects made or moved,
+    what a guest says to point it out (from the spec's ``mention``: the own-table wording, or the other-table
+    one with ``"table 7"`` filled in; None when the spec has no mention), and the goal that handling it means
+    (``floor_clean`` or ``chairs_straight`` of that table).
     """
     world.check_table(table)
     kind, where = anomaly.get("kind"), anomaly.get("where", "own_table")
@@ -297,12 +303,24 @@ def inject_anomaly(world, anomaly: dict, table: str) -> dict:
             free = [c for c in G.free_chairs(world, t) if _at_home(world, c)]
             if free:
                 knock_chair(world, free[0])
-                return {"kind": kind, "table": t, "objects": [free[0]],
+                return {"kind": kind, "table": t, "objects": [free[0]], "text": _mention(anomaly, t, table),
                         "goal": {"predicate": "chairs_straight", "target": t}}
         raise BadInput("no free chair to knock over anywhere")  # pragma: no cover - the cafe has 48 chairs
     t = table if where == "own_table" else _nearest_tables(world, table)[0]
     name = world.make_spill(t, kind=kind)
-    return {"kind": kind, "table": t, "objects": [name], "goal": {"predicate": "floor_clean", "target": t}}
+    return {"kind": kind, "table": t, "objects": [name], "text": _mention(anomaly, t, table),
+            "goal": {"predicate": "floor_clean", "target": t}}
+
+
+def _mention(anomaly: dict, where: str, table: str) -> str | None:
+    """What a guest at `table` says about the anomaly at `where` (the spec's ``mention``), None without one."""
+    m = anomaly.get("mention")
+    if not m:
+        return None
+    if where == table:
+        return m["own_table"]
+    text = m["other_table"].replace(TABLE_SLOT, where.replace("_", " "))
+    return text[:1].upper() + text[1:]
 
 
 # ---------------------------------------------------------------- the scene
