@@ -13,8 +13,9 @@ a seated guest faces their table) the bearing to the target relative to it gives
 "to your left" (45-135 degrees counter-clockwise), "to your right" (45-135 clockwise) or "behind" (the rest).
 Without a heading (people turn) the answer is compass-free: "towards the door", "towards the bar" or
 "towards the windows", whichever of those landmarks of MEM (the door, the nearest point of the bar counter,
-the nearest window pane) lies closest in bearing to the target as seen from the guest; a target within
-`HERE_M` of the guest is "right here".
+a window pane) lies closest in bearing to the target as seen from the guest, if within `TOWARDS_DEG`;
+else "away from" the landmark nearest the opposite bearing (the bar seen from the door is "away from the
+door"); a landmark is not used for its own direction; a target within `HERE_M` of the guest is "right here".
 
 The built-in reasoner (the ``builtin`` model's ``spatial`` role): the kind from regular expressions, else MiniLM
 prototypes of our own (`KIND_PROTOTYPES`); the target from the names of the things in MEM (categories and name
@@ -50,6 +51,9 @@ FAR_M = 8.0
 TABLE_NEAR_M = 0.8
 """An object stands on (or at) the nearest MEM table whose footprint is within this distance."""
 KIND_THRESHOLD = 0.45
+TOWARDS_DEG = 60
+"""Compass-free directions: "towards X" when landmark X lies within this many degrees of the target's bearing,
+else "away from Y" when landmark Y lies within it of the opposite bearing."""
 
 SYNONYMS = {
     "trash_bin": ("bin", "rubbish bin", "trash", "garbage can", "waste bin", "rubbish"),
@@ -201,8 +205,12 @@ def _nearest_point(x: float, y: float, e) -> tuple[float, float]:
     return min(max(x, ex - hx), ex + hx), min(max(y, ey - hy), ey + hy)
 
 
-def direction_words(guest_xy, target_xy, guest_yaw: float | None = None, marks: Mapping[str, list] | None = None) -> str:
-    """The direction of `target_xy` from the guest (see the module docstring for the convention)."""
+def direction_words(guest_xy, target_xy, guest_yaw: float | None = None, marks: Mapping[str, list] | None = None,
+                    target_kind: str | None = None) -> str:
+    """The direction of `target_xy` from the guest (see the module docstring for the convention).
+
+    `target_kind`: ``door``, ``bar`` or ``window`` when the target is that landmark itself (it is not used
+    to describe its own direction)."""
     gx, gy = float(guest_xy[0]), float(guest_xy[1])
     tx, ty = float(target_xy[0]), float(target_xy[1])
     if math.hypot(tx - gx, ty - gy) < HERE_M:
@@ -215,14 +223,21 @@ def direction_words(guest_xy, target_xy, guest_yaw: float | None = None, marks: 
         if abs(rel) >= 135:
             return "behind"
         return "to your left" if rel > 0 else "to your right"
-    best, word = math.inf, "over there"
-    for kind, label in (("door", "towards the door"), ("bar", "towards the bar"), ("window", "towards the windows")):
+    diffs = []
+    for kind, label in (("door", "the door"), ("bar", "the bar"), ("window", "the windows")):
+        if kind == target_kind:
+            continue
         for e in (marks or {}).get(kind, []):
             px, py = _nearest_point(gx, gy, e)
-            diff = abs(_angle(math.atan2(py - gy, px - gx) - bearing))
-            if diff < best:
-                best, word = diff, label
-    return word
+            diffs.append((abs(_angle(math.atan2(py - gy, px - gx) - bearing)), label))
+    if not diffs:
+        return "over there"
+    near, far = min(diffs), max(diffs)
+    if near[0] <= math.radians(TOWARDS_DEG):
+        return f"towards {near[1]}"
+    if far[0] >= math.radians(180 - TOWARDS_DEG):
+        return f"away from {far[1]}"
+    return f"towards {near[1]}"
 
 
 def table_of(memory, xy) -> str | None:
@@ -400,8 +415,6 @@ def _compose(answer: SpatialAnswer) -> str:
         return answer.text
     words = re.sub(r"\s\d+$", "", words) if not answer.target.startswith("table_") else answer.target
     where = f"on {answer.table}" if answer.table and answer.table != answer.target else ""
-    if answer.direction and _stem(answer.target).rstrip("s") in answer.direction:  # "the door is towards the door"
-        answer = SpatialAnswer(**{**answer.__dict__, "direction": None})
     d = answer.distance_m
     if answer.kind == "how_far":
         judgement = "not far" if d < FAR_M else "a bit of a walk"
@@ -458,7 +471,9 @@ def answer_question(model, memory, text: str, guest_xy, sightings=None, guest_ya
         e = memory.language.find(answer.target)
         answer.position = (float(e.position[0]), float(e.position[1]))
         answer.distance_m = math.hypot(answer.position[0] - gx, answer.position[1] - gy)
-        answer.direction = direction_words((gx, gy), answer.position, guest_yaw, landmarks(memory))
+        stem = _stem(answer.target)
+        answer.direction = direction_words((gx, gy), answer.position, guest_yaw, landmarks(memory),
+                                           stem if stem in ("door", "bar", "window") else None)
         answer.table = answer.target if e.category == "table" else table_of(memory, answer.position)
     if not answer.text:
         answer.text = _compose(answer)

@@ -264,11 +264,13 @@ def spatial_trial(ep: dict, config: dict) -> dict:
         truth = {t: len(v) for t, v in G.occupied(world).items() if v}  # for scoring only
         suitable = G.suitable_tables(world, ep["size"], ep["wish"])
         path_m = robot.path_length_m
-    seen = {t: n for t, n in sightings.table_occupancy(tables, exclude=group.guests).items() if n}
+    occ = sightings.table_occupancy(tables, exclude=group.guests)
+    seen = {t: n for t, n in occ.items() if n}
+    seen_free = sorted((t for t, n in occ.items() if n == 0), key=lambda t: int(t.split("_")[1]))
     success = choice.table in suitable
     return {"task": "spatial", "success": success, "table": choice.table, "size": ep["size"], "wish": ep["wish"],
             "wish_text": ep["wish_text"], "wish_read": choice.wish, "suitable": suitable, "occupied_truth": truth,
-            "occupied_seen": seen, "looks": looks, "views": views, "path_m": round(path_m, 2),
+            "occupied_seen": seen, "seen_free": seen_free, "looks": looks, "views": views, "path_m": round(path_m, 2),
             "reason": choice.reason, "thoughts": choice.thoughts, "choices": choices, "model": model.name,
             "seconds": round(time.perf_counter() - started, 3)}
 
