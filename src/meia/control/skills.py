@@ -33,6 +33,10 @@ PRODUCERS = {
 }
 TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
 PLACE_STANCES = 3
+PRESS_TRIES = 2
+"""A press that did not give way (felt through the palm) is pushed again once."""
+PRODUCE_TRIES = 3
+"""A station that made nothing is operated again, up to this many times in all."""
 """place tries up to this many stances at a table (here, closer in, another side) before giving up."""
 ARM_REACH_XY_M = 0.85
 """Table-top points farther than this from the base's centre are tried last by place (the arm rarely gets there)."""
@@ -154,8 +158,10 @@ class SkillRunner:
                 break
         return res, arm
 
-    def _reach_and_grasp(self, skill: str, name: str, at_top: bool = False, mode: str = "grasp") -> SkillResult:
-        """Grasp `name` where the head camera sees it: its centre, or near its top (a mop's handle)."""
+    def _reach_and_grasp(self, skill: str, name: str, at_top: bool = False, mode: str = "grasp",
+                         retry: bool = True) -> SkillResult:
+        """Grasp `name` where the head camera sees it: its centre, or near its top (a mop's handle).
+        A grip that slips is tried once more from a new look (`retry`)."""
         pts, _ = locate(self.robot, self.memory, name)
         if pts is None:
             return SkillResult(skill, False, f"cannot see {name}")
@@ -164,6 +170,9 @@ class SkillRunner:
         if not res.ok:
             return SkillResult(skill, False, res.reason)
         g = self.robot.grasp(name, arm=arm, mode=mode)
+        if not g.ok and "slipped" in g.data and retry:  # the hand felt it go: look where it fell, grasp again
+            self._rest()
+            return self._reach_and_grasp(skill, name, at_top, mode, retry=False)
         if not g.ok:
             return SkillResult(skill, False, g.reason)
         lowest = float(pts[:, 2].min())
@@ -183,14 +192,17 @@ class SkillRunner:
         if part != "middle":  # a rocker or two-way control: its halves measured from the top edge, which is always seen
             top = float(points[:, 2].max())
             target[2] = top - (PART_FROM_TOP[name][0] if part == "upper" else PART_FROM_TOP[name][1])
-        res = self.robot.press(target)
-        self._rest()
-        if not res.ok:
-            return SkillResult(skill, False, res.reason)
-        if res.data["error_m"] > 0.03:
-            return SkillResult(skill, False, f"missed {name} by {res.data['error_m']:.3f} m")
-        if not res.data["clicked"]:
-            return SkillResult(skill, False, f"pressed {name} but nothing gave way")
+        for attempt in range(PRESS_TRIES):  # a press that did not give way is pushed again
+            res = self.robot.press(target)
+            self._rest()
+            if not res.ok:
+                return SkillResult(skill, False, res.reason)
+            if res.data["error_m"] > 0.03:
+                return SkillResult(skill, False, f"missed {name} by {res.data['error_m']:.3f} m")
+            if res.data["clicked"]:
+                break
+        else:
+            return SkillResult(skill, False, f"pressed {name} {PRESS_TRIES} times but nothing gave way")
         return SkillResult(skill, True, "", {"pressed": name, "error_m": res.data["error_m"]})
 
     # ------------------------------------------------------------------ dispatch
@@ -220,12 +232,16 @@ class SkillRunner:
         fail = self._at(station, skill) or self._hand_empty(skill)
         if fail:
             return fail
-        pressed = self._press(skill, station)  # operate the machine / open the cabinet
-        if not pressed.ok:
-            return SkillResult(skill, False, f"cannot operate {station}: {pressed.reason}")
-        name = self._new_item_at(station, item)
+        name = None
+        for attempt in range(PRODUCE_TRIES):  # nothing came out: the station may be out for a moment
+            pressed = self._press(skill, station)  # operate the machine / open the cabinet
+            if not pressed.ok:
+                return SkillResult(skill, False, f"cannot operate {station}: {pressed.reason}")
+            name = self._new_item_at(station, item)
+            if name is not None:
+                break
         if name is None:
-            return SkillResult(skill, False, f"no {item} seen at the {station} after operating it")
+            return SkillResult(skill, False, f"no {item} seen at the {station} after operating it {PRODUCE_TRIES} times")
         got = self._reach_and_grasp(skill, name)
         if not got.ok:
             return got

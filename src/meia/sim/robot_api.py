@@ -144,6 +144,11 @@ class RobotIO:
         appended to ``contacts``. `free_near_start`: within this distance of where the drive
         starts the bumper is not armed (the base may always back off the spot it stands on).
         """
+        faults = self._world.faults
+        if faults is not None and waypoints:
+            faulted = self._faulty_drive(faults, list(waypoints), final_yaw, free_near_start)
+            if faulted is not None:
+                return faulted
         grid, frame = self._contact_grid()
         sx, sy, _ = self._robot.pose
 
@@ -160,6 +165,55 @@ class RobotIO:
             res.data = {"length_m": res.data.get("length_m", 0.0), "contact": contact}
             res.reason = (f"bumper: touched something at ({contact.point[0]:.2f}, {contact.point[1]:.2f})")
         return res
+
+    def _faulty_drive(self, faults, waypoints, final_yaw, free_near_start) -> ActionResult | None:
+        """A drive with a world fault (`meia.sim.faults`): a passer-by steps into the way (``block``), or the
+        held item falls half-way (``drop``); None when neither fires (the drive goes on as usual)."""
+        from meia.sim.faults import passer_by  # noqa: PLC0415
+
+        x, y, _ = self._robot.pose
+        pts = [(x, y), *[(float(p[0]), float(p[1])) for p in waypoints]]
+        seg = [math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(pts, pts[1:])]
+        total = sum(seg)
+        if total > 1.6 and faults.fires("block"):
+            name = passer_by(self._world, pts, min(1.1, 0.5 * total))
+            if name is not None:
+                faults.note("block", f"{name} stepped into the robot's path", self._world.frames)
+                try:
+                    res = self._drive_plain(waypoints, final_yaw, free_near_start)
+                finally:
+                    self._world.remove_object(name)  # the passer-by walks on
+                    self._touched()
+                return res
+        g = self._robot.grip
+        if g is not None and self._world.objects[g.name].kind == "item" and total > 0.5 and faults.fires("drop"):
+            half, walked, first = total / 2, 0.0, []
+            for (a, b), d in zip(zip(pts, pts[1:]), seg):
+                if walked + d >= half:
+                    t = (half - walked) / d if d else 0.0
+                    first.append((a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t))
+                    break
+                first.append(b)
+                walked += d
+            res = self._drive_plain(first, None, free_near_start)
+            if not res.ok:
+                return res
+            dropped = g.name
+            self._robot.release(settle_steps=120)
+            self.held_notes = {}
+            self._touched()
+            faults.note("drop", f"{dropped} fell from the hand on the way", self._world.frames)
+            rest = self._drive_plain(waypoints[len(first) - 1:], final_yaw, 0.0)
+            rest.data["length_m"] = rest.data.get("length_m", 0.0) + res.data.get("length_m", 0.0)
+            return rest
+        return None
+
+    def _drive_plain(self, waypoints, final_yaw, free_near_start) -> ActionResult:
+        faults, self._world.faults = self._world.faults, None
+        try:
+            return self.drive(waypoints, final_yaw=final_yaw, free_near_start=free_near_start)
+        finally:
+            self._world.faults = faults
 
     def shift(self, x: float, y: float, yaw: float, free_near_start: float = 0.0, step: float = 0.03) -> ActionResult:
         """A short omnidirectional base move: straight to (x, y) while turning evenly to `yaw`.
@@ -204,6 +258,12 @@ class RobotIO:
         res = self._robot.grasp(name, arm=arm, mode=mode)
         if res.ok:
             self.held_notes = {}
+            faults = self._world.faults
+            if faults is not None and mode == "grasp" and self._world.objects[name].kind == "item" \
+                    and faults.fires("slip"):
+                self._robot.release(settle_steps=120)
+                faults.note("slip", f"{name} slipped from the {arm} hand", self._world.frames)
+                res = ActionResult(False, f"the grip slipped: {name} fell from the hand", {"slipped": name})
         self._touched()
         return res
 
@@ -243,7 +303,12 @@ class RobotIO:
         if res is None or not res.ok:
             return res
         palm = self._robot.palm_position(arm)
-        clicked = self._world.press_at(palm)
+        faults = self._world.faults
+        if faults is not None and faults.fires("miss"):  # the press does not register
+            faults.note("miss", "a press did not register", self._world.frames)
+            clicked = False
+        else:
+            clicked = self._world.press_at(palm)
         self._touched()
         return ActionResult(True, "", {"clicked": clicked, "error_m": float(np.linalg.norm(palm - np.asarray(point))),
                                        "arm": arm})

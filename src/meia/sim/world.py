@@ -61,6 +61,7 @@ class CafeWorld:
         self.version = 0  # bumped whenever objects appear, vanish or are moved by the simulator
         self.held: str | None = None
         self._robot_io = None
+        self.faults = None  # `meia.sim.faults.WorldFaults` when a run injects faults (off by default)
         specs, tables = L.build_layout(self.seed)
         self.tables = {t.name: t for t in tables}
         for s in specs:
@@ -270,6 +271,8 @@ class CafeWorld:
             self.devices.set_lights("on" if upper else "off")
         elif name == "curtains":
             self.devices.set_curtains("open" if upper else "closed")
+        elif self.faults is not None and self.faults.stock_empty(name, self.frames):
+            pass  # out of stock: the machine clicks and makes nothing
         else:
             self.devices.dispense(name)
         return True
