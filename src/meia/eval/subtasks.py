@@ -152,9 +152,11 @@ def episodes(trials: int = 50, seed: int = 0, model: str = "builtin", base_url: 
         raise BadInput("--model must be a model string such as builtin or openai:<model>")
     if base_url and model.strip().lower().startswith("builtin"):
         raise BadInput("--base-url is for openai:<model> backends; the builtin reasoner runs offline")
-    with CafeWorld(world_seed) as world:
-        seats = {t: spec.seats for t, spec in world.tables.items()}
-        features = G.table_features(world)
+    if ("layout", world_seed) not in _CACHE:
+        with CafeWorld(world_seed) as world:
+            _CACHE[("layout", world_seed)] = ({t: spec.seats for t, spec in world.tables.items()},
+                                              G.table_features(world))
+    seats, features = _CACHE[("layout", world_seed)]
     profiles = _profiles()
     out = []
     for i in range(trials):
