@@ -165,13 +165,15 @@ class InstructionAgent:
         self._png_key: tuple | None = None
 
     # ------------------------------------------------------------------ public
-    def handle(self, instruction: str, guest_table: str | None = None, *, conversation=None, clarify=None) -> dict:
+    def handle(self, instruction: str, guest_table: str | None = None, *, conversation=None, clarify=None,
+               goals=None) -> dict:
         """Understand, plan, check and carry out `instruction` said by the guest at `guest_table`.
 
         `conversation`: the whole exchange as turns ``[{"speaker", "text"}]`` (`meia.agent.dialogue`); the
         summary then reads all of it (`instruction` is still what the planner is shown). `clarify`:
         ``clarify(summary, turns) -> turns | None``, called when the summary has unknown items or no goals;
         a longer conversation it returns is summarised again (``dialogue.Clarifier`` asks one question).
+        `goals`: requests the robot set itself (e.g. a mess it saw): no summary call, `instruction` says why.
         """
         if not isinstance(instruction, str) or not instruction.strip():
             raise BadInput("the instruction is empty: say what the guest wants")
@@ -191,7 +193,7 @@ class InstructionAgent:
         if conversation is not None:
             result["dialogue"] = [dict(t) for t in conversation]
         try:
-            self._run(instruction, guest_table, domain, result, clarify)
+            self._run(instruction, guest_table, domain, result, clarify, goals)
         except ModelError as exc:
             result["error"] = f"{exc.__class__.__name__}: {exc}"
         entries = self.transcript.entries[calls_before:]
@@ -230,8 +232,15 @@ class InstructionAgent:
                                                                                   "guest_table": guest_table}, result, None)
         return summary, problem
 
-    def _run(self, instruction: str, guest_table: str | None, domain: CafeDomain, result: dict, clarify=None) -> None:
-        summary, problem = self._summarise(instruction, guest_table, domain, result, clarify)
+    def _run(self, instruction: str, guest_table: str | None, domain: CafeDomain, result: dict, clarify=None,
+             goals=None) -> None:
+        if goals is not None:
+            from meia.agent.roles import Summary  # noqa: PLC0415
+            from meia.domain import parse_goals  # noqa: PLC0415
+
+            summary, problem = Summary([g.to_dict() for g in parse_goals(domain, goals)], "set by the robot"), None
+        else:
+            summary, problem = self._summarise(instruction, guest_table, domain, result, clarify)
         if summary is None:
             result["error"] = f"the summary could not be used after one repair: {problem}"
             return
