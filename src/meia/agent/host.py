@@ -238,7 +238,7 @@ class Host:
                 goals.append({"predicate": "chairs_straight", "target": table})
         return goals
 
-    def chairs_of(self, table: str) -> list:
+    def remembered_chairs(self, table: str) -> list:
         """The remembered chairs of `table` (see `CHAIR_NEAR_M`)."""
         tables = self.memory.language.by_category("table")
         t = self.memory.language.find(table)
@@ -263,7 +263,7 @@ class Host:
         from meia.control.chairs import seat_slots  # noqa: PLC0415
 
         t = self.memory.language.find(table)
-        chairs = self.chairs_of(table)
+        chairs = self.remembered_chairs(table)
         if t is None or len(chairs) < 2:
             return []
         slots = seat_slots(t.position[:2], t.size[:2], len(chairs))
