@@ -64,6 +64,7 @@ def bench(
     trials: int = typer.Option(None, "--trials", help="subtasks: trials per sub-task (default 50, the paper's)"),
     rounds: int = typer.Option(None, "--rounds", help="pipeline: rounds (default 20, the paper's)"),
     split: str = typer.Option(None, "--split", help="pipeline: guest phrasings, train or heldout"),
+    faults: str = typer.Option(None, "--faults", help="planning, pipeline: none, default or kind=p,... (meia.sim.faults)"),
 ) -> None:
     """Run a registered benchmark; print the table in the paper's layout (``meia bench eqa --scenes 6``)."""
     from meia.eval import registry
@@ -81,7 +82,7 @@ def bench(
     flags = {k: v for k, v in {"dataset": str(dataset) if dataset is not None else None, "scenes": scenes,
                                 "mode": mode, "ablations": ablations or None, "model": model, "cases": cases,
                                 "methods": methods, "base_url": base_url, "trials": trials, "rounds": rounds,
-                                "split": split}.items() if v is not None}
+                                "split": split, "faults": faults}.items() if v is not None}
     for name, value in (("--trials", trials), ("--rounds", rounds)):
         if value is not None and value < 1:
             raise BadInput(f"bad {name} {value}: must be >= 1")

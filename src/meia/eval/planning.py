@@ -152,7 +152,30 @@ def summarise(records: Sequence[Mapping], cases: str = "planning-v1", model: str
         entry["errors"] = {k: sum(k in r["errors"] for r in rows) for k in ERROR_KINDS}
         out_methods[m] = entry
     return {"benchmark": "planning-v1", "cases": cases, "model": model, "methods": out_methods,
-            "per_case": per_case}
+            "faults": fault_report([r for r in per_case if "internal_error" not in r]), "per_case": per_case}
+
+
+def fault_report(results: Sequence[Mapping]) -> dict:
+    """What the injected faults did: how many fired by kind, each failed case named with the faults it met,
+    and the requests lost (failed with no reason given: neither an error nor a failed step's reason)."""
+    fired: dict[str, int] = {}
+    failures, lost = [], []
+    for r in results:
+        kinds = [f["kind"] for f in r.get("faults") or []]
+        for k in kinds:
+            fired[k] = fired.get(k, 0) + 1
+        if r.get("success"):
+            continue
+        reason = r.get("error") or next((st.get("reason") for st in r.get("steps") or [] if not st.get("ok")
+                                         and st.get("reason")), None)
+        unmet = [g.get("predicate") for g in r.get("goals_checked") or [] if not g.get("met")]
+        name = f"{r.get('method')}/{r.get('id')}"
+        if not reason and unmet:
+            reason = "goals the robot believed met were not: " + ", ".join(map(str, unmet))
+        if not reason:
+            lost.append(name)
+        failures.append(f"{name}: {reason or 'no reason given'}" + (f" [faults: {', '.join(kinds)}]" if kinds else ""))
+    return {"fired": fired, "failures": failures, "lost": lost}
 
 
 def table(summary: Mapping) -> str:
@@ -175,6 +198,11 @@ def table(summary: Mapping) -> str:
         toks = [r.get("tokens") for r in summary.get("per_case", []) if r.get("method") == m and r.get("tokens") is not None]
         tok = f"{sum(toks) / len(toks):.0f}" if toks else "-"
         lines.append(f"| {m} | " + " | ".join(str(e["errors"][k]) for k in ERROR_KINDS) + f" | {tok} |")
+    f = summary.get("faults") or {}
+    if f.get("fired"):
+        lines += ["", "faults fired: " + ", ".join(f"{k} {n}" for k, n in sorted(f["fired"].items()))
+                  + f"; requests lost: {len(f.get('lost') or [])}"]
+        lines += [f"- {x}" for x in f.get("failures") or []]
     return "\n".join(lines)
 
 
@@ -256,7 +284,7 @@ def interleave(rows: list[dict]) -> list[dict]:
 
 def planning_episodes(cases: str = PACKAGED, methods=DEFAULT_METHODS, model: str = "builtin",
                       base_url: str | None = None, seed: int = 0, n: int | None = None,
-                      nomem_viewpoints: int = 6, samples: int = 1) -> list[dict]:
+                      nomem_viewpoints: int = 6, samples: int = 1, faults: str = "none") -> list[dict]:
     """One episode per (method, case); cases with kinds alternating (`interleave`), `n` takes the first n of them.
     Ids are ``method/case-id``; episodes are ordered by case, then method."""
     from meia import baselines
@@ -272,21 +300,32 @@ def planning_episodes(cases: str = PACKAGED, methods=DEFAULT_METHODS, model: str
         raise BadInput("--base-url is for openai:<model> backends; the builtin reasoner runs offline")
     if n is not None and (isinstance(n, bool) or not isinstance(n, int) or n < 1):
         raise BadInput(f"option n must be a positive integer, got {n!r}")
+    from meia.sim.faults import parse_faults
+
+    parse_faults(faults)  # a bad spec is refused before anything runs
     rows = interleave(load_cases(cases))
     rows = rows if n is None else rows[:n]
     return [{"id": f"{m}/{c['id']}", "method": m, "case": c} for c in rows for m in names]
 
 
-def _model(config: dict):
-    from meia.models import make_model
+def _model(config: dict, rates=None, seed: int = 0, log=None):
+    """The configured model; with `rates` (model faults of `meia.sim.faults`) the faults are in place."""
+    from meia.models.faults import with_faults
 
     spec = config.get("model") or "builtin"
     if spec.strip().lower().startswith("builtin"):
-        return make_model(spec)
+        return with_faults(spec, rates or {}, seed, log)
     kwargs = {"api_key_env": "OPENAI_API_KEY", "timeout": float(config.get("timeout", 120.0)), "retry_timeouts": True}
     if config.get("base_url"):
         kwargs.update(base_url=config["base_url"], allow_no_key=True)
-    return make_model(spec, **kwargs)
+    return with_faults(spec, rates or {}, seed, log, **kwargs)
+
+
+def fault_seed(case_id: str, seed: int) -> int:
+    """The fault stream's seed of one case: the same case and seed always meet the same faults."""
+    import zlib
+
+    return zlib.crc32(f"{case_id}/{seed}".encode())
 
 
 def explored_memory(seed: int):
@@ -307,15 +346,20 @@ def run_method(method: str, case: dict, config: dict, model=None) -> dict:
     from meia.eval.scoring import grade
     from meia.sim.world import CafeWorld
 
+    from meia.sim.faults import install, model_rates
+
     entry = baselines.get(method)
     seed = int(config.get("seed", 0))
     memory = copy.deepcopy(explored_memory(seed)) if entry.uses_memory else None
+    spec = config.get("faults") or "none"
+    model_log: list = []
     own_model = model is None
-    model = _model(config) if own_model else model
+    model = _model(config, model_rates(spec), fault_seed(case["id"], seed), model_log) if own_model else model
     t0 = time.perf_counter()
     try:
         with CafeWorld(seed) as world:
             world.set_up(case.get("setup") or {})
+            world_faults = install(world, spec, fault_seed(case["id"], seed))
             table = (case.get("context") or {}).get("guest_table")
             if table is not None:
                 world.check_table(table)
@@ -323,6 +367,7 @@ def run_method(method: str, case: dict, config: dict, model=None) -> dict:
                    "samples": int(config.get("samples", 1))}
             out = entry.function()(world.robot_io(), memory, case["instruction"], table, ctx)
             graded = grade(world, case["goals"])
+            fired = [*(world_faults.log if world_faults else []), *model_log]
     finally:
         if own_model:
             model.close()
@@ -336,7 +381,7 @@ def run_method(method: str, case: dict, config: dict, model=None) -> dict:
             "redundant": score["redundant"], "errors": case_errors(out["validator_errors"], score, met),
             "validator_errors": out["validator_errors"][:8], "tokens": out.get("tokens"),
             "steps": steps, "plan": out["plan"], "error": out.get("error"), "extra": out.get("extra") or {},
-            "seconds": round(time.perf_counter() - t0, 2)}
+            "seconds": round(time.perf_counter() - t0, 2), "faults": fired}
 
 
 def planning_episode(episode: dict, config: dict) -> dict:

@@ -309,7 +309,7 @@ register(
     summarise_fn="meia.eval.planning:planning_summary",
     table_fn="meia.eval.planning:table",
     defaults={"cases": "planning-v1", "methods": "meia,meia-no-mem,language-planner-retrieval", "model": "builtin",
-              "base_url": None, "seed": 0, "n": None, "nomem_viewpoints": 6, "samples": 1},
+              "base_url": None, "seed": 0, "n": None, "nomem_viewpoints": 6, "samples": 1, "faults": "none"},
     sizing=("n", "methods"),
 )
 

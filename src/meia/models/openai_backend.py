@@ -123,6 +123,7 @@ class OpenAIChatModel(ChatModel):
         image_detail: str = "auto",
         temperature: float | None = None,
         max_tokens: int | None = None,
+        http_client: Any = None,
     ):
         if not model or not isinstance(model, str):
             raise BadInput("an OpenAI model name is required, e.g. 'openai:gpt-4o'")
@@ -156,7 +157,8 @@ class OpenAIChatModel(ChatModel):
         self._active_mode = "json_schema" if schema_mode == "auto" else schema_mode
         self._openai = openai
         self._api_key = key
-        self._client = openai.OpenAI(base_url=base_url, api_key=key, timeout=self.timeout, max_retries=0)
+        extra = {"http_client": http_client} if http_client is not None else {}  # e.g. a fault-injecting transport
+        self._client = openai.OpenAI(base_url=base_url, api_key=key, timeout=self.timeout, max_retries=0, **extra)
         self.base_url = str(self._client.base_url).rstrip("/")
 
     # ------------------------------------------------------------------ public
