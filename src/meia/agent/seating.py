@@ -424,24 +424,32 @@ def choose_table(model, memory, sightings, size: int, wish: str | None, robot_po
     inputs = {"size": size, "wish": wish, "tables": rows, "robot": tuple(robot_pose),
               "landmarks": landmarks_text(memory),
               "floor_plan": floor_plan_with_guests(memory, sightings) if send_image and not builtin else None}
+    choice = ask_checked(role, model, inputs, lambda c: role.problems(c, rows, size))
+    occ = {r["table"]: r.get("occupied") for r in rows}
+    choice.look = choice.look or (choice.table is not None and occ.get(choice.table) is None)
+    return choice
+
+
+def ask_checked(role: Role, model, inputs: Mapping[str, Any], check):
+    """Ask `model` for `role`, parse, and `check(parsed) -> [problems]`; one repair round with the problems
+    (a parse error is one), then `RoleError`. The parsed answer gets ``model``, ``replies`` and ``problems``
+    (those of the rejected replies)."""
     messages, images = role.messages(inputs)
-    replies, problems, all_problems = [], [], []
-    for attempt in range(2):
+    replies, problems, rejected = [], [], []
+    for _ in range(2):
         reply, _, _ = ask(role, model, inputs, messages, images)
         replies.append(reply.text)
         try:
-            choice = role.parse(reply.text)
-            problems = role.problems(choice, rows, size)
+            parsed = role.parse(reply.text)
+            problems = check(parsed)
         except RoleError as exc:
             problems = [str(exc)]
         if not problems:
-            occ = {r["table"]: r.get("occupied") for r in rows}
-            choice.look = choice.look or (choice.table is not None and occ.get(choice.table) is None)
-            choice.model, choice.replies, choice.problems = model.name, replies, list(all_problems)
-            return choice
-        all_problems += problems
+            parsed.model, parsed.replies, parsed.problems = model.name, replies, rejected
+            return parsed
+        rejected += problems
         messages = role.repair_messages(messages, reply.text, problems)
-    raise RoleError("seating", f"rejected after one repair round: {'; '.join(problems)}")
+    raise RoleError(role.name, f"rejected after one repair round: {'; '.join(problems)}")
 
 
 # ------------------------------------------------------------------ looking
@@ -488,6 +496,6 @@ def look_at_table(robot, memory, sightings, table: str, navigator=None, reach: f
     return sightings.looked_at(table)
 
 
-__all__ = ["CHAIR_RADIUS", "SeatChoice", "SeatingRole", "WISHES", "choose_table", "floor_plan_with_guests",
+__all__ = ["CHAIR_RADIUS", "SeatChoice", "SeatingRole", "WISHES", "ask_checked", "choose_table", "floor_plan_with_guests",
            "interpret_wish", "landmarks", "look_around", "look_at_table", "mem_tables", "satisfies",
            "seating_from_payload", "table_listing"]

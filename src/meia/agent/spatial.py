@@ -39,8 +39,9 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 from meia.agent.builtin import BuiltinModel
-from meia.agent.roles import Role, RoleError, _document, _text, accepts_payload, ask
-from meia.agent.seating import WINDOW_NEAR, floor_plan_with_guests, landmarks, table_listing
+from meia.agent.roles import Role, RoleError, _document, _text, accepts_payload
+from meia.agent.eqa import _plural
+from meia.agent.seating import WINDOW_NEAR, ask_checked, floor_plan_with_guests, landmarks, table_listing
 from meia.errors import BadInput
 from meia.models.base import one_line
 
@@ -115,14 +116,6 @@ def things_in(memory) -> dict[str, list]:
             stem = "wall"
         out.setdefault(stem, []).append(e)
     return out
-
-
-def _plural(w: str) -> str:
-    if w.endswith(("s", "x", "ch", "sh")):
-        return w + "es"
-    if w.endswith("y") and w[-2:-1] not in "aeiou":
-        return w[:-1] + "ies"
-    return w + "s"
 
 
 def find_target(text: str, things: Sequence[str]) -> str | None:
@@ -450,23 +443,7 @@ def answer_question(model, memory, text: str, guest_xy, sightings=None, guest_ya
               "tables": tables, "object_table": None if builtin else memory.object_table(),
               "floor_plan": floor_plan_with_guests(memory, sightings) if send_image and not builtin else None}
     role = SpatialRole()
-    messages, images = role.messages(inputs)
-    replies, problems, all_problems = [], [], []
-    for _ in range(2):
-        reply, _, _ = ask(role, model, inputs, messages, images)
-        replies.append(reply.text)
-        try:
-            answer = role.parse(reply.text)
-            problems = role.problems(answer, memory, tables)
-        except RoleError as exc:
-            problems = [str(exc)]
-        if not problems:
-            break
-        all_problems += problems
-        messages = role.repair_messages(messages, reply.text, problems)
-    else:
-        raise RoleError("spatial", f"rejected after one repair round: {'; '.join(problems)}")
-    answer.model, answer.replies, answer.problems = model.name, replies, all_problems
+    answer = ask_checked(role, model, inputs, lambda a: role.problems(a, memory, tables))
     if answer.target is not None:
         e = memory.language.find(answer.target)
         answer.position = (float(e.position[0]), float(e.position[1]))
