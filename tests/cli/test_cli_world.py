@@ -36,22 +36,27 @@ def test_bad_input_exits_2_with_one_line(args, needle):
 
 
 def test_demo_explores_and_serves_a_round_end_to_end(tmp_path):
-    p = meia("demo", "--out", str(tmp_path), "--rounds", "2", "--json")
+    # seed 23: round 0 is one guest with a vague order (a clarifying question) and the curtains (a short round)
+    p = meia("demo", "--out", str(tmp_path), "--rounds", "1", "--seed", "23", "--json")
     assert p.returncode == 0, p.stderr
     d = json.loads(p.stdout)
-    assert d["model"] == "builtin" and d["rounds"] == 2
+    assert d["model"] == "builtin" and d["rounds"] == 1 and d["benchmark"] == "pipeline-v1"
     assert d["explore"]["key_objects_found"] == d["explore"]["key_objects_total"]
-    for f in ("floor_plan.png", "floor_plan_labeled.png", "memory.json", "rounds.json", "transcript.jsonl",
-              "report.md", "summary.json", "round_1_end_head_rgb.png"):
-        assert (tmp_path / f).stat().st_size > 0, f
     rounds = json.loads((tmp_path / "rounds.json").read_text())
-    # each round is graded on its written goals (not on what the robot understood), and ESR is their mean
+    for f in ("floor_plan.png", "floor_plan_labeled.png", "memory.json", "rounds.json", "transcript.jsonl",
+              "report.md", "report.html", "summary.json", *rounds[0]["frames"]):
+        assert (tmp_path / f).stat().st_size > 0, f
+    # each round is graded on the scenario's goals (not on what the robot understood), and ESR is their mean
     for r in rounds:
-        assert r["goals"] and all("met" in g for g in r["goals"]) and r["understood"] is not None
-        assert r["success"] == (all(g["met"] for g in r["goals"]) and r["error"] is None)
+        assert r["success"] == (r["seated_ok"] and r["needs_met"] == r["needs_total"] and not r["failures"])
+        assert r["dialogue"][0]["speaker"] == "robot" and r["plans"] and r["trajectory"]
     assert d["esr"] == round(sum(r["success"] for r in rounds) / len(rounds), 3)
-    first = rounds[0]  # a latte and the lights off at table 3
-    assert first["success"] and first["plan"] and all(s["ok"] for s in first["steps"]), first
+    assert rounds[0]["success"], rounds[0]["failures"]
+    talk = [(t["speaker"], t["text"]) for t in rounds[0]["dialogue"]]
+    k = talk.index((rounds[0]["group"][0], "Let me think... what is good here?"))  # the vague order
+    assert talk[k + 1][0] == "robot" and talk[k + 1][1].endswith("?")  # one clarifying question
+    assert talk[k + 2] == (rounds[0]["group"][0], "A coffee, please.")
     assert "builtin" in (tmp_path / "report.md").read_text()
+    assert "<svg" in (tmp_path / "report.html").read_text()
     bad = meia("demo", "--rounds", "0")
     assert bad.returncode == 2 and "--rounds" in bad.stderr

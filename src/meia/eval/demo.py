@@ -1,103 +1,131 @@
-"""The cafe demo's rounds, end to end (the library behind ``meia demo``).
+"""The cafe demo (the library behind ``meia demo``): the closed-loop pipeline for a few rounds, with a report.
 
-The robot explores the cafe, then serves rounds of guest requests (`meia/data/demo_rounds.json`: the
-table, a set-up mess or device state, what the guest says, and the goals the round is graded on).
-Each round: the agent summarises, plans, validates and executes through the robot; the round is
-graded in the world against its written goals. Everything lands in the output folder: floor plans
-and memory, ``rounds.json``, ``transcript.jsonl``, head-camera images, ``report.md``, ``summary.json``.
+The robot explores the cafe of the pipeline scene (or loads a saved memory), then serves rounds of
+`meia.eval.pipeline` one after another: a group of guests arrives, is seated, talks, is served while
+anomalies turn up, asks about the space and leaves; each round is graded on the scenario's own goals.
+Everything lands in the output folder:
+
+* ``floor_plan.png``, ``floor_plan_labeled.png``, ``memory.json`` (+ ``.npz``): the explored memory;
+* ``rounds.json``: the round records (`meia.eval.pipeline` format), ``summary.json``: the metrics;
+* ``transcript.jsonl``: every model call of every round;
+* ``<round id>_<nn>_<moment>.png``: head-camera frames of each round;
+* ``report.md`` (a short text report) and ``report.html`` (self-contained, `meia.eval.report.write_html`:
+  the floor plan with trajectories and guests, frames, dialogue, plans, metrics).
 """
 
 from __future__ import annotations
 
 import json
 import time
-from importlib import resources
 from pathlib import Path
 
-
-def demo_rounds() -> list[dict]:
-    """The demo's rounds (a versioned data file)."""
-    return json.loads(resources.files("meia.data").joinpath("demo_rounds.json").read_text())["rounds"]
+DEFAULT_ROUNDS = 3
 
 
-def run_demo(out: Path, chat, rounds: int | None = None, seed: int = 0) -> tuple[dict, list[dict]]:
-    """Explore, serve `rounds` rounds with model `chat`, write everything to `out`; returns
-    (summary, the rounds' full records)."""
-    from meia.agent.instruct import InstructionAgent
-    from meia.eval.cases import explore_world
-    from meia.eval.memory_eval import score_memory
-    from meia.eval.scoring import grade
+def run_demo(out: Path, chat, rounds: int = DEFAULT_ROUNDS, seed: int = 0, split: str = "train", profiles=None,
+             memory_dir=None, world_seed: int = 0, progress=None) -> tuple[dict, list[dict]]:
+    """Explore (or load `memory_dir`), run `rounds` pipeline rounds with model `chat`, write everything to
+    `out`; returns (summary, the rounds' records)."""
+    from meia.data.guests import load_profiles
+    from meia.eval import pipeline as P
+    from meia.eval.report import plan_meta, write_html
     from meia.models.transcript import Transcript
-    from meia.sim.render import save_observation
-    from meia.sim.world import CafeWorld
+    from meia.perception.memory import MultimodalMemory
+    from meia.sim.scenario import make_round, pipeline_scene
 
+    P.check_options(rounds, seed, split, chat.name, None, world_seed, memory_dir, profiles)
+    prof = load_profiles(profiles)  # a missing or malformed file: BadInput before anything runs
+    specs = [make_round(seed, k, split, prof) for k in range(rounds)]
     out = Path(out)
-    ROUNDS = demo_rounds()
-    rounds = len(ROUNDS) if rounds is None else rounds
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
+    scene = pipeline_scene(seed, prof)
+    if memory_dir is not None:
+        memory = MultimodalMemory.load(memory_dir)
+        explore = {"loaded_from": str(memory_dir)}
+    else:
+        memory, explore = _explore(scene, world_seed, progress)
+    memory.save(out)
     transcript = Transcript(out / "transcript.jsonl")
-    results = []
-    with CafeWorld(seed) as world:
+    records = []
+    for k, spec in enumerate(specs):
+        rec = P.run_round(spec, chat, memory, scene, world_seed=world_seed, out_dir=out, index=k,
+                          transcript=transcript)
+        records.append(rec)
+        if progress is not None:
+            progress(rec)
+    esr = sum(r["success"] for r in records) / len(records)
+    (out / "rounds.json").write_text(json.dumps(records, indent=1))
+    bench = P.summary([{"id": r["id"], "result": r} for r in records])
+    summary = {**{k: v for k, v in bench.items() if k != "per_round"}, "esr": round(esr, 3),
+               "explore": explore, "seconds": round(time.perf_counter() - t0, 1), "out": str(out),
+               "results": [{k: r[k] for k in ("round", "id", "table", "success", "needs_met", "needs_total",
+                                               "questions_correct", "questions_total", "anomalies_handled",
+                                               "anomalies_total", "failures")} for r in records]}
+    report = out / "report.md"
+    report.write_text(markdown(summary, records))
+    summary["report"] = str(report)
+    summary["report_html"] = str(write_html(out, {k: v for k, v in summary.items() if k != "results"}, records,
+                                            out / "floor_plan_labeled.png", plan_meta(memory)))
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    return summary, records
+
+
+def _explore(scene: dict, world_seed: int, progress=None):
+    """Explore the pipeline scene from the door: (memory, exploration figures)."""
+    from meia.eval.cases import explore_world
+    from meia.eval.memory_eval import score_memory
+    from meia.eval.pipeline import build_world
+
+    with build_world(scene, world_seed) as world:
         world.robot.say("Good morning! Let me have a look around the cafe first.")
         memory, rep = explore_world(world)
-        memory.save(out)
-        explore = {**score_memory(world, memory), "viewpoints": rep.viewpoints, "frames": rep.frames,
-                   "path_m": round(rep.path_m, 1), "seconds": round(rep.seconds, 1)}
-        agent = InstructionAgent(chat, world.robot_io(), memory, transcript)
-        for k, rnd in enumerate(ROUNDS[:rounds], 1):
-            world.set_up(rnd["setup"])
-            start_cm = world.robot.path_length_m * 100
-            r = agent.handle(rnd["say"], rnd["table"])
-            graded = grade(world, rnd["goals"])  # the round's written goals, not what the robot understood
-            met = sum(g["met"] for g in graded)
-            save_observation(world.robot.observe("head"), out, f"round_{k}_end_head")
-            results.append({"round": k, "table": rnd["table"], "guest_says": rnd["say"], "setup": rnd["setup"],
-                            "goals": graded, "understood": r.get("goals"), "plan": r.get("plan"), "steps": r.get("steps"),
-                            "goals_met": met, "goals_total": len(graded),
-                            "success": met == len(graded) and not r.get("error"), "error": r.get("error"),
-                            "replans": max(0, len(r.get("attempts") or []) - 1),
-                            "path_cm": round(world.robot.path_length_m * 100 - start_cm, 1)})
-        speech = list(world.robot.speech_log)
-    esr = sum(r["success"] for r in results) / len(results)
-    (out / "rounds.json").write_text(json.dumps(results, indent=2))
-    report = out / "report.md"
-    report.write_text(_report(results, explore, chat.name, esr))
-    summary = {"model": chat.name, "rounds": len(results), "esr": round(esr, 3), "report": str(report),
-               "explore": {k: explore[k] for k in ("key_objects_found", "key_objects_total", "median_error_m",
-                                                   "p90_error_m", "coverage", "frames", "seconds")},
-               "results": [{k: r[k] for k in ("round", "table", "success", "goals_met", "goals_total", "error")}
-                           for r in results],
-               "speech": speech, "seconds": round(time.perf_counter() - t0, 1), "out": str(out)}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    return summary, results
+        score = score_memory(world, memory)
+    keep = ("key_objects_found", "key_objects_total", "objects_found", "median_error_m", "p90_error_m", "coverage")
+    return memory, {**{k: score[k] for k in keep if k in score}, "viewpoints": rep.viewpoints, "frames": rep.frames,
+                    "path_m": round(rep.path_m, 1), "seconds": round(rep.seconds, 1)}
 
 
 def _step(s: dict) -> str:
     args = ",".join(str(v) for v in (s.get("args") or {}).values())
-    return f"{s['skill']}({args})"
+    return f"{s['skill']}({args})" + ("" if s.get("ok") else " FAILED")
 
 
-def _report(results, explore, model: str, esr: float) -> str:
-    lines = ["# MEIA cafe demo", "", f"Model: `{model}`" + (" (the built-in offline reasoner, not an LLM)" if model == "builtin" else ""),
-             "", "## Exploration", "",
-             f"- tables and stations found: {explore['key_objects_found']}/{explore['key_objects_total']}",
-             f"- objects found: {explore['objects_found']}; position error median {explore['median_error_m']} m, "
-             f"p90 {explore['p90_error_m']} m (paper's single-pixel estimator: "
-             f"{explore['paper_estimator']['median_error_m']} / {explore['paper_estimator']['p90_error_m']} m)",
-             f"- coverage of the reachable floor: {explore['coverage']}; occupancy IoU {explore['occupancy_iou']}",
-             f"- {explore['viewpoints']} viewpoints, {explore['frames']} frames, {explore['path_m']} m driven",
-             "", "![floor plan](floor_plan_labeled.png)", "", "## Rounds", ""]
-    for r in results:
-        lines += [f"### Round {r['round']}: {r['table']}", "", f"> {r['guest_says']}", "",
-                  f"Goals of the round: {json.dumps([{k: v for k, v in g.items() if k != 'met'} for g in r['goals']])}", "",
-                  f"Understood: {json.dumps(r['understood'])}", "", "| # | skill | args | ok | reason |", "|---|---|---|---|---|"]
-        for i, s in enumerate(r["steps"] or []):
-            plan = (r["plan"] or [])
-            args = json.dumps(plan[i]["args"]) if i < len(plan) else ""
-            lines.append(f"| {i} | {s.get('skill')} | {args} | {s.get('ok')} | {s.get('reason') or ''} |")
-        lines += ["", f"Result: {'success' if r['success'] else 'failure: ' + str(r['error'])}; "
-                      f"{r['goals_met']}/{r['goals_total']} goals; {r['replans']} re-plans; {r['path_cm']} cm driven.",
-                  "", f"![round {r['round']}](round_{r['round']}_end_head_rgb.png)", ""]
-    lines += ["## Summary", "", f"ESR {esr:.2f} over {len(results)} rounds.", ""]
+def markdown(summary: dict, records: list[dict]) -> str:
+    """The short text report (``report.md``); ``report.html`` is the one to look at."""
+    model = summary.get("model")
+    e = summary.get("explore") or {}
+    lines = ["# MEIA cafe demo: the closed-loop pipeline", "",
+             f"Model: `{model}`" + (" (the built-in offline reasoner, not an LLM)" if model == "builtin" else ""), "",
+             "## Exploration", ""]
+    if "loaded_from" in e:
+        lines.append(f"- memory loaded from {e['loaded_from']}")
+    else:
+        lines += [f"- tables and stations found: {e.get('key_objects_found')}/{e.get('key_objects_total')}",
+                  f"- position error median {e.get('median_error_m')} m, p90 {e.get('p90_error_m')} m; "
+                  f"coverage {e.get('coverage')}",
+                  f"- {e.get('viewpoints')} viewpoints, {e.get('frames')} frames, {e.get('path_m')} m driven"]
+    lines += ["", "![floor plan](floor_plan_labeled.png)", "", "## Rounds", ""]
+    for r in records:
+        lines += [f"### Round {r['round']} ({r['id']}): {len(r['group'])} guest(s), wish {r['wish'] or 'none'}, "
+                  f"seated at {r['table']}", ""]
+        for t in r["dialogue"]:
+            lines.append(f"- **{t['speaker']}**: {t['text']}")
+        lines.append("")
+        for p in r["plans"]:
+            lines.append(f"- plan for \"{p['request']}\": {' -> '.join(_step(s) for s in p['steps']) or '(none)'}"
+                         + (f" ({p['error']})" if p.get("error") else ""))
+        lines += ["", f"Result: {'success' if r['success'] else 'failure'}; seated {'ok' if r['seated_ok'] else 'NOT ok'}; "
+                      f"needs {r['needs_met']}/{r['needs_total']}; questions {r['questions_correct']}/"
+                      f"{r['questions_total']}; anomalies {r['anomalies_handled']}/{r['anomalies_total']}; "
+                      f"{r['seconds']} s, {r['path_m']} m, {r['model_calls']} model calls, {r['tokens']} tokens."]
+        if r["failures"]:
+            lines += ["", "Failures: " + "; ".join(r["failures"])]
+        if r["frames"]:
+            lines += ["", f"![round {r['round']}]({r['frames'][-1]})"]
+        lines.append("")
+    lines += ["## Summary", "", f"ESR {summary['esr']:.2f} over {len(records)} rounds (the paper: 0.95 over 20).", ""]
     return "\n".join(lines)
+
+
+__all__ = ["DEFAULT_ROUNDS", "markdown", "run_demo"]

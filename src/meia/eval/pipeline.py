@@ -398,7 +398,18 @@ def _need(r: Round, need: dict, converse) -> None:
     r._plan_record(text, res)
     if res.get("error"):
         r.notes.append(f"need {need.get('need')}: {res['error']}")
-    r.say("Done, anything else?" if res.get("believed_success") else "I am sorry, I could not manage that.")
+    r.say(reply_after(res))
+
+
+def reply_after(res: dict) -> str:
+    """What the robot says when it comes back from a request (from what it did and saw, not the truth)."""
+    if res.get("believed_success"):
+        return "Done. Is there anything else?"
+    steps = res.get("steps") or []
+    last = [s for s in steps if s.get("attempt") == steps[-1].get("attempt")] if steps else []
+    if last and all(s.get("ok") for s in last):  # every step ran, but looking again it did not see it done
+        return "I have done it, although I could not see the result from where I stood."
+    return "I am sorry, I could not manage that."
 
 
 MENTIONS = {"spill": "Oh dear, someone spilled a drink on the floor next to us.",
