@@ -71,25 +71,36 @@ SYNONYMS = {
     "board_game": ("game", "games", "board games"),
     "newspaper": ("paper", "papers", "today's paper"),
     "tissue_box": ("tissue", "tissues", "box of tissues", "paper hankies"),
+    "hand_sanitizer": ("sanitiser", "hand sanitiser", "hand gel", "sanitizing gel"),
+    "playing_cards": ("deck of cards", "pack of cards"),
 }
 """Words for things of the cafe that are not their name (ours, not the guests' phrasings)."""
 _NOT_TARGETS = {"floor", "ceiling", "wall_north", "wall_east", "wall_west", "wall_south", "table", "chair", "guest"}
 
+_FREE = r"(?:free|empty|available|open|vacant|unoccupied|untaken|not taken|nobody|no one|spare)"
+_WINDOW = r"(?:windows?|view|glass)"
 _KIND_PATTERNS = (
-    ("free_window_table", re.compile(r"\b(?:free|empty|available|open|vacant|unoccupied)\b.*\btables?\b.*\bwindows?\b"
-                                     r"|\btables?\b.*\bwindows?\b.*\b(?:free|empty|available|open|vacant)\b"
-                                     r"|\bwindow (?:table|seat)s?\b.*\b(?:free|available|empty)\b")),
-    ("how_far", re.compile(r"\bhow far\b|\bfar\b|\bdistance\b|\bhow long\b.*\bwalk\b|\bclose by\b|\bnearby\b")),
-    ("direction", re.compile(r"\bwhich way\b|\bwhat direction\b|\bwhich direction\b|\bdirection\b|\bhow do i get\b"
-                             r"|\bpoint me\b|\bwhich side\b")),
-    ("where", re.compile(r"\bwhere\b|\bis there\b|\bare there\b|\bcan i find\b|\bdo you have\b|\bany\b")),
+    ("free_window_table", re.compile(rf"\b{_FREE}\b.*\b(?:tables?|seats?|spots?|places?)\b.*\b{_WINDOW}\b"
+                                     rf"|\b(?:tables?|seats?|spots?|places?)\b.*\b{_WINDOW}\b.*\b{_FREE}\b"
+                                     rf"|\b{_WINDOW} (?:tables?|seats?|spots?)\b.*\b{_FREE}\b"
+                                     rf"|\b{_FREE}\b.*\b{_WINDOW} (?:tables?|seats?|spots?)\b")),
+    ("how_far", re.compile(r"\bhow far\b|\bfar\b|\bdistance\b|\blong way\b|\bhow long\b|\b(?:long|short) walk\b"
+                           r"|\bmetres?\b|\bmeters?\b|\bsteps? away\b|\bis (?:it|the \w+(?: \w+)?) (?:close|near)\b")),
+    ("direction", re.compile(r"\bwhich way\b|\bwhat way\b|\bdirection\b|\bhow (?:do|can|would|should) (?:i|we) get\b"
+                             r"|\bhow to get\b|\bget to\b|\bway to\b|\bpoint me\b|\bwhich side\b|\bleft or right\b"
+                             r"|\bhead (?:to|for)\b|\bgo (?:to|for)\b")),
+    ("where", re.compile(r"\bwhere\b|\bis there\b|\bare there\b|\bfind\b|\bdo you have\b|\bhave you got\b"
+                         r"|\bany\b|\blooking for\b|\bneed\b|\bgot\b|\bborrow\b")),
 )
+"""Tried in order; the first that matches decides (a "how far" cue beats "which way": "is it a long way to ...")."""
 KIND_PROTOTYPES = {
     "where": ["in what spot would I find the thing I need", "tell me the place where it is kept",
-              "I am looking for something in here", "can you show me the spot"],
-    "how_far": ["is it a long walk from here", "will it take me long to get there", "is it close to my seat"],
+              "I am looking for something in here", "can you show me the spot", "is it somewhere in the room",
+              "I would like to use one if you have it"],
+    "how_far": ["is it a long walk from here", "will it take me long to get there", "is it close to my seat",
+                "how many steps is it"],
     "direction": ["should I go left or right to get there", "which side of the room should I head to",
-                  "tell me the way to go"],
+                  "tell me the way to go", "can you show me the route"],
     "free_window_table": ["could we move to an unoccupied seat next to the glass",
                           "is any spot by the glass not taken", "can we change to a table with a view that nobody uses"],
 }
@@ -118,8 +129,14 @@ def things_in(memory) -> dict[str, list]:
     return out
 
 
+GENERIC_HEADS = {"box", "machine", "station", "cabinet", "switch", "panel", "rack", "unit", "button", "display",
+                 "shaker", "bowl", "set", "cord", "control", "glass", "bottle", "cup", "plate"}
+"""Last words of two-word names that say too little alone ("the box"); others name the thing ("the cards")."""
+
+
 def find_target(text: str, things: Sequence[str]) -> str | None:
-    """The thing a question names: the longest name (or plural, or synonym) found in it, earliest first."""
+    """The thing a question names: the longest name (or plural, or synonym, or the last word of a two-word name,
+    "cards" for playing cards) found in it, earliest first."""
     low = f" {_words(text.lower())} "
     names: list[tuple[str, str]] = []
     for thing in set(things) | set(SYNONYMS):
@@ -128,6 +145,9 @@ def find_target(text: str, things: Sequence[str]) -> str | None:
         w = thing.replace("_", " ")
         names += [(w, thing), (_plural(w), thing)]
         names += [(s, thing) for s in SYNONYMS.get(thing, ())]
+        head = w.split()[-1]
+        if " " in w and head not in GENERIC_HEADS and len(head) > 2:
+            names += [(head, thing), (_plural(head), thing)]
     hits = []
     for phrase, thing in names:
         k = low.find(f" {phrase} ")
