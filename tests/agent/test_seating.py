@@ -148,3 +148,20 @@ def test_the_parser_rejects_what_is_not_a_table_choice():
         with pytest.raises(RoleError):
             role.parse(bad)
     assert role.parse('{"thoughts": "x", "table": " table_4 ", "reason": "r"}').table == "table_4"
+
+
+def test_a_table_not_looked_at_is_walked_to_and_looked_at_before_the_group_is_led(memory):
+    from meia.agent.seating import look_at_table
+
+    with CafeWorld(0) as w:
+        G.seat(w, G.arrive(w, 3, "student"), "table_3")
+        robot = w.robot_io()
+        robot.turn_to(-math.pi / 2)  # facing the south wall: no table seen yet
+        s = GuestSightings({n: (t["x"], t["y"]) for n, t in mem_tables(memory).items()})
+        look_around(robot, s, headings=[-math.pi / 2], yaws=(0.0,), pitches=(0.0,))
+        first = choose_table(None, memory, s, 4, "by the window", robot.pose)
+        assert first.table == "table_2" and first.look  # nearest window 4-seater, occupancy unknown
+        assert look_at_table(robot, memory, s, "table_2")
+        assert math.dist(robot.pose[:2], (8.5, 3.0)) < 2.0 and robot.path_length_m > 4
+        second = choose_table(None, memory, s, 4, "by the window", robot.pose)
+        assert second.table == "table_2" and not second.look
