@@ -17,7 +17,8 @@ A round (one episode; rounds are independent, so ``--workers`` runs them in para
    guest answers from its profile), plans and executes (`InstructionAgent`).
 5. Anomalies (`inject_anomaly`, after seating or after the needs): the robot looks round where it stands;
    a mess it sees in its own views becomes its own cleaning request; what it does not see a guest mentions
-   (the anomaly's words from the scenario), and that goes through the dialogue like any request.
+   (the anomaly's words from the scenario), and that goes through the dialogue like any request. Before the
+   questions the robot looks round once more and deals with any mess MEM holds by the tables near the group's.
 6. Questions about the space: `meia.agent.spatial.answer_question` from MEM and the guest's position as
    the robot sees it; the answer is said on the chest display. Then the group leaves.
 
@@ -58,6 +59,8 @@ WHERE_TOL_M = 0.75
 DIST_TOL_M, DIST_TOL_FRAC = 0.5, 0.2
 DIRECTION_SLACK_DEG = 15.0
 PAPER_ESR = 0.95
+TIDY_M = 4.0
+"""Before the questions the robot deals with the messes MEM holds by tables this close to the group's."""
 NO_MORE = "No, that's all, thank you."
 """A guest's answer to a clarifying question about a need that was not vague."""
 
@@ -368,6 +371,7 @@ def _play(r: Round, graded: dict) -> None:
     for a in spec.get("anomalies") or []:
         if a.get("when") != "after_seating":
             _anomaly(r, a, graded, inject_anomaly)
+    tidy_up(r)
     graded["answers"] = []
     for q in spec.get("questions") or []:
         graded["answers"].append(_question(r, q))
@@ -426,6 +430,28 @@ def back_to_table(r: Round) -> None:
     res = r.host.nav.move_to(r.table, look=r.host.look)
     if not res.ok:
         r.notes.append(f"back to {r.table}: {res.reason}")
+
+
+def tidy_up(r: Round) -> None:
+    """Before the questions the robot looks round the group's table once more; any spill, garbage or dirt
+    MEM holds by a table within `TIDY_M` of it (seen now or on its errands) it deals with itself."""
+    if r.table is None:
+        return
+    r.host.survey()
+    here = r.host.where(r.table)
+    tables = r.host.tables()
+    goals = []
+    for field, predicate in (("dirty_tables", "table_clean"), ("spills", "floor_clean")):
+        for t in sorted(r.host.messes_now().get(field, ())):
+            if here is not None and t in tables and math.dist(tables[t], here) <= TIDY_M:
+                goals.append({"predicate": predicate, "target": t})
+    if not goals:
+        return
+    what = "; ".join(f"{g['predicate']} {g['target']}" for g in goals)
+    r.say("Let me just tidy up around here.")
+    res = r.agent.handle(f"the robot saw: {what}", r.table, goals=goals)
+    r._plan_record(f"(seen by the robot) {what}", res)
+    back_to_table(r)
 
 
 def _anomaly(r: Round, a: dict, graded: dict, inject) -> None:
