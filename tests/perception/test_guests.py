@@ -97,3 +97,20 @@ def test_views_without_segmentation_or_guests_change_nothing():
         assert s.frames == 0
         s.update(robot.observe("head"), robot.label)
         assert s.positions() == [] and s.frames == 1
+
+
+def test_a_guest_seen_standing_who_then_sits_down_is_seen_seated_at_the_table():
+    with CafeWorld(0) as w:
+        g = G.arrive(w, 1, "student")
+        robot = w.robot_io()
+        robot.turn_to(-math.pi / 2)  # the group stands just inside the door, behind the robot's start
+        robot.set_joints({"neck_pitch": -0.1})
+        s = GuestSightings(centres(w))
+        s.update(robot.observe("head"), robot.label)
+        name = g.guests[0]
+        assert name in s.guests and not s.guests[name].seated
+        G.seat(w, g, "table_1")  # the same name, now on a chair of table_1, lower
+        robot.turn_to(math.atan2(3.0 - 1.0, 4.5 - 2.0))
+        robot.set_joints({"neck_pitch": 0.0})
+        s.update(robot.observe("head"), robot.label)
+        assert s.guests[name].seated and s.table_occupancy(centres(w))["table_1"] == 1, s.to_dict()

@@ -3,13 +3,14 @@
 `GuestSightings` is fed head-camera observations (`update`). Pixels whose semantic label has the category
 ``guest`` (the semantic sensor names each person, ``guest_3``) are back-projected with their depth through
 the camera chain (paper Eqs. 1-6, `meia.perception.transforms`); a guest's floor position is the median x, y
-of its points and its height the 97th percentile of their z (the highest z seen while it stays put).
+of its points (a running mean over recent views while it stays within `MOVED_M`) and its height the 97th
+percentile of their z in the latest view that shows its head (a guest may sit down where it stood).
 
 Rules (the numbers are the module constants):
 
 * A guest is **seated** when the top of what was seen of it stays below `SEATED_MAX_TOP` (a standing
   guest is 1.6-1.8 m tall, a seated one about 1.4 m). A view whose guest pixels touch the image's top row
-  (the head cut off) cannot lower the estimate.
+  (the head cut off) does not change the height.
 * A seated guest **occupies** the nearest table within `SEAT_RADIUS` of its position. Standing guests
   (arriving, following the robot, walking) occupy nothing.
 * A table has been **looked at** when, in one or over several views, at least `CHECK_FRACTION` of the
@@ -47,6 +48,8 @@ MIN_PIXELS = 8
 MAX_DEPTH = 14.0
 """Pixels (and check points) farther than this are ignored."""
 MOVED_M = 0.5
+MEAN_VIEWS = 4
+"""A guest's position is a running mean over about this many recent views (it may be walking)."""
 """A guest seen this far from where it was remembered has moved: its estimate restarts."""
 TABLE_MIN_PIXELS = 12
 CHECK_POINTS = 12
@@ -177,10 +180,11 @@ class GuestSightings:
     def _locate(self, name: str, x: float, y: float, top: float, censored: bool, frame: int) -> None:
         old = self.guests.get(name)
         if old is not None and math.hypot(x - old.x, y - old.y) < MOVED_M:
-            n = old.views
+            n = min(old.views, MEAN_VIEWS)
             x, y = (old.x * n + x) / (n + 1), (old.y * n + y) / (n + 1)
-            top = max(old.top, top)
-            self.guests[name] = Sighting(name, x, y, top, top < SEATED_MAX_TOP, frame, n + 1)
+            if censored:  # the head is out of the picture: this view says nothing about the height
+                top = old.top
+            self.guests[name] = Sighting(name, x, y, top, top < SEATED_MAX_TOP, frame, old.views + 1)
             return
         if censored:
             top = max(top, SEATED_MAX_TOP + 0.01)
