@@ -114,16 +114,13 @@ def episodes(set_path: str | None = None, n: int | None = None, model: str = "bu
 
 
 def _memory(config: Mapping):
-    from meia.eval.cases import memory_for
-    from meia.sim.world import CafeWorld
+    """The explored memory: `memory_dir` if given, else the exploration cache (`meia.eval.gym_env`)."""
+    from meia.eval.gym_env import cached_memory
+    from meia.perception.memory import MultimodalMemory
 
     key = (int(config.get("world_seed", 0)), config.get("memory_dir"))
     if key not in _MEMORY:
-        if key[1] is not None:
-            _MEMORY[key] = memory_for(None, Path(key[1]))
-        else:
-            with CafeWorld(key[0]) as world:
-                _MEMORY[key] = memory_for(world)
+        _MEMORY[key] = MultimodalMemory.load(Path(key[1])) if key[1] is not None else cached_memory(key[0])[0]
     return _MEMORY[key]
 
 

@@ -15,7 +15,8 @@ World faults (`WorldFaults`, attached with `install`; the robot's boundary `Robo
     and the hand is empty when the robot gets there;
 ``stock``
     a station is out of stock for a while: operating it makes nothing, this time and the next
-    ``STOCK_OUT_PRESSES - 1`` times (the machine clicks; no cup appears);
+    ``STOCK_OUT_PRESSES - 1`` times (the machine clicks; no cup appears); the press after an outage
+    always makes its item;
 ``block``
     a passer-by steps into the planned path ~1 m ahead of the robot: the bumper stops the base, the
     robot re-plans around; the guest walks away ``BLOCK_SECONDS`` of driving later;
@@ -109,11 +110,14 @@ class WorldFaults:
     def stock_empty(self, station: str, frame: int | None = None) -> bool:
         """Is `station` out of stock for this press? (starts an outage when ``stock`` fires)."""
         left = self.out_of_stock.get(station, 0)
+        if left < 0:  # just restocked: this press makes its item
+            self.out_of_stock[station] = 0
+            return False
         if left == 0 and self.fires("stock"):
             left = STOCK_OUT_PRESSES
             self.note("stock", f"{station} out of stock for {STOCK_OUT_PRESSES} presses", frame)
         if left:
-            self.out_of_stock[station] = left - 1
+            self.out_of_stock[station] = left - 1 if left > 1 else -1
             return True
         return False
 
