@@ -258,9 +258,8 @@ def seating_from_payload(payload: Mapping[str, Any]) -> dict:
         steps.append(f"No such table satisfies '{wish}'; the best fitting one without it.")
     steps.append(f"{chosen['table']}: {chosen['seats']} seats" + (f", {what}" if what else "")
                  + (", not looked at yet: look before leading the group there." if look else ", seen free."))
-    reason = f"{chosen['table']} has {chosen['seats']} seats" + (
-        f" and is {'by a window' if wish == 'window' else 'near the bar' if wish == 'bar' else 'near the door' if wish == 'door' else 'in a quiet part of the cafe'}"
-        if wish is not None and met else "") + "."
+    where = {"window": "by a window", "bar": "near the bar", "door": "near the door", "quiet": "in a quiet part of the cafe"}
+    reason = f"{chosen['table']} has {chosen['seats']} seats" + (f" and is {where[wish]}" if wish and met else "") + "."
     return {"thoughts": " ".join(steps), "table": chosen["table"], "reason": reason, "look": look, "wish": wish}
 
 
