@@ -41,7 +41,7 @@ from typing import Any, Mapping, Sequence
 from meia.agent.builtin import BuiltinModel
 from meia.agent.roles import Role, RoleError, _document, _text, accepts_payload
 from meia.agent.eqa import _plural
-from meia.agent.seating import WINDOW_NEAR, ask_checked, floor_plan_with_guests, landmarks, table_listing
+from meia.agent.seating import WINDOW_NEAR, ask_checked, floor_plan_with_guests, landmarks, satisfies, table_listing
 from meia.errors import BadInput
 from meia.models.base import one_line
 
@@ -278,7 +278,7 @@ def spatial_from_payload(payload: Mapping[str, Any]) -> dict:
     objects = payload.get("objects") or []
     kind, how = question_kind(text)
     if kind == "free_window_table":
-        rows = [r for r in payload.get("tables") or [] if r.get("window_m") is not None and r["window_m"] <= WINDOW_NEAR]
+        rows = [r for r in payload.get("tables") or [] if satisfies(r, "window")]
         free = sorted((r for r in rows if r.get("occupied") == 0), key=lambda r: math.hypot(r["x"] - gx, r["y"] - gy))
         unseen = sorted((r for r in rows if r.get("occupied") is None), key=lambda r: math.hypot(r["x"] - gx, r["y"] - gy))
         if free:
