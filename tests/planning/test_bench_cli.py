@@ -43,7 +43,8 @@ def test_summary_shape_and_table():
            "success": True, "goals_met": 2, "goals_total": 2, "ssl": 1.0, "errors": [], "tokens": 0}
     out = planning_summary([{"id": "meia/p-s01", "result": rec},
                             {"id": "meia/p-l01", "result": None, "error": "RuntimeError: boom"}])
-    assert set(out) == {"benchmark", "cases", "model", "methods", "per_case"}
+    assert set(out) == {"benchmark", "cases", "model", "methods", "faults", "per_case"}
+    assert out["faults"] == {"fired": {}, "failures": [], "lost": []}  # no --faults: nothing fired, nothing lost
     assert out["benchmark"] == "planning-v1" and out["cases"] == "planning-v1" and out["model"] == "builtin"
     assert set(out["methods"]["meia"]) == {"short", "long", "all", "errors"}
     assert set(out["methods"]["meia"]["short"]) == {"esr_a", "esr_b", "ssl", "n"}
@@ -60,3 +61,18 @@ def test_bar_plot_is_a_png(tmp_path):
            "ssl": 0.3, "errors": ["goal_not_met"]}
     path = plot(summarise([{"id": "meia/a", "result": rec}]), tmp_path / "p.png")
     assert open(path, "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+
+
+def test_fault_report_names_each_failure_with_its_faults_and_counts_lost_requests():
+    from meia.eval.planning import fault_report
+
+    rows = [{"method": "meia", "id": "a", "success": True, "faults": [{"kind": "slip"}]},
+            {"method": "meia", "id": "b", "success": False, "error": "no coffee seen", "faults": [{"kind": "stock"}]},
+            {"method": "meia", "id": "c", "success": False, "steps": [{"ok": False, "reason": "cannot see table_3"}]},
+            {"method": "meia", "id": "d", "success": False, "goals_checked": [{"predicate": "served", "met": False}]},
+            {"method": "meia", "id": "e", "success": False}]
+    rep = fault_report(rows)
+    assert rep["fired"] == {"slip": 1, "stock": 1}
+    assert rep["failures"][0] == "meia/b: no coffee seen [faults: stock]"
+    assert rep["failures"][1] == "meia/c: cannot see table_3" and "served" in rep["failures"][2]
+    assert rep["lost"] == ["meia/e"]

@@ -59,7 +59,7 @@ def bench(
     model: str = typer.Option(None, "--model", help="eqa, planning: builtin or openai:<model>"),
     cases: str = typer.Option(None, "--cases", help="planning: a cases file (JSON Lines) or planning-v1 (default)"),
     methods: str = typer.Option(None, "--methods", help="planning: comma-separated methods of meia.baselines"),
-    base_url: str = typer.Option(None, "--base-url", help="planning: an OpenAI-compatible server for openai:<model>"),
+    base_url: str = typer.Option(None, "--base-url", help="planning, eqa, subtasks, pipeline: an OpenAI-compatible server for openai:<model>"),
     plot: Path = typer.Option(None, "--plot", help="planning: the bar plot PNG (default: next to the results file)"),
     trials: int = typer.Option(None, "--trials", help="subtasks: trials per sub-task (default 50, the paper's)"),
     rounds: int = typer.Option(None, "--rounds", help="pipeline: rounds (default 20, the paper's)"),

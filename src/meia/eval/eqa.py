@@ -74,7 +74,8 @@ def _modes(mode) -> list[str]:
     return list(dict.fromkeys(out))
 
 
-def episodes(dataset=None, scenes=6, mode="single,multi", ablations=False, model="builtin", max_steps=40) -> list[dict]:
+def episodes(dataset=None, scenes=6, mode="single,multi", ablations=False, model="builtin", max_steps=40,
+             base_url=None) -> list[dict]:
     """Episodes of a run: single-round questions, multi-round scenes, ablation questions."""
     if isinstance(scenes, bool) or not isinstance(scenes, int) or scenes < 1:
         raise BadInput(f"option scenes must be an integer >= 1, got {scenes!r}")
@@ -155,12 +156,12 @@ def run_questions(world, questions: list[dict], mode: str = "single", ablation: 
 
 def episode(ep: dict, config: dict) -> dict:
     """One episode of eqa-v1 (see `episodes`)."""
-    from meia.models import make_model
+    from meia.eval.planning import model_from_config
 
     data = _dataset(config.get("dataset"))
     scene = next(s for s in data["scenes"] if s["id"] == ep["scene"])
     by_id = {q["id"]: q for q in data["questions"]}
-    model = make_model(config.get("model", "builtin"))
+    model = model_from_config(config)  # builtin, or openai:<model> (with --base-url for any compatible server)
     world = _scene_world(scene)
     rows = run_questions(world, [by_id[q] for q in ep["questions"]], ep["mode"], ep["ablation"], model,
                          int(config.get("max_steps", 40)))

@@ -308,7 +308,7 @@ def planning_episodes(cases: str = PACKAGED, methods=DEFAULT_METHODS, model: str
     return [{"id": f"{m}/{c['id']}", "method": m, "case": c} for c in rows for m in names]
 
 
-def _model(config: dict, rates=None, seed: int = 0, log=None):
+def model_from_config(config: dict, rates=None, seed: int = 0, log=None):
     """The configured model; with `rates` (model faults of `meia.sim.faults`) the faults are in place."""
     from meia.models.faults import with_faults
 
@@ -354,7 +354,7 @@ def run_method(method: str, case: dict, config: dict, model=None) -> dict:
     spec = config.get("faults") or "none"
     model_log: list = []
     own_model = model is None
-    model = _model(config, model_rates(spec), fault_seed(case["id"], seed), model_log) if own_model else model
+    model = model_from_config(config, model_rates(spec), fault_seed(case["id"], seed), model_log) if own_model else model
     t0 = time.perf_counter()
     try:
         with CafeWorld(seed) as world:
@@ -420,3 +420,6 @@ def planning_summary(records: Sequence[Mapping]) -> dict:
     model = next((r["model"] for r in done if r.get("model")), None)
     methods = list(dict.fromkeys(str(r["id"]).partition("/")[0] for r in records))
     return summarise(records, cases, model, methods)
+
+
+_model = model_from_config  # the name other modules used before it was public

@@ -295,7 +295,7 @@ register(
     summarise_fn="meia.eval.eqa:summary",
     table_fn="meia.eval.eqa:table",
     defaults={"dataset": None, "scenes": 6, "mode": "single,multi", "ablations": False, "model": "builtin",
-              "max_steps": 40},
+              "max_steps": 40, "base_url": None},
     sizing=("scenes",),
 )
 
