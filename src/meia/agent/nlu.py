@@ -109,8 +109,12 @@ _DEVICE_PRED = ("lights", "curtains", "ac")
 _AC_CLASH = {frozenset(p) for p in (("on", "off"), ("cooler", "warmer"), ("cooler", "off"), ("warmer", "off"))}
 _DEV, _CLEAN = LEXICON["devices"], LEXICON["cleaning"]
 _CURTAIN, _LAMP, _HOT, _COLD = (_alt(_DEV[k]) for k in ("curtain_nouns", "lamp_nouns", "hot_words", "cold_words"))
-_CHAIR, _CHAIR_CUE, _FLOOR, _FLOOR_CUE, _TABLE_CUE = (
-    _alt(_CLEAN[k]) for k in ("chair_nouns", "chair_cues", "floor_nouns", "floor_cues", "table_cues"))
+_HEAT, _VAGUE_VERB = _alt(_DEV["heat_nouns"]), _alt(_DEV["vague_verbs"])
+_CHAIR, _CHAIR_CUE, _FLOOR, _FLOOR_CUE, _TABLE_CUE, _NEAR, _FLOOR_THINGS = (
+    _alt(_CLEAN[k]) for k in ("chair_nouns", "chair_cues", "floor_nouns", "floor_cues", "table_cues", "near_words",
+                              "floor_things"))
+_PREPOSITIONS = {w for p in _CLEAN["near_words"] for w in p.split()} | {
+    "at", "of", "for", "to", "from", "with", "on", "onto", "over", "across", "off", "in", "about"}
 
 PROTOTYPES: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in LEXICON["prototypes"].items()}
 """intent -> prototype sentences; ``served:<item>``, ``<device>:<value>``, a cleaning predicate, or ``noise``."""
@@ -211,67 +215,161 @@ def _switch(t: str, noun: str) -> str | None:
                  rf"|\b(?:{noun})\s+out\b|\bstop\w*\s+(?:the\s+)?(?:{noun})\b", t):
         return "off"
     if re.search(rf"{verb}on\b|\b(?:{noun})\s+on\b(?!\s+(?:the|a|my|our|your|that|this|top)\b)|\b(?:{noun})\s+"
-                 rf"(?:\w+n'?t|is not|are not|not)\s+(?:even\s+)?(?:on|running|working)\b", t):
+                 rf"(?:\w+n'?t|is not|are not|not)\s+(?:even\s+)?(?:on|running|working)\b"
+                 rf"|\bget\w*\s+(?:the\s+)?(?:{noun})\s+(?:going|running|working)\b|\b(?:{noun})\s+(?:going|running)\b"
+                 rf"|\b(?:start|restart|fire up|power up|boot up)\w*\s+(?:the\s+)?(?:{noun})\b", t):
         return "on"
     return None
+
+
+_DEG = r"(?:too|so|very|really|rather|quite|bit|far too|way too|a bit too|a little too|a touch too|pretty|awfully|terribly)"
+_MILD_DEG = r"(?:too|far too|way too|a bit too|a little too|a touch too|rather|quite)"  # "so cool" is praise
+_UP = r"\b(?:up|rais\w*|increas\w*|higher|bump\w* up|crank\w* up|more)\b"
+_DOWN = r"\b(?:down|lower\w*|reduc\w*|decreas\w*|drop\w*|less)\b"
+
+
+_LET_IN = re.compile(r"\blet\w*\b.{0,25}\b(?:day)?light\b.{0,12}\bin\b|\blet\b.{0,25}\bsun\w*\b.{0,12}\bin\b"
+                     r"|\bdaylight\b|\b(?:natural|outside) light\b")
+
+
+def _curtains(t: str) -> tuple[str, int] | None:
+    """The curtain state a clause asks for: opening words (open, raise, back, apart, aside) beat closing ones."""
+    curt = re.search(rf"\b(?:{_CURTAIN})\b", t)
+    let_in = _LET_IN.search(t)
+    if curt and re.search(r"\b(?:open\w*|raise\w*|lift\w*|up|back|apart|aside)\b", t):
+        return "open", 2
+    if curt and re.search(r"\b(?:clos\w*|shut|lower\w*|down|together|across|draw|drawn|pull\w*)\b", t):
+        return "closed", 2
+    if let_in and not re.search(r"\btoo much\b", t):
+        return "open", 2 if curt else 1
+    if re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*|screen|laptop)\b|\bglar\w*\b|\btoo much (?:sun|light)\w*", t):
+        return "closed", 1
+    return None
+
+
+def _lights(t: str) -> tuple[str, int] | None:
+    """The lights a clause asks for: a switch or verb on the lamps, else a complaint (dim and dark = on, glare = off)."""
+    if _LET_IN.search(t):  # "let some light in" is the curtains
+        return None
+    lamp = re.search(rf"\b(?:{_LAMP})\b", t)
+    if lamp:
+        state = _switch(t, _LAMP)
+        if state:
+            return state, 2
+        if re.search(rf"\b(?:{_LAMP})\s+(?:is|are|'s|'re)\s+(?:off|out|not on)\b", t):
+            return "on", 1
+        if re.search(rf"\b(?:dim|lower|turn down|tone down)\w*\s+(?:[\w']+\s+){{0,2}}?(?:{_LAMP})\b"
+                     rf"|\b(?:{_LAMP})\s+(?:[\w']+\s+)?(?:down|dimmer|lower|softer)\b", t):
+            return "off", 2
+        if re.search(r"\b(?:bright\w*|harsh|strong|glaring|blinding|intense|dazzling)\b", t) and not re.search(
+                r"\b(?:brighter|brighten\w*|not bright|more)\b", t):
+            return "off", 1
+        if re.search(rf"\b(?:more|some|extra|a bit of|a little|bit more|brighter|brighten\w*|up)\b"
+                     rf"|\b(?:{_LAMP})\b.{{0,20}}\b(?:help|needed|nice|good)\b|\b(?:dim|dark|gloomy)\b", t):
+            return "on", 2
+        return None
+    if re.search(rf"\b{_DEG}\s+bright\b|\bbright in here\b", t):
+        return "off", 1
+    if re.search(r"\b(?:brighten\w*|brighter)\b", t) and not re.search(rf"\b(?:{_CURTAIN})\b", t):
+        return "on", 2
+    if re.search(rf"\b{_DEG}\s+(?:dark|dim|gloomy)\b|\b(?:dark|dim|gloomy) in here\b|\bgloomy\b|\bit'?s dim\b"
+                 r"|\b(?:can'?t|cannot|can hardly|can barely|hard to|struggling to)\s+(?:see|read)\b", t):
+        return "on", 1
+    return None
+
+
+def _ac(t: str) -> list[tuple[str, str, int]]:
+    """AC changes: a switch; comparatives and "less cold"; up/down on the heat (up = warmer) or on the aircon (up =
+    more cooling = cooler, as documented; down = the temperature down = cooler, unless the clause complains of cold);
+    else a plain complaint of heat or cold."""
+    aircon = re.search(r"\baircon\b", t)
+    heat = re.search(rf"\b(?:{_HEAT})\b", t)
+    out = []
+    power = _switch(t, "aircon|heating|heater") if aircon or heat else None
+    if power:
+        out.append(("ac", power, 2))
+    cold = re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly)|{_MILD_DEG}\s+cool|cold in here|it'?s cold|i'?m cold|brr+|not warm enough)\b", t)
+    hot = re.search(rf"\b(?:{_HOT}|{_DEG}\s+(?:hot|warm)|hot in here|not cool enough)\b", t)
+    if re.search(r"\bless (?:cold|cool|chilly|icy|freezing)\b|\bmore (?:warm|heat)\w*", t):
+        return out + [("ac", "warmer", 2)]
+    if re.search(r"\bless (?:hot|warm|stuffy|heat)\w*|\bmore (?:cool|cold)\b", t):
+        return out + [("ac", "cooler", 2)]
+    if re.search(r"\b(?:cooler|colder|chillier|cool (?:\w+ )?(?:\w+ )?down|chill (?:\w+ )?(?:\w+ )?out)\b", t):
+        return out + [("ac", "cooler", 2)]
+    if re.search(r"\b(?:warmer|hotter|toastier|warm (?:\w+ )?(?:\w+ )?up|heat (?:\w+ )?(?:\w+ )?up)\b", t):
+        return out + [("ac", "warmer", 2)]
+    if not power and aircon and re.search(r"\baircon (?:is|'s|has been) (?:off|not on|not running)\b", t):
+        out.append(("ac", "on", 1))  # "the air con is off and it's hot"
+    if not power and (aircon or heat):
+        if re.search(_UP, t):
+            return out + [("ac", "cooler" if aircon and not heat else "warmer", 2)]
+        if re.search(_DOWN, t):
+            return out + [("ac", "warmer" if aircon and not heat and cold else "cooler", 2)]
+    if hot:
+        out.append(("ac", "cooler", 1))
+    elif cold:
+        out.append(("ac", "warmer", 1))
+    return out
 
 
 def _devices(t: str) -> list[tuple[str, str, int]]:
     """(predicate, value, strength): 2 for a command naming the device, 1 for a plain complaint."""
     out = []
-    curt = re.search(rf"\b(?:{_CURTAIN})\b", t)
-    let_in = re.search(r"\blet\b.{0,25}\b(?:day)?light\b|\blet\b.{0,25}\bsun\w*\b.{0,12}\bin\b|\bdaylight\b", t)
-    if let_in or (curt and re.search(r"\b(?:open\w*|raise|lift|pull(?:ed)? back|draw(?:n)? back|up)\b", t)):
-        out.append(("curtains", "open", 2 if curt else 1))
-    elif curt and re.search(r"\b(?:clos\w*|shut|draw|pull|lower|down)\b", t):
-        out.append(("curtains", "closed", 2))
-    elif re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*)\b|\bglar\w*\b", t):
-        out.append(("curtains", "closed", 1))
-    if re.search(rf"\b(?:{_LAMP})\b", t) and not let_in:
-        state = _switch(t, _LAMP)
-        if state is None and re.search(r"\b(?:dim\w*|lower\w*|down|bright|harsh|strong)\b", t):
-            state = "off"
-        elif state is None and re.search(r"\b(?:up|brighter|brighten|more)\b", t):
-            state = "on"
-        out += [("lights", state, 2)] if state else []
-    elif re.search(r"\b(?:too|so|very|really)\s+bright\b", t) and not out:
-        out.append(("lights", "off", 1))
-    elif re.search(r"\b(?:too|so|very|really)\s+dark\b|\bdark in here\b|\bgloomy\b", t):
-        out.append(("lights", "on", 1))
-    aircon, heat = "aircon" in t, re.search(r"\b(?:heating|heater|thermostat|temperature)\b", t)
-    power = _switch(t, "aircon|heating|heater") if aircon or heat else None
-    if power:
-        out.append(("ac", power, 2))
-    elif (aircon or heat) and re.search(r"\b(?:up|rais\w*|increas\w*|higher|bump\w*)\b", t):
-        out.append(("ac", "cooler" if aircon and not heat else "warmer", 2))
-    elif (aircon or heat) and re.search(r"\b(?:down|lower\w*|reduc\w*|decreas\w*|drop\w*)\b", t):
-        out.append(("ac", "warmer" if aircon and not heat else "cooler", 2))
-    if re.search(r"\b(?:cooler|colder|cool (?:it|things) down)\b", t):
-        out.append(("ac", "cooler", 2))
-    elif re.search(r"\b(?:warmer|hotter|warm (?:it|things) up)\b", t):
-        out.append(("ac", "warmer", 2))
-    elif re.search(rf"\b(?:{_HOT}|(?:too|so|really|very) (?:hot|warm)|hot in here)\b", t):
-        out.append(("ac", "cooler", 1))
-    elif re.search(rf"\b(?:{_COLD}|(?:too|so|really|very) cold|cold in here|it'?s cold|i'?m cold|brr+)\b", t):
-        out.append(("ac", "warmer", 1))
-    return out
+    curtains = _curtains(t)
+    if curtains:
+        out.append(("curtains", *curtains))
+    lights = _lights(t)
+    if lights and not (curtains and curtains[0] == "open" and lights[1] == 1 and lights[0] == "on"):
+        out.append(("lights", *lights))
+    return out + _ac(t)
+
+
+def _vague(t: str) -> bool:
+    """A wish about a device that says no direction ("do something about the air", "can you check the lights?")."""
+    return bool(re.search(rf"\b(?:{_VAGUE_VERB})\b", t) and re.search(
+        rf"\b(?:aircon|air|{_HEAT}|{_LAMP}|{_CURTAIN})\b", t))
+
+
+def _table_places(t: str) -> tuple[bool, bool, bool]:
+    """Where a clause puts a mess relative to the word ``table``: (near it, on its top, the table as the subject)."""
+    det = r"(?:(?:the|our|my|this|that|your|own|their|same)\s+){0,2}"
+    near = re.search(rf"\b(?:{_NEAR})\s+{det}(?:tables?|us|me|here)\b", t)
+    top = re.search(rf"\b(?:on|onto|on top of|all over|across|over)\s+{det}tables?\b|\btable\s*tops?\b|\btops? of {det}tables?"
+                    rf"|\bsurface\b|\b(?:wip\w*|clean\w*|wash\w*|scrub\w*|clear\w*|tidy\w*|sort\w*)\s+(?:down\s+|off\s+"
+                    rf"|up\s+|over\s+)?{det}tables?\b", t)
+    subject = False
+    for m in re.finditer(r"\btables?\b", t):
+        before = re.sub(rf"{det}$", "", t[:m.start()]).strip()
+        prev = before.split()[-1] if before.split() else ""
+        if prev not in _PREPOSITIONS and re.match(r"\S*\s*(?:i'?m at|we'?re at|i am at|we are at|here)?\s*(?:'s|is|are|looks?"
+                                                  r"|feels?|seems?|needs?|could use|has|have|got|was|were)\b", t[m.end():]):
+            subject = True
+    return bool(near), bool(top), subject
 
 
 def _cleaning(t: str) -> list[str]:
+    """Cleaning goals of a clause. The floor: a floor word with a mess, a puddle, mopping or sweeping, litter, or a mess
+    near a table ("a spill by table 3", "garbage beside us"); the table top: a mess on the table, its top or surface,
+    the table wiped or cleaned, or the table as the subject of a mess ("table 4 is sticky")."""
     out = []
-    chairs, floor, table = (re.search(p, t) for p in (rf"\b(?:{_CHAIR})\b", rf"\b(?:{_FLOOR})\b", r"\btable\b"))
+    chairs, floor, table = (re.search(p, t) for p in (rf"\b(?:{_CHAIR})\b", rf"\b(?:{_FLOOR})\b", r"\btables?\b"))
+    near, top, subject = _table_places(t)
     if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t):
         out.append("chairs_straight")
-    if (re.search(r"\b(?:puddle|mop\w*)\b", t) or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b", t))
-            or (not table and re.search(r"\bdropped\b", t))):
+    mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b", t)
+    things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
+    floor_hit = (re.search(r"\b(?:puddle|mop\w*|sweep\w*|hoover\w*|vacuum\w*)\b", t)
+                 or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b", t))
+                 or (things and not top)
+                 or (near and mess and not chairs and not top and not subject)
+                 or (not table and not chairs and re.search(r"\bdropped\b", t)))
+    if floor_hit:
         out.append("floor_clean")
-    cue = r"\b(?:" + _TABLE_CUE + r"{})\b"
-    if floor:  # "mop the floor by table 3": the table is only where the spill is
-        hit = re.search(r"\bwipe\w*\b|\bon (?:the|my|our|this) table\b", t)
-    elif chairs:  # "the chairs at table 4 are a mess": the mess is the chairs
-        hit = table and re.search(cue.format(""), t)
+    if floor_hit or chairs:  # "mop the floor by table 3": the table is only where the spill is
+        hit = top or (subject and not floor and re.search(rf"\b(?:{_TABLE_CUE})\b", t))
     else:
-        hit = (table or re.search(r"\bwipe\b", t)) and re.search(cue.format("|messy|mess"), t)
+        hit = (top or subject or (table and not near) or re.search(r"\bwipe\b", t)) and re.search(
+            r"\b(?:" + _TABLE_CUE + r"|messy|mess)\b", t)
     return out + ["table_clean"] if hit else out
 
 
@@ -321,6 +419,8 @@ def _analyse(c: str, names: list[str]) -> dict:
     if _NEG.search(plain):
         return a | {"source": "negated"}
     a["clean"], a["devices"] = _cleaning(plain), _devices(plain)
+    if not a["devices"] and not a["clean"] and _vague(plain):  # a wish with no direction is reported, not guessed
+        return a | {"source": "vague", "unknown": f"{plain} (which way?)"}
     a["items"] = [] if a["clean"] or _MESS.search(plain) else _items(plain)
     carry = _CARRY.search(plain)
     if a["clean"] or a["devices"] or a["items"]:
@@ -353,13 +453,26 @@ def _analyse(c: str, names: list[str]) -> dict:
     return a
 
 
+_DEVICE_WORD = re.compile(r"\b(aircon|heating|heater|lights?|lighting|lamps?|curtains?|blinds?|drapes?|shades?)\b")
+_PRONOUN_VERB = re.compile(r"\b(?:turn|switch|flick|shut|close|open|dim|put|leave|keep|lower|raise|draw|pull|crank|bump|get"
+                           r"|start|stop|kill|make|set)\b")
+_JOINED = re.compile(r"(tblref\d+)\s*(?:,\s*and|,|\band\b|&|\bor\b)\s*(?=tblref\d+)")
+_ELABORATION = re.compile(r"(?:it'?s|it is|it was|it looks|it feels|they'?re|they are|that'?s|that is|it'?s got|it has)\b")
+
+
 def _split(t: str, names: list[str]) -> list[dict]:
+    """Sentences, then clauses; two tables joined by "and" stay in one clause ("wipe table 3 and table 5")."""
     clauses, device = [], None
+    t = _JOINED.sub(r"\1 & ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
         for piece in (p.strip(" ,'\"") for p in _CLAUSES.split(sentence)):
-            if device and re.search(r"\b(?:turn|switch|flick|shut|close|open|dim|put|leave|keep)\b", piece):
+            if device and _PRONOUN_VERB.search(piece):
                 piece = re.sub(r"\b(?:it|them)\b", device, piece)  # "the AC is blasting, turn it off"
-            device = next(iter(re.findall(r"\b(?:aircon|lights|curtains|blinds)\b", piece)), device)
+            found = _DEVICE_WORD.findall(piece)
+            if not found and re.search(rf"\b(?:{_CHAIR}|{_FLOOR}|tblref\d+|table)\b", piece):
+                device = None  # "the chairs are out of place, put them back": "them" is not a device
+            if found:
+                device = {"light": "lights", "lighting": "lights", "lamp": "lamps"}.get(found[-1], found[-1])
             if piece and clauses and clauses[-1]["sentence"] == si and len(piece.split()) == 1:
                 subject = re.match(r"(?:i'?m|i am|it'?s|it is|we'?re|we are)\b", clauses[-1]["text"])
                 piece = f"{subject.group(0)} {piece}" if subject else piece  # "i'm parched and hungry"
@@ -368,9 +481,18 @@ def _split(t: str, names: list[str]) -> list[dict]:
     return clauses
 
 
+_REMEDY = {("lights", "on"): "dark", ("curtains", "open"): "dark", ("lights", "off"): "bright",
+           ("curtains", "closed"): "bright", **{("ac", v): "ac" for v in ("on", "off", "cooler", "warmer")}}
+"""Device goals that answer the same complaint: a command of a group makes the complaints of that group its reason."""
+
+
 def _keep_devices(devices: list[tuple[int, str, str, int]]) -> set[int]:
-    """Positions of the device goals kept: per device the strongest (then latest) wins; AC changes must not clash."""
+    """Positions of the device goals kept: a complaint gives way to any command answering the same need ("it's so dark,
+    open the curtains" -> curtains only; "it's stuffy, start the aircon" -> on); then per device the strongest (then
+    latest) wins; AC changes must not clash."""
     keep, chosen = set(), {}
+    commanded = {_REMEDY[(p, v)] for _, p, v, s in devices if s >= 2}
+    devices = [d for d in devices if d[3] >= 2 or _REMEDY[(d[1], d[2])] not in commanded]
     for pos, pred, value, _ in sorted(devices, key=lambda d: (d[3], d[0]), reverse=True):
         have = chosen.setdefault(pred, [])
         if not (value in have or (pred != "ac" and have) or any(frozenset((value, h)) in _AC_CLASH for h in have)):
@@ -405,6 +527,14 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         last = next((b["items"] for b in reversed(clauses[:i]) if b["items"]), [])
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
+    for i, a in enumerate(clauses):  # "please clean my table, it's sticky": the second clause says why, no new goal
+        prev = clauses[i - 1] if i else None
+        if not (prev and prev["sentence"] == a["sentence"] and not a["refs"] and _ELABORATION.match(a["text"])):
+            continue
+        if a["clean"] and prev["clean"]:
+            a.update(clean=[], source="elaboration")
+        elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"]):
+            a.update(clean=[], items=[], devices=[], source="elaboration")
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
     goals: list[tuple[int, dict, int, bool]] = []  # (clause, goal, strength, item inferred by the embeddings)
@@ -421,9 +551,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             if not targets:
                 unknown.append(f"{a['text']} (which table?)")
                 continue
-        for item, n in a["items"]:
+        for item, n in a["items"]:  # "a water for table 2 and table 5": one at each
             n *= (party or 1) if a.get("mult") == "party" else (a.get("mult") or 1)
-            goals += [(i, {"predicate": "served", "item": item, "target": targets[0]}, 0, a["source"] == "embedding")] * n
+            goals += [(i, {"predicate": "served", "item": item, "target": tb}, 0, a["source"] == "embedding")
+                      for tb in targets for _ in range(n)]
         goals += [(i, {"predicate": pred, "target": tb}, 0, False) for pred in a["clean"] for tb in targets]
         goals += [(i, {"predicate": p, ("change" if p == "ac" else "state"): v}, s, False) for p, v, s in a["devices"]]
     named = {(g["item"], g["target"]) for _, g, _, inf in goals if g["predicate"] == "served" and not inf}
