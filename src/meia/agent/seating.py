@@ -301,7 +301,17 @@ def _listing_text(rows: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines) or "(no tables in memory)"
 
 
-class SeatingRole(Role):
+class FloorPlanRole(Role):
+    """A role over MEM that needs no domain and sends the labelled floor plan (``inputs["floor_plan"]``) if given."""
+
+    def __init__(self, domain=None):
+        super().__init__(domain)
+
+    def images(self, inputs):
+        return [inputs["floor_plan"]] if inputs.get("floor_plan") else []
+
+
+class SeatingRole(FloorPlanRole):
     """Group size + the guest's words + MEM tables (+ floor plan) -> `SeatChoice` (validated by `problems`).
 
     Inputs: ``size``, ``wish`` (words or None), ``tables`` (`table_listing` rows), ``robot`` ((x, y, yaw)),
@@ -312,9 +322,6 @@ class SeatingRole(Role):
     template = "seating"
     what = "choice of a table"
 
-    def __init__(self, domain=None):
-        super().__init__(domain)
-
     def fields(self, inputs):
         robot = inputs.get("robot") or (0.0, 0.0, 0.0)
         wish = inputs.get("wish")
@@ -324,9 +331,6 @@ class SeatingRole(Role):
                 "robot": f"({robot[0]:.2f}, {robot[1]:.2f})",
                 "floor_plan": "the attached image (labelled floor plan of the memory, guests seen marked 'guest')"
                 if inputs.get("floor_plan") else "not available in this call; use the listing"}
-
-    def images(self, inputs):
-        return [inputs["floor_plan"]] if inputs.get("floor_plan") else []
 
     def payload(self, inputs):
         return {"size": inputs.get("size"), "wish": inputs.get("wish"), "tables": list(inputs.get("tables") or []),
@@ -495,6 +499,6 @@ def look_at_table(robot, memory, sightings, table: str, navigator=None, reach: f
     return sightings.looked_at(table)
 
 
-__all__ = ["CHAIR_RADIUS", "SeatChoice", "SeatingRole", "WISHES", "ask_checked", "choose_table", "floor_plan_with_guests",
+__all__ = ["CHAIR_RADIUS", "FloorPlanRole", "SeatChoice", "SeatingRole", "WISHES", "ask_checked", "choose_table", "floor_plan_with_guests",
            "interpret_wish", "landmarks", "look_around", "look_at_table", "mem_tables", "satisfies",
            "seating_from_payload", "table_listing"]

@@ -39,9 +39,11 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 from meia.agent.builtin import BuiltinModel
-from meia.agent.roles import Role, RoleError, _document, _text, accepts_payload
+from meia.agent.roles import RoleError, _document, _text, accepts_payload
 from meia.agent.eqa import _plural
-from meia.agent.seating import WINDOW_NEAR, ask_checked, floor_plan_with_guests, landmarks, satisfies, table_listing
+from meia.agent.seating import (
+    WINDOW_NEAR, FloorPlanRole, ask_checked, floor_plan_with_guests, landmarks, satisfies, table_listing,
+)
 from meia.errors import BadInput
 from meia.models.base import one_line
 
@@ -339,7 +341,7 @@ class SpatialAnswer:
                 "replies": len(self.replies), "problems": self.problems}
 
 
-class SpatialRole(Role):
+class SpatialRole(FloorPlanRole):
     """Question + guest position + MEM (+ floor plan) -> kind, target, answer text (validated by `problems`).
 
     Inputs: ``question``, ``guest`` ((x, y)), ``guest_yaw`` (or None), ``objects`` (rows ``{"name", "thing",
@@ -350,9 +352,6 @@ class SpatialRole(Role):
     name = "spatial"
     template = "spatial"
     what = "answer to the guest's question"
-
-    def __init__(self, domain=None):
-        super().__init__(domain)
 
     def fields(self, inputs):
         from meia.agent.seating import _listing_text  # noqa: PLC0415
@@ -366,9 +365,6 @@ class SpatialRole(Role):
                 "tables": _listing_text(inputs.get("tables") or []), "window_near": WINDOW_NEAR,
                 "floor_plan": "the attached image (labelled floor plan of the memory)" if inputs.get("floor_plan")
                 else "not available in this call"}
-
-    def images(self, inputs):
-        return [inputs["floor_plan"]] if inputs.get("floor_plan") else []
 
     def payload(self, inputs):
         return {"question": inputs.get("question"), "guest": list(inputs.get("guest") or (0.0, 0.0)),
