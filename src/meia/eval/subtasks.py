@@ -170,9 +170,9 @@ def episodes(trials: int = 50, seed: int = 0, model: str = "builtin", base_url: 
 
 # ------------------------------------------------------------------ running one trial
 def _model(config: Mapping):
-    from meia.eval.planning import _model as planning_model
+    from meia.eval.planning import model_from_config
 
-    return planning_model(dict(config))
+    return model_from_config(dict(config))
 
 
 def episode(ep: dict, config: dict) -> dict:
