@@ -4,6 +4,7 @@ summary in the issue's layout, the LLM path on the local chat server (AC button,
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -92,9 +93,12 @@ def test_the_llm_path_for_the_seat_a_made_up_table_is_repaired(llm_server, memor
     assert llm_server.requests[0]["body"]["messages"][-1]["content"][1]["type"] == "image_url"
 
 
-@pytest.mark.parametrize("args", [["--trials", "abc"], ["--trials", "0"], ["--opt", "trials=-2"]])
-def test_cli_bad_trials_exit_2_with_one_line(args, tmp_path):
+@pytest.mark.parametrize("args, says", [(["--trials", "abc"], "trials"), (["--trials", "0"], "trials"),
+                                        (["--opt", "trials=-2"], "trials"), (["--model", "openai:gpt-x"], "OPENAI_API_KEY")])
+def test_cli_bad_input_exits_2_with_one_line(args, says, tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "OPENAI_API_KEY"}
     p = subprocess.run([sys.executable, "-m", "meia", "bench", "subtasks", *args, "--results", str(tmp_path / "r.jsonl")],
-                       capture_output=True, text=True, timeout=120)
+                       capture_output=True, text=True, timeout=120, env=env)
     assert p.returncode == 2, (p.stdout, p.stderr)
-    assert p.stdout == "" and len(p.stderr.strip().splitlines()) == 1 and "trials" in p.stderr
+    assert p.stdout == "" and len(p.stderr.strip().splitlines()) == 1 and says in p.stderr
+    assert not (tmp_path / "r.jsonl").exists()

@@ -152,6 +152,8 @@ def episodes(trials: int = 50, seed: int = 0, model: str = "builtin", base_url: 
         raise BadInput("--model must be a model string such as builtin or openai:<model>")
     if base_url and model.strip().lower().startswith("builtin"):
         raise BadInput("--base-url is for openai:<model> backends; the builtin reasoner runs offline")
+    built = _model({"model": model, "base_url": base_url})  # a missing key or bad model string: refused now
+    getattr(built, "close", lambda: None)()
     if ("layout", world_seed) not in _CACHE:
         with CafeWorld(world_seed) as world:
             _CACHE[("layout", world_seed)] = ({t: spec.seats for t, spec in world.tables.items()},
