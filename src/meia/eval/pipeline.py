@@ -725,7 +725,8 @@ def _record(r: Round, graded: dict, guests_xy) -> dict:
 
 # ------------------------------------------------------------------ summary and table
 PER_ROUND_KEYS = ("round", "success", "group", "table", "needs_met", "needs_total", "questions_correct",
-                  "anomalies_handled", "failures", "seconds", "path_m", "model_calls", "tokens")
+                  "anomalies_handled", "failures", "questions_total", "anomalies_total", "seconds", "path_m",
+                  "model_calls", "tokens")
 
 
 def summary(records) -> dict:
@@ -736,7 +737,8 @@ def summary(records) -> dict:
         if res is None:  # the episode raised: a failed round, its error named
             per_round.append({"round": k + 1, "success": False, "group": [], "table": None, "needs_met": 0,
                               "needs_total": 0, "questions_correct": 0, "anomalies_handled": 0,
-                              "failures": [f"error: {rec.get('error')}"], "seconds": rec.get("seconds"),
+                              "failures": [f"error: {rec.get('error')}"], "questions_total": 0,
+                              "anomalies_total": 0, "seconds": rec.get("seconds"),
                               "path_m": 0.0, "model_calls": 0, "tokens": 0})
             continue
         model = model or res.get("model")
@@ -756,8 +758,9 @@ def table(s: dict) -> str:
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for p in s["per_round"]:
         lines.append(f"| {p['round']} | {'yes' if p['success'] else 'no'} | {len(p.get('group') or [])} | {p.get('table')} | "
-                     f"{p.get('needs_met')}/{p.get('needs_total')} | {p.get('questions_correct')} | "
-                     f"{p.get('anomalies_handled')} | {p.get('seconds')} | {p.get('path_m')} | {p.get('model_calls')} | "
+                     f"{p.get('needs_met')}/{p.get('needs_total')} | {p.get('questions_correct')}/{p.get('questions_total')} | "
+                     f"{p.get('anomalies_handled')}/{p.get('anomalies_total')} | {p.get('seconds')} | {p.get('path_m')} | "
+                     f"{p.get('model_calls')} | "
                      f"{p.get('tokens')} | {'; '.join(p.get('failures') or []) or '-'} |")
     lines.append(f"ESR {s['esr']:.2f} over {s['rounds']} rounds (paper, GPT-4/GPT-4V: {PAPER_ESR:.2f})")
     return "\n".join(lines)
