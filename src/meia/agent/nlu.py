@@ -212,7 +212,8 @@ def _switch(t: str, noun: str) -> str | None:
     """``on``/``off`` when the clause switches the device `noun` (or says it is not running), else None."""
     verb = r"\b(?:turn|switch|flick|flip|put|shut|kill|get|start|have|leave|keep)\w*\s+(?:[\w']+\s+){0,3}?"
     if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:{noun})"
-                 rf"|\b(?:{noun})\s+out\b|\bstop\w*\s+(?:the\s+)?(?:{noun})\b", t):
+                 rf"|\bstop\w*\s+(?:the\s+)?(?:{noun})\b", t) or (
+            re.search(rf"\b(?:{noun})\s+out\b", t) and not re.search(r"\b(?:sort|figur|check|work|find)\w*\b", t)):
         return "off"
     if re.search(rf"{verb}on\b|\b(?:{noun})\s+on\b(?!\s+(?:the|a|my|our|your|that|this|top)\b)|\b(?:{noun})\s+"
                  rf"(?:\w+n'?t|is not|are not|not)\s+(?:even\s+)?(?:on|running|working)\b"
@@ -278,7 +279,10 @@ def _lights(t: str) -> tuple[str, int] | None:
     return None
 
 
-def _ac(t: str) -> list[tuple[str, str, int]]:
+_AC_TOO_STRONG = re.compile(r"\baircon\b.{0,25}\b(?:too strong|too much|blasting|too cold|ice cold|icy|on full|too high)\b")
+
+
+def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
     """AC changes: a switch; comparatives and "less cold"; up/down on the heat (up = warmer) or on the aircon (up =
     more cooling = cooler, as documented; down = the temperature down = cooler, unless the clause complains of cold);
     else a plain complaint of heat or cold."""
@@ -288,7 +292,7 @@ def _ac(t: str) -> list[tuple[str, str, int]]:
     power = _switch(t, "aircon|heating|heater") if aircon or heat else None
     if power:
         out.append(("ac", power, 2))
-    cold = re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly)|{_MILD_DEG}\s+cool|cold in here|it'?s cold|i'?m cold|brr+|not warm enough)\b", t)
+    cold = _AC_TOO_STRONG.search(t) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly)|{_MILD_DEG}\s+cool|cold in here|it'?s cold|i'?m cold|brr+|not warm enough)\b", t)
     hot = re.search(rf"\b(?:{_HOT}|{_DEG}\s+(?:hot|warm)|hot in here|not cool enough)\b", t)
     if re.search(r"\bless (?:cold|cool|chilly|icy|freezing)\b|\bmore (?:warm|heat)\w*", t):
         return out + [("ac", "warmer", 2)]
@@ -304,7 +308,7 @@ def _ac(t: str) -> list[tuple[str, str, int]]:
         if re.search(_UP, t):
             return out + [("ac", "cooler" if aircon and not heat else "warmer", 2)]
         if re.search(_DOWN, t):
-            return out + [("ac", "warmer" if aircon and not heat and cold else "cooler", 2)]
+            return out + [("ac", "warmer" if aircon and not heat and (cold or cold_sentence) else "cooler", 2)]
     if hot:
         out.append(("ac", "cooler", 1))
     elif cold:
@@ -312,7 +316,7 @@ def _ac(t: str) -> list[tuple[str, str, int]]:
     return out
 
 
-def _devices(t: str) -> list[tuple[str, str, int]]:
+def _devices(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
     """(predicate, value, strength): 2 for a command naming the device, 1 for a plain complaint."""
     out = []
     curtains = _curtains(t)
@@ -321,7 +325,7 @@ def _devices(t: str) -> list[tuple[str, str, int]]:
     lights = _lights(t)
     if lights and not (curtains and curtains[0] == "open" and lights[1] == 1 and lights[0] == "on"):
         out.append(("lights", *lights))
-    return out + _ac(t)
+    return out + _ac(t, cold_sentence)
 
 
 def _vague(t: str) -> bool:
@@ -341,7 +345,7 @@ def _table_places(t: str) -> tuple[bool, bool, bool]:
     for m in re.finditer(r"\btables?\b", t):
         before = re.sub(rf"{det}$", "", t[:m.start()]).strip()
         prev = before.split()[-1] if before.split() else ""
-        if prev not in _PREPOSITIONS and re.match(r"\S*\s*(?:i'?m at|we'?re at|i am at|we are at|here)?\s*(?:'s|is|are|looks?"
+        if prev not in _PREPOSITIONS and re.match(r"\S*\s*(?:i'?m at|we'?re at|i am at|we are at|here|itself|too|also|again|now|still|really)?\s*(?:'s|is|are|looks?"
                                                   r"|feels?|seems?|needs?|could use|has|have|got|was|were)\b", t[m.end():]):
             subject = True
     return bool(near), bool(top), subject
@@ -359,7 +363,7 @@ def _cleaning(t: str) -> list[str]:
     mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b", t)
     things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
     floor_hit = (re.search(r"\b(?:puddle|mop\w*|sweep\w*|hoover\w*|vacuum\w*)\b", t)
-                 or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b", t))
+                 or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b|\b(?:on|onto|all over|across|over) (?:the )?(?:{_FLOOR})\b", t))
                  or (things and not top)
                  or (near and mess and not chairs and not top and not subject)
                  or (not table and not chairs and re.search(r"\bdropped\b", t)))
@@ -405,7 +409,7 @@ def _normalise(text: str) -> str:
     return re.sub(r"\s+", " ", t).strip()
 
 
-def _analyse(c: str, names: list[str]) -> dict:
+def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     """Everything one clause says, before its target is resolved."""
     unk = re.search(r"tblunk (.*?) tblunk", c)
     plain = re.sub(r"\s+", " ", re.sub(r"tblunk (.*?) tblunk", r"\1", re.sub(r"tblref\d+", "table", c))).strip()
@@ -418,7 +422,11 @@ def _analyse(c: str, names: list[str]) -> dict:
         a["group"] = int(n) if n.isdigit() else _W.index(n)
     if _NEG.search(plain):
         return a | {"source": "negated"}
-    a["clean"], a["devices"] = _cleaning(plain), _devices(plain)
+    a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence)
+    a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|here)\b", plain))
+    if not a["devices"] and not a["clean"] and re.search(
+            rf"\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:is|are|'s|'re)\s+(?:\w+\s+)?(?:on|open|running|working)\b", plain):
+        return a | {"source": "statement"}  # "the lights are on but ...": how things are, no request
     if not a["devices"] and not a["clean"] and _vague(plain):  # a wish with no direction is reported, not guessed
         return a | {"source": "vague", "unknown": f"{plain} (which way?)"}
     a["items"] = [] if a["clean"] or _MESS.search(plain) else _items(plain)
@@ -456,7 +464,8 @@ def _analyse(c: str, names: list[str]) -> dict:
 _DEVICE_WORD = re.compile(r"\b(aircon|heating|heater|lights?|lighting|lamps?|curtains?|blinds?|drapes?|shades?)\b")
 _PRONOUN_VERB = re.compile(r"\b(?:turn|switch|flick|shut|close|open|dim|put|leave|keep|lower|raise|draw|pull|crank|bump|get"
                            r"|start|stop|kill|make|set)\b")
-_JOINED = re.compile(r"(tblref\d+)\s*(?:,\s*and|,|\band\b|&|\bor\b)\s*(?=tblref\d+)")
+_JOINED = re.compile(r"(tblref\d+)\s*(?:\band\b|&|\bor\b|,(?=\s*tblref\d+\s*(?:,|\band\b|&|\bor\b)\s*tblref))\s*"
+                     r"(?=tblref\d+)")
 _ELABORATION = re.compile(r"(?:it'?s|it is|it was|it looks|it feels|they'?re|they are|that'?s|that is|it'?s got|it has)\b")
 
 
@@ -465,6 +474,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
     clauses, device = [], None
     t = _JOINED.sub(r"\1 & ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
+        cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         for piece in (p.strip(" ,'\"") for p in _CLAUSES.split(sentence)):
             if device and _PRONOUN_VERB.search(piece):
                 piece = re.sub(r"\b(?:it|them)\b", device, piece)  # "the AC is blasting, turn it off"
@@ -477,7 +487,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
                 subject = re.match(r"(?:i'?m|i am|it'?s|it is|we'?re|we are)\b", clauses[-1]["text"])
                 piece = f"{subject.group(0)} {piece}" if subject else piece  # "i'm parched and hungry"
             if piece:
-                clauses.append(dict(_analyse(piece, names), sentence=si))
+                clauses.append(dict(_analyse(piece, names, cold), sentence=si))
     return clauses
 
 
@@ -535,6 +545,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             a.update(clean=[], source="elaboration")
         elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"]):
             a.update(clean=[], items=[], devices=[], source="elaboration")
+    for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
+        if a["clean"] and not a.get("placed") and not a["refs"] and "chairs_straight" not in a["clean"]:
+            near = [b for b in clauses if b is not a and b["sentence"] == a["sentence"] and b["clean"] and b.get("placed")]
+            if near:
+                a.update(clean=[], source="same mess")
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
     goals: list[tuple[int, dict, int, bool]] = []  # (clause, goal, strength, item inferred by the embeddings)
