@@ -165,3 +165,32 @@ def test_a_table_not_looked_at_is_walked_to_and_looked_at_before_the_group_is_le
         assert math.dist(robot.pose[:2], (8.5, 3.0)) < 2.0 and robot.path_length_m > 4
         second = choose_table(None, memory, s, 4, "by the window", robot.pose)
         assert second.table == "table_2" and not second.look
+
+
+def test_no_prototype_or_prompt_example_echoes_a_guest_phrasing():
+    """The prototypes (seating wishes, spatial question kinds), the synonyms and the prompt examples are ours: none
+    equals a phrasing of guest_profiles.json or shares a 4-word run with a held-out one."""
+    from importlib.resources import files
+
+    from meia.agent.seating import WISH_PROTOTYPES
+    from meia.agent.spatial import KIND_PROTOTYPES, SYNONYMS
+    from meia.data.guests import load_profiles, norm_text
+
+    profiles = load_profiles()
+
+    def grams(text, n=4):
+        w = norm_text(text).split()
+        return {tuple(w[i:i + n]) for i in range(len(w) - n + 1)}
+
+    ours = [s for bank in (WISH_PROTOTYPES, KIND_PROTOTYPES) for protos in bank.values() for s in protos]
+    ours += [s for syn in SYNONYMS.values() for s in syn]
+    prompts = [(files("meia.agent") / "prompts" / f"{n}.txt").read_text() for n in ("seating", "spatial")]
+    every = {norm_text(t) for split in ("train", "heldout") for t in profiles.all_phrasings(split)}
+    held = set().union(*(grams(t) for t in profiles.all_phrasings("heldout")))
+    for s in ours:  # (booleans only: a failure must not print held-out words)
+        equal, shared = norm_text(s) in every, bool(grams(s) & held)
+        assert not equal, f"{s!r} is a guest phrasing"
+        assert not shared, f"{s!r} shares a 4-word run with a held-out phrasing"
+    for name, text in zip(("seating", "spatial"), prompts):
+        shared = bool(grams(text) & held)
+        assert not shared, f"prompts/{name}.txt shares a 4-word run with a held-out phrasing"

@@ -80,12 +80,12 @@ WISH_PROTOTYPES = {
     "quiet": ["somewhere we can talk without shouting", "a spot with no hustle and bustle",
               "we need a calm place to read", "we want to be left in peace", "a table out of the way of the crowd",
               "somewhere we will not be disturbed while we work"],
-    "bar": ["close to where the drinks are made", "we want to watch the coffee being made",
+    "bar": ["beside the spot where the staff prepare the orders", "we want to watch the coffee being made",
             "near the place where you order", "so we can grab our drinks quickly from the counter side"],
     "door": ["we have to leave in a few minutes", "close to where we came in", "we are in a rush and need to go soon",
              "easy to get out with the pram"],
     "none": ["a table for us please", "hello we are here for coffee", "we would like to sit down", "good morning",
-             "just the two of us", "thank you very much"],
+             "a pair of flat whites to start", "thank you very much"],
 }
 
 _WISH_BANK: dict = {}

@@ -99,7 +99,7 @@ KIND_PROTOTYPES = {
     "where": ["in what spot would I find the thing I need", "tell me the place where it is kept",
               "I am looking for something in here", "can you show me the spot", "is it somewhere in the room",
               "I would like to use one if you have it"],
-    "how_far": ["is it a long walk from here", "will it take me long to get there", "is it close to my seat",
+    "how_far": ["will I need to cross the whole room for it", "will it take me long to get there", "is it close to my seat",
                 "how many steps is it"],
     "direction": ["should I go left or right to get there", "which side of the room should I head to",
                   "tell me the way to go", "can you show me the route"],
