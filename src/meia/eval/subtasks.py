@@ -40,6 +40,8 @@ SKILL_POSE = (19.625, 6.075, 0.518)
 """Where ``move_to ac_panel`` leaves the robot after exploring the default cafe."""
 WISHES = (None, "window", "quiet", "bar")
 MAX_LOOKS = 3
+GREET_M = 3.0
+"""The group the robot greets: the guests it sees standing within this distance of it."""
 PAPER = (("miniGPT4", 44, 8), ("CogVLM", 52, 38), ("CogAgent", 46, 32), ("GPT4-V", 98, 94))
 """The paper's Table "Sub-task Evaluation": VQA and spatial success rates (%), 50 trials each."""
 
@@ -250,15 +252,17 @@ def spatial_trial(ep: dict, config: dict) -> dict:
     with CafeWorld(world_seed) as world:
         for table, n in ep["occupied"].items():
             G.seat(world, G.arrive(world, n, ep["profile"]), table)
-        group = G.arrive(world, ep["size"], ep["profile"], wish=ep["wish"])
+        G.arrive(world, ep["size"], ep["profile"], wish=ep["wish"])
         robot = world.robot_io()
         tables = {n: (t["x"], t["y"]) for n, t in mem_tables(memory).items()}
         sightings = GuestSightings(tables)
         views = look_around(robot, sightings)
+        rx, ry, _ = robot.pose  # the group it greets: the people it sees standing by it (not the simulator's list)
+        greeted = [g.name for g in sightings.guests.values() if not g.seated and math.hypot(g.x - rx, g.y - ry) < GREET_M]
         looks, choices = 0, []
         nav = None
         while True:
-            choice = choose_table(model, memory, sightings, ep["size"], ep["wish_text"], robot.pose, exclude=group.guests)
+            choice = choose_table(model, memory, sightings, ep["size"], ep["wish_text"], robot.pose, exclude=greeted)
             choices.append(choice.to_dict())
             if not choice.look or choice.table is None or looks >= MAX_LOOKS:
                 break
@@ -268,7 +272,7 @@ def spatial_trial(ep: dict, config: dict) -> dict:
         truth = {t: len(v) for t, v in G.occupied(world).items() if v}  # for scoring only
         suitable = G.suitable_tables(world, ep["size"], ep["wish"])
         path_m = robot.path_length_m
-    occ = sightings.table_occupancy(tables, exclude=group.guests)
+    occ = sightings.table_occupancy(tables, exclude=greeted)
     seen = {t: n for t, n in occ.items() if n}
     seen_free = sorted((t for t, n in occ.items() if n == 0), key=lambda t: int(t.split("_")[1]))
     success = choice.table in suitable
