@@ -266,3 +266,147 @@ def test_model_loads_offline_without_network(monkeypatch):
     finally:
         nlu._MODEL.clear()
         nlu._MODEL.update(saved)
+
+
+# ---------------------------------------------------------------- wording the lexicon was not written for
+# Sentences of our own, one group per phenomenon; none is taken from a case file or the guest profiles.
+
+
+def _goals(text: str, context=None) -> Counter:
+    return _multiset(understand(text, context or HERE).goals)
+
+
+def _want(*specs: str) -> Counter:
+    out = []
+    for s in specs:
+        kind, _, rest = s.partition(":")
+        if kind == "served":
+            item, _, n = rest.partition("@")
+            out.append({"predicate": "served", "item": item, "target": f"table_{n}"})
+        elif kind in ("table_clean", "floor_clean", "chairs_straight"):
+            out.append({"predicate": kind, "target": f"table_{rest}"})
+        else:
+            out.append({"predicate": kind, ("change" if kind == "ac" else "state"): rest})
+    return _multiset(out)
+
+
+@pytest.mark.parametrize("text, want", [
+    ("There's a puddle under table 4.", ["floor_clean:4"]),
+    ("Someone spilled soda on the ground near table 8.", ["floor_clean:8"]),
+    ("Juice has spilled next to us.", ["floor_clean:3"]),
+    ("Some rubbish has fallen under our table.", ["floor_clean:3"]),
+    ("Could you clean up around table 8? Someone dropped a plate.", ["floor_clean:8"]),
+    ("The floor beside table 11 is slippery.", ["floor_clean:11"]),
+    ("Table 9 is all sticky.", ["table_clean:9"]),
+    ("There are crumbs on table 5.", ["table_clean:5"]),
+    ("The top of table 6 is filthy.", ["table_clean:6"]),
+    ("A drink has been knocked over on table 5.", ["table_clean:5"]),
+    ("Table 6 has crumbs all over it and the floor under it is wet.", ["table_clean:6", "floor_clean:6"]),
+    ("Please clean table 2, it's sticky.", ["table_clean:2"]),  # the second clause says why: no floor_clean
+    ("I spilled my water, sorry, it's on the floor.", ["floor_clean:3"]),
+])
+def test_floor_or_table_top_by_where_the_mess_is(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    ("Please wipe table 3 and table 5.", ["table_clean:3", "table_clean:5"]),
+    ("Clean tables 2 and 6, please.", ["table_clean:2", "table_clean:6"]),
+    ("The floor by table 4 and table 6 is wet.", ["floor_clean:4", "floor_clean:6"]),
+    ("Could you straighten the chairs at table 1 and table 12?", ["chairs_straight:1", "chairs_straight:12"]),
+    ("A water to table 2 and table 5.", ["served:water@2", "served:water@5"]),
+    ("Someone knocked a latte onto the floor next to table 7, and table 7 itself is sticky.",
+     ["floor_clean:7", "table_clean:7"]),  # ", and" before a new clause is not a list of tables
+])
+def test_several_tables_in_one_clause(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, change", [
+    ("Crank the aircon down a bit.", "cooler"),  # the temperature down
+    ("Would you turn down the temperature a little?", "cooler"),
+    ("Turn the heat down, please.", "cooler"),
+    ("Could you turn up the AC?", "cooler"),  # the documented convention: more air conditioning
+    ("It's roasting, can you turn the air conditioning up?", "cooler"),
+    ("Turn the heating up, I'm frozen.", "warmer"),
+    ("Push the thermostat up a couple of degrees.", "warmer"),
+    ("Please crank up the heating.", "warmer"),
+    ("The air is far too cool.", "warmer"),
+    ("Make it less chilly, please.", "warmer"),
+    ("Could it be less warm in here?", "cooler"),
+    ("Can you make the room a bit colder?", "cooler"),
+    ("Could you turn the air con down, it's freezing?", "warmer"),  # down = less cooling when it is too cold
+    ("The air conditioning is way too strong, turn it down.", "warmer"),
+    ("It's boiling, put the AC on.", "on"),  # a command beats the complaint it answers
+    ("It's stuffy, turn the air con on.", "on"),
+    ("Hey, the AC is off, it's really hot.", "on"),
+    ("It's cold, switch the air conditioning off.", "off"),
+])
+def test_ac_direction_grammar(text, change):
+    assert understand(text, HERE).goals == [{"predicate": "ac", "change": change}], understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, pred, state", [
+    ("It's so dim in here.", "lights", "on"),
+    ("Some light would be nice.", "lights", "on"),
+    ("A bit more light, please.", "lights", "on"),
+    ("Could you brighten the room?", "lights", "on"),
+    ("Please dim the lights.", "lights", "off"),
+    ("The lights are really harsh, could you turn them down?", "lights", "off"),
+    ("Pull the drapes back, please.", "curtains", "open"),
+    ("Draw the curtains back.", "curtains", "open"),
+    ("Put the blinds up.", "curtains", "open"),
+    ("Let some light in, would you?", "curtains", "open"),
+    ("Could you draw the blinds?", "curtains", "closed"),
+    ("The sun is right in my eyes, could you lower the blinds?", "curtains", "closed"),
+    ("Open the curtains, it's so dark.", "curtains", "open"),  # the darkness is the reason, not a second request
+    ("The lights are on but it's still gloomy, open the curtains too.", "curtains", "open"),
+])
+def test_light_and_curtain_hints(text, pred, state):
+    assert understand(text, HERE).goals == [{"predicate": pred, "state": state}], understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    ("A pastry and a latte, please.", ["served:bread@3", "served:coffee@3"]),
+    ("Two scones for us.", ["served:bread@3", "served:bread@3"]),
+    ("Could I get a danish and a glass of milk?", ["served:bread@3", "served:milk@3"]),
+    ("Two pains au chocolat, please.", ["served:bread@3", "served:bread@3"]),
+    ("Something baked would be great.", ["served:bread@3"]),
+    ("Four lattes for the four of us.", ["served:coffee@3"] * 4),  # a count said is not multiplied by the party
+])
+def test_baked_goods_are_bread(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text", ["Do something about the air.", "Could you sort out the lights?",
+                                  "Can you check the temperature?", "Please sort the air conditioning out.",
+                                  "Could you do something about the heating?", "Can you look at the lights?"])
+def test_vague_device_wishes_are_reported_not_guessed(text):
+    u = understand(text, HERE)
+    assert u.goals == [] and u.unknown and "which way" in u.unknown[0], u.trace
+
+
+def test_bench_nlu_on_a_cases_file(tmp_path):
+    import importlib.util
+
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location("bench_nlu", Path(__file__).parents[2] / "benchmarks" / "bench_nlu.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    setup = {"dirty_tables": ["table_4"], "spills_near": ["table_6"]}
+    rows = [{"id": "a", "kind": "short", "instruction": "Wipe table 4 and mop by table 6.", "context": {"guest_table": "table_3"},
+             "setup": setup, "goals": [{"predicate": "table_clean", "target": "table_4"},
+                                       {"predicate": "floor_clean", "target": "table_6"}]},
+            {"id": "b", "kind": "short", "instruction": "A water, please.", "context": {"guest_table": "table_3"},
+             "setup": {}, "goals": [{"predicate": "served", "item": "milk", "target": "table_3"}]}]
+    path = tmp_path / "c.jsonl"
+    path.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    out = bench.run(bench.cases_from_file(str(path)), str(path), 10)
+    assert out["model"] == "builtin" and (out["n"], out["exact"], out["rate"]) == (2, 1, 0.5)
+    assert out["failures"][0]["id"] == "b" and out["failures"][0]["got"][0]["item"] == "water"
+    train = bench.cases_from_guest_train("table_3", "table_7")
+    assert train and all("{table}" not in c["instruction"] for c in train)
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text("{not json\n")
+    assert bench.main(["--cases", str(bad)]) == 2

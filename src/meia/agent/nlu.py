@@ -303,7 +303,7 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
     if re.search(r"\b(?:warmer|hotter|toastier|warm (?:\w+ )?(?:\w+ )?up|heat (?:\w+ )?(?:\w+ )?up)\b", t):
         return out + [("ac", "warmer", 2)]
     if not power and aircon and re.search(r"\baircon (?:is|'s|has been) (?:off|not on|not running)\b", t):
-        out.append(("ac", "on", 1))  # "the air con is off and it's hot"
+        out.append(("ac", "on", 2))  # "the air con is off and it's hot": a request to have it on
     if not power and (aircon or heat):
         if re.search(_UP, t):
             return out + [("ac", "cooler" if aircon and not heat else "warmer", 2)]
@@ -364,7 +364,7 @@ def _cleaning(t: str) -> list[str]:
     things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
     floor_hit = (re.search(r"\b(?:puddle|mop\w*|sweep\w*|hoover\w*|vacuum\w*)\b", t)
                  or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b|\b(?:on|onto|all over|across|over) (?:the )?(?:{_FLOOR})\b", t))
-                 or (things and not top)
+                 or (things and (near or floor or not table) and not top)
                  or (near and mess and not chairs and not top and not subject)
                  or (not table and not chairs and re.search(r"\bdropped\b", t)))
     if floor_hit:
@@ -372,7 +372,7 @@ def _cleaning(t: str) -> list[str]:
     if floor_hit or chairs:  # "mop the floor by table 3": the table is only where the spill is
         hit = top or (subject and not floor and re.search(rf"\b(?:{_TABLE_CUE})\b", t))
     else:
-        hit = (top or subject or (table and not near) or re.search(r"\bwipe\b", t)) and re.search(
+        hit = (top and mess) or (top or subject or (table and not near) or re.search(r"\bwipe\b", t)) and re.search(
             r"\b(?:" + _TABLE_CUE + r"|messy|mess)\b", t)
     return out + ["table_clean"] if hit else out
 
@@ -547,7 +547,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             a.update(clean=[], items=[], devices=[], source="elaboration")
     for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
         if a["clean"] and not a.get("placed") and not a["refs"] and "chairs_straight" not in a["clean"]:
-            near = [b for b in clauses if b is not a and b["sentence"] == a["sentence"] and b["clean"] and b.get("placed")]
+            near = [b for b in clauses if b is not a and abs(b["sentence"] - a["sentence"]) <= 1 and b["clean"]
+                    and b.get("placed")]
             if near:
                 a.update(clean=[], source="same mess")
     for a in clauses:
@@ -567,7 +568,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 unknown.append(f"{a['text']} (which table?)")
                 continue
         for item, n in a["items"]:  # "a water for table 2 and table 5": one at each
-            n *= (party or 1) if a.get("mult") == "party" else (a.get("mult") or 1)
+            if n == 1:  # "coffee for the three of us" is three; "four lattes for the four of us" is four
+                n *= (party or 1) if a.get("mult") == "party" else (a.get("mult") or 1)
             goals += [(i, {"predicate": "served", "item": item, "target": tb}, 0, a["source"] == "embedding")
                       for tb in targets for _ in range(n)]
         goals += [(i, {"predicate": pred, "target": tb}, 0, False) for pred in a["clean"] for tb in targets]
