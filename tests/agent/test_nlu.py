@@ -410,3 +410,18 @@ def test_bench_nlu_on_a_cases_file(tmp_path):
     bad = tmp_path / "bad.jsonl"
     bad.write_text("{not json\n")
     assert bench.main(["--cases", str(bad)]) == 2
+
+
+@pytest.mark.parametrize("text", ["The air feels weird.", "The temperature is odd.", "It's noisy in here.",
+                                  "Something feels wrong with the room."])
+def test_wishes_closest_to_the_vague_prototypes_are_asked_about(text):
+    u = understand(text, HERE)
+    assert u.goals == [] and u.unknown and u.trace[-1]["source"] == "vague", u.trace
+
+
+def test_indirect_requests_still_reach_their_intent():
+    for text, goal in [("I'm dying of thirst.", {"predicate": "served", "item": "water", "target": "table_3"}),
+                       ("My fingers are numb.", {"predicate": "ac", "change": "warmer"}),
+                       ("I can't make out the words on the page.", {"predicate": "lights", "state": "on"}),
+                       ("Something wet is on the floor.", {"predicate": "floor_clean", "target": "table_3"})]:
+        assert understand(text, HERE).goals == [goal], text
