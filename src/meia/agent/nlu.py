@@ -1,35 +1,56 @@
 """Language understanding of the built-in reasoner: a guest's words -> the goals of DESIGN section 4.
 
 Offline and deterministic. The utterance is normalised (quotes, dashes, "air con"/"A/C" -> ``aircon``, table mentions
--> placeholders), split into sentences and clauses (``,``, ``and``, ``but``, ``also``, ...), and each clause goes
-through two stages:
+-> placeholders; "tables 2 and 6" -> two mentions), split into sentences and clauses (``,``, ``and``, ``but``, ``also``,
+...) - except that tables listed with "and"/"or" stay in one clause ("wipe table 3 and table 5", "the floor by table
+4 and table 6 is wet"), and every goal of such a clause is set at each of them - and each clause goes through two
+stages:
 
-1. A lexicon of regular expressions, which wins wherever it fires: items with counts ("two waters", "a couple of
-   lattes", "coffee for the three of us", "a flat white each"), device commands ("dim the lights", "switch the AC on"),
-   plain complaints ("too bright", "roasting", "freezing"), cleaning ("my table is sticky", "a puddle by table 2",
-   "the chairs at table 4 are a mess") and negation ("don't turn off the lights", "never mind the curtains", "no milk").
+1. A grammar over word classes from the lexicon, which wins wherever it fires:
+   - items with counts ("two waters", "a couple of lattes", "coffee for the three of us", "a flat white each"; a count
+     said is not multiplied by the party);
+   - devices: switches ("switch the AC on", "get the aircon going", "the AC is off" = on); the AC's direction from
+     comparatives ("colder", "less chilly" = warmer, "less warm" = cooler), from up/down on the heat or temperature
+     (up = warmer, down = cooler) and on the aircon (up = more cooling = cooler, as documented; down = the temperature
+     down = cooler, unless the sentence complains of cold or of the AC being too strong, then warmer), else plain
+     complaints ("roasting", "far too cool"); lights ("dim the lights", glare = off; "so dim", "some light would help",
+     "can't see" = on); curtains (open/raise/back/apart/up = open, close/shut/lower/draw = closed; "let some light in"
+     and daylight = open; sun in the eyes, glare, too much sun = closed);
+   - cleaning by where the mess is: a floor word with a mess, a puddle, mopping or sweeping, litter, or a mess near,
+     under or beside a table or "us" = ``floor_clean`` near that table; a mess on a table, its top or surface, a table
+     wiped or cleaned, or a table as the subject of a mess ("table 4 is sticky") = ``table_clean``; chairs with a
+     disorder word = ``chairs_straight``;
+   - negation ("don't turn off the lights", "never mind the curtains", "no milk") and statements of how things are
+     ("the lights are on but ...");
+   - a device wish that names no direction ("do something about the air", "can you check the lights?") goes to
+     ``unknown`` (the robot asks) instead of being guessed.
 2. Otherwise (clauses of three words or more), sentence embeddings from the packaged all-MiniLM-L6-v2 (loaded lazily
    once, offline): cosine similarity with a bank of prototype sentences per intent, including a ``noise`` intent for
-   small talk. The best intent counts when its best prototype scores >= `THRESHOLD` and beats the best noise prototype
-   by `MARGIN`. An item inferred this way ("I'm parched" -> water) is dropped when the guest names an item in that
-   sentence or the same item anywhere ("I'm thirsty, could I get some water?" is one water).
+   small talk and a ``vague`` intent for wishes that name no change ("the room feels off"). The best intent counts
+   when its best prototype scores >= `THRESHOLD`, beats the best noise prototype by `MARGIN` and beats the best vague
+   prototype (else the clause is reported in ``unknown``). An item inferred this way ("I'm parched" -> water) is dropped
+   when the guest names an item in that sentence or the same item anywhere.
 
-The lexicon (item synonyms, off-menu words, number words, the device, cleaning, mess and politeness word lists), the
-prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``), read once at
-import; the clause grammar (the regular expressions that combine those words) stays here. They were tuned on
-``meia/data/cases/instructions.jsonl`` and probe phrases of our own; ``heldout.jsonl`` was never used for tuning (see
-the README there). No prototype may share a word 5-gram with, or equal a clause of, any case instruction (checked by
-``tests/agent/test_nlu.py``), so both case files test understanding rather than recall.
+Across clauses: a complaint gives way to a command answering the same need ("open the curtains, it's so dark" ->
+curtains only; "it's stuffy, start the aircon" -> on; "it's cold, turn the AC off" -> off), else per device the latest
+statement wins; a clause that only says why ("please clean my table, it's sticky") adds no goal; a mess named with no
+place ("I spilled my water") takes the place of a neighbouring clause's mess; "it"/"them" after a device are that device.
 
-Decisions: bread covers baked goods, "something to eat", "a snack", "hungry"; tea, juice, cake and such are not on the
-menu and go to ``unknown``. "Too bright" = lights off (DESIGN example); sun and glare = curtains closed. "Turn up the
-aircon" = cooler, "turn up the heating" = warmer. A command beats a complaint ("it's cold, turn the AC off" -> off),
-else the later statement wins. A clause naming no table takes the nearest table named in its sentence by a clause of
-the same family (serving or cleaning: "a milk, a water and a cappuccino to table 9"), else the table the guest gave
-for themselves ("Table 12 here."), else ``context["guest_table"]``; "here", "me", "us", "my table" always mean the
-speaker's table. "The table by the window" is grounded only by ``context["table_aliases"]`` (phrase -> table), else
-reported in ``unknown``. Party size ("a coffee each") comes from "the four of us", "we're four", "a party of four" or
-``context["party_size"]``.
+The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
+lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
+read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
+may share a word 5-gram with, or equal a clause of, any case instruction (checked by ``tests/agent/test_nlu.py``); no
+phrasing of a case file, of the guests' held-out phrasings or of a benchmark went into the lexicon or the bank. See
+``docs/nlu.md`` for how this is measured (``benchmarks/bench_nlu.py``).
+
+Decisions: bread covers baked goods (bread, rolls, toast, croissants, pastries, scones, danishes, muffins, ...),
+"something to eat", "a snack", "hungry"; tea, juice, cake, cookies and such are not on the menu and go to ``unknown``.
+"Too bright" = lights off (DESIGN example); sun and glare = curtains closed. A clause naming no table takes the
+nearest table named in its sentence by a clause of the same family (serving or cleaning: "a milk, a water and a
+cappuccino to table 9"), else the table the guest gave for themselves ("Table 12 here."), else
+``context["guest_table"]``; "here", "me", "us", "my table" always mean the speaker's table. "The table by the window"
+is grounded only by ``context["table_aliases"]`` (phrase -> table), else reported in ``unknown``. Party size ("a coffee
+each") comes from "the four of us", "we're four", "a party of four" or ``context["party_size"]``.
 """
 
 from __future__ import annotations
@@ -117,7 +138,7 @@ _PREPOSITIONS = {w for p in _CLEAN["near_words"] for w in p.split()} | {
     "at", "of", "for", "to", "from", "with", "on", "onto", "over", "across", "off", "in", "about"}
 
 PROTOTYPES: dict[str, tuple[str, ...]] = {k: tuple(v) for k, v in LEXICON["prototypes"].items()}
-"""intent -> prototype sentences; ``served:<item>``, ``<device>:<value>``, a cleaning predicate, or ``noise``."""
+"""intent -> prototype sentences; ``served:<item>``, ``<device>:<value>``, a cleaning predicate, ``vague`` or ``noise``."""
 
 
 @dataclass
