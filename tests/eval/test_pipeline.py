@@ -161,6 +161,25 @@ def test_grading_reads_the_world(scene):
         assert P.anomaly_handled(world, a, info, "table_6")[0]
 
 
+def test_a_guest_asked_again_rewords_from_the_same_split():
+    from types import SimpleNamespace
+
+    from meia.agent.dialogue import clarifying_question
+    from meia.agent.roles import Summary
+    from meia.data.guests import load_profiles
+
+    prof = load_profiles()
+    heldout = prof.need("water").phrasings.of("heldout")
+    r = SimpleNamespace(spec={"split": "heldout"}, profiles=lambda: prof)
+    need = {"need": "water", "text": heldout[0], "vague": None}
+    again = P.guest_reply(r, need, clarifying_question(Summary([])))
+    assert again in heldout and again != heldout[0]  # reworded, still a held-out phrasing
+    part = clarifying_question(Summary([{"predicate": "lights", "state": "off"}], unknown=["a song"]))
+    assert P.guest_reply(r, need, part) == P.NO_MORE  # the robot noted the rest: that is all
+    vague = {**need, "vague": {"text": "Surprise me.", "answer": "Plain water, please."}}
+    assert P.guest_reply(r, vague, clarifying_question(Summary([]))) == "Plain water, please."
+
+
 def test_the_path_is_cut_into_legs():
     from meia.agent.host import split_legs
 

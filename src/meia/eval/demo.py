@@ -50,7 +50,7 @@ def run_demo(out: Path, chat, rounds: int = DEFAULT_ROUNDS, seed: int = 0, split
     records = []
     for k, spec in enumerate(specs):
         rec = P.run_round(spec, chat, memory, scene, world_seed=world_seed, out_dir=out, index=k,
-                          transcript=transcript)
+                          transcript=transcript, profiles=profiles)
         records.append(rec)
         if progress is not None:
             progress(rec)

@@ -14,7 +14,7 @@ A round (one episode; rounds are independent, so ``--workers`` runs them in para
    after it (`follow` each leg), then seats it (`seat`).
 4. Dialogue: each guest need is said in the scenario's words (a vague one first in its vague wording); the
    robot summarises the conversation, asks once when it does not understand (`meia.agent.dialogue`: the
-   guest answers from its profile), plans and executes (`InstructionAgent`).
+   guest answers from its profile, `guest_reply`), plans and executes (`InstructionAgent`).
 5. Anomalies (`inject_anomaly`, after seating or after the needs): the robot looks round where it stands;
    a mess it sees in its own views becomes its own cleaning request; what it does not see a guest mentions
    (the anomaly's words from the scenario), and that goes through the dialogue like any request. Before the
@@ -62,7 +62,7 @@ PAPER_ESR = 0.95
 TIDY_M = 4.0
 """Before the questions the robot deals with the messes MEM holds by tables this close to the group's."""
 NO_MORE = "No, that's all, thank you."
-"""A guest's answer to a clarifying question about a need that was not vague."""
+"""A guest's answer to a clarifying question that asks about a part of a clear request (the robot "noted the rest")."""
 
 _MEMORY: dict = {}
 
@@ -105,7 +105,7 @@ def episode(ep: dict, config: dict) -> dict:
     scene, memory = pipeline_memory(int(config.get("seed", 0)), int(config.get("world_seed", 0)),
                                     config.get("memory_dir"))
     return run_round(ep["spec"], chat, memory, scene, world_seed=int(config.get("world_seed", 0)),
-                     index=int(ep.get("index", 0)))
+                     index=int(ep.get("index", 0)), profiles=config.get("profiles"))
 
 
 def make_chat(model: str = "builtin", base_url: str | None = None):
@@ -229,7 +229,7 @@ class Round:
     """One round's world and robot, run step by step (`run_round` runs them all)."""
 
     def __init__(self, spec: dict, chat, memory, scene: dict, world_seed: int = 0, out_dir=None, index: int = 0,
-                 transcript=None):
+                 transcript=None, profiles=None):
         from meia.agent.host import Host
         from meia.agent.instruct import InstructionAgent
         from meia.models.transcript import Transcript
@@ -252,6 +252,16 @@ class Round:
         self.group = None
         self.table = None
         self.seen_messes = None
+        self._profiles = profiles
+        self._loaded = None
+
+    def profiles(self):
+        """The guest profiles (the packaged ones unless the run gave a file): how guests word things."""
+        if self._loaded is None:
+            from meia.data.guests import load_profiles
+
+            self._loaded = load_profiles(self._profiles)
+        return self._loaded
 
     # -- helpers
     def t(self) -> float:
@@ -286,14 +296,15 @@ class Round:
 
 
 def run_round(spec: dict, chat, memory, scene: dict, *, world_seed: int = 0, out_dir=None, index: int = 0,
-              transcript=None) -> dict:
+              transcript=None, profiles=None) -> dict:
     """Run and grade one round (see the module docstring); returns its record (contract C of issue 12).
 
     `out_dir`: where the round's camera frames go (none kept when None); `transcript`: a `Transcript` to
-    record the model calls in (the round's own when None)."""
+    record the model calls in (the round's own when None); `profiles`: the guest-profile file the round's
+    guests reword from when asked (the packaged one when None)."""
     from meia.models.base import ModelError
 
-    r = Round(spec, chat, memory, scene, world_seed, out_dir, index, transcript)
+    r = Round(spec, chat, memory, scene, world_seed, out_dir, index, transcript, profiles)
     graded: dict[str, Any] = {}
     try:
         try:
@@ -384,16 +395,34 @@ def host_model(r: Round, role: str):
     return r.transcript.wrap(r.chat, role=role)
 
 
+def guest_reply(r: Round, need: dict, question: str) -> str:
+    """What the guest answers the robot's clarifying question: a vague need's answer (its profile's); for a clear
+    need, when the robot caught nothing ("... did not catch ..." / "... did not quite understand ..." without
+    "noted the rest"), another phrasing of the same need in the round's split; otherwise that is all."""
+    vague = need.get("vague")
+    if vague:
+        return vague["answer"]
+    if "noted the rest" in question:
+        return NO_MORE
+    try:
+        texts = r.profiles().need(need["need"]).phrasings.of(r.spec.get("split", "train"))
+    except (BadInput, KeyError, AttributeError):
+        return NO_MORE
+    said = need["text"]
+    others = texts[texts.index(said) + 1:] + texts[:texts.index(said)] if said in texts else list(texts)
+    return next((t for t in others if t != said), NO_MORE)
+
+
 def _need(r: Round, need: dict, converse) -> None:
     speaker = r.group.guests[min(int(need.get("guest", 0)), len(r.group.guests) - 1)]
     vague = need.get("vague")
     text = vague["text"] if vague else need["text"]
-    answer = vague["answer"] if vague else NO_MORE
 
     def say(q):
         r.say(q)
 
     def listen(q):
+        answer = guest_reply(r, need, q)
         r.hear(speaker, answer)
         return answer
 
