@@ -304,6 +304,8 @@ def _want(*specs: str) -> Counter:
     ("Table 6 has crumbs all over it and the floor under it is wet.", ["table_clean:6", "floor_clean:6"]),
     ("Please clean table 2, it's sticky.", ["table_clean:2"]),  # the second clause says why: no floor_clean
     ("I spilled my water, sorry, it's on the floor.", ["floor_clean:3"]),
+    ("My son just knocked his milk off the table, it's all over the floor by table 3!", ["floor_clean:3"]),
+    ("Could I grab a croissant? Oh and our table's a bit grubby.", ["served:bread@3", "table_clean:3"]),
 ])
 def test_floor_or_table_top_by_where_the_mess_is(text, want):
     assert _goals(text) == _want(*want), understand(text, HERE).trace
@@ -315,6 +317,9 @@ def test_floor_or_table_top_by_where_the_mess_is(text, want):
     ("The floor by table 4 and table 6 is wet.", ["floor_clean:4", "floor_clean:6"]),
     ("Could you straighten the chairs at table 1 and table 12?", ["chairs_straight:1", "chairs_straight:12"]),
     ("A water to table 2 and table 5.", ["served:water@2", "served:water@5"]),
+    ("Can someone mop by table 10? And straighten the chairs at table 10 and 11.",
+     ["floor_clean:10", "chairs_straight:10", "chairs_straight:11"]),
+    ("A coffee for table 2 and one for table 5.", ["served:coffee@2", "served:coffee@5"]),
     ("Someone knocked a latte onto the floor next to table 7, and table 7 itself is sticky.",
      ["floor_clean:7", "table_clean:7"]),  # ", and" before a new clause is not a list of tables
 ])

@@ -120,7 +120,9 @@ _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like
                   r"|get (?:me|us)|i'?ll have|i'?d love|we'?d love)\s+(.+?)(?:\s+(?:please|for|to|thanks)\b|$)")
 _POLITE = re.compile(r"\b(?:" + _alt(LEXICON["polite_words"]) + r")\b")
 _TABLE_REF = re.compile(r"\btables?\s*(?:number\s*|no\.?\s*|#\s*)?(" + _TNUM + r")\b")
-_TABLE_LIST = re.compile(r"\btables\s+(" + _TNUM + r")((?:\s*(?:,|and|&)\s*(?:" + _TNUM + r")\b)+)")
+_TABLE_LIST = re.compile(r"\btables\s+(" + _TNUM + r")((?:\s*(?:,|and|&)\s*(?:" + _TNUM + r")\b)+)"
+                         r"|\btable\s+(" + _TNUM + r")((?:\s*(?:,|and|&|or)\s*(?:" + _TNUM + r")\b)+)(?=\s*(?:$|[,.!?;:]"
+                         r"|(?:please|as well|both|are|is|need|needs|have|has|could|would|thanks|before|when)\b))")
 _UNGROUNDED = re.compile(r"\b(?:the|that)\s+(?:(?:next|other|corner|window|round|big|small|far|empty|last|first|front|back|middle"
                          r"|long)\s+table|table\s+(?:by|near|next to|beside|behind|in front of|in|over by|under)\s+(?:the|that|us)"
                          r"(?:\s+[a-z]+)?)\b")
@@ -476,6 +478,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
             a["source"], a["unknown"] = "vague", f"{plain} (what should change?)"
         elif intent is None and (req or re.match(r"(?:could|can|would|will) you\b", plain)):
             a["unknown"] = req.group(1).strip() if req else plain
+        elif intent and intent.startswith("served:") and _MESS.search(plain):
+            a["source"] = "mess, not an order"  # "my kid knocked his milk off the table"
         elif intent:
             kind, _, value = intent.partition(":")
             a["source"] = "embedding"
