@@ -356,9 +356,28 @@ def _play(r: Round, graded: dict) -> None:
         r.say("I am sorry, there is no free table for you right now.")
         return
     r.say(f"Please follow me, I will take you to {choice.table.replace('_', ' ')}.")
-    led = host.lead(choice.table, on_leg=lambda trail: G.follow(world, group, trail))
-    if not led.ok:
-        r.notes.append(f"leading: {led.reason}")
+    for attempt in range(3):
+        led = host.lead(choice.table, on_leg=lambda trail: G.follow(world, group, trail))
+        if not led.ok:
+            r.notes.append(f"leading: {led.reason}")
+        if not choice.look:
+            break
+        # the robot had not seen whether anyone sits there: it looks now, and leads on if the table is taken
+        host.look_at_guests(choice.table)
+        if not host.sightings.table_occupancy(host.tables(), exclude=seen).get(choice.table):
+            break
+        try:
+            again = choose_table(host_model(r, "seating"), r.memory, host.sightings, n, wish_text, r.robot.pose,
+                                 exclude=seen)
+        except RoleError as exc:
+            r.failures.append(f"seating: no usable table choice after {choice.table} was taken ({exc})")
+            return
+        if again.table is None or again.table == choice.table:
+            break
+        r.notes.append(f"seating: {choice.table} was taken, led on to {again.table}")
+        choice = again
+        r.table = choice.table
+        r.say(f"I am sorry, this table is taken. Please follow me to {choice.table.replace('_', ' ')}.")
     try:
         G.seat(world, group, choice.table)
     except BadInput as exc:
