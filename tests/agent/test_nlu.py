@@ -306,6 +306,8 @@ def _want(*specs: str) -> Counter:
     ("I spilled my water, sorry, it's on the floor.", ["floor_clean:3"]),
     ("My son just knocked his milk off the table, it's all over the floor by table 3!", ["floor_clean:3"]),
     ("Could I grab a croissant? Oh and our table's a bit grubby.", ["served:bread@3", "table_clean:3"]),
+    ("Table 4's floor is soaked.", ["floor_clean:4"]),
+    ("We're at table 2. Someone spilled their drink on the floor next to table 6.", ["floor_clean:6"]),
 ])
 def test_floor_or_table_top_by_where_the_mess_is(text, want):
     assert _goals(text) == _want(*want), understand(text, HERE).trace
@@ -320,6 +322,7 @@ def test_floor_or_table_top_by_where_the_mess_is(text, want):
     ("Can someone mop by table 10? And straighten the chairs at table 10 and 11.",
      ["floor_clean:10", "chairs_straight:10", "chairs_straight:11"]),
     ("A coffee for table 2 and one for table 5.", ["served:coffee@2", "served:coffee@5"]),
+    ("A pastry for me and a cappuccino for table 6.", ["served:bread@3", "served:coffee@6"]),  # not "for the two of us"
     ("Someone knocked a latte onto the floor next to table 7, and table 7 itself is sticky.",
      ["floor_clean:7", "table_clean:7"]),  # ", and" before a new clause is not a list of tables
 ])

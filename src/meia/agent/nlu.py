@@ -430,7 +430,8 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?)\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
-    t = re.sub(r"\bfor (?:me|you) and (?:my|a|the|our) [a-z]+\b|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
+    t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
+               r"|boss|boyfriend|girlfriend))\b|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
     return re.sub(r"\s+", " ", t).strip()
 
 
@@ -438,6 +439,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     """Everything one clause says, before its target is resolved."""
     unk = re.search(r"tblunk (.*?) tblunk", c)
     plain = re.sub(r"\s+", " ", re.sub(r"tblunk (.*?) tblunk", r"\1", re.sub(r"tblref\d+", "table", c))).strip()
+    plain = re.sub(r"\btable '", "table'", plain)  # "table 4's floor"
     a = {"text": plain, "refs": [names[int(i)] for i in re.findall(r"tblref(\d+)", c)], "unk": unk and unk.group(1),
          "self": bool(_SELF.search(plain)), "items": [], "clean": [], "devices": [], "source": "none", "bare": False,
          "group": None, "unknown": None}
