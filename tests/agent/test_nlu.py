@@ -110,7 +110,7 @@ def _case_clauses(text: str) -> set[str]:
 def test_lexicon_file_is_versioned_and_loaded():
     data = json.loads((files("meia.data") / nlu.LEXICON_FILE).read_text(encoding="utf-8"))
     assert data["version"] == nlu.LEXICON_VERSION == 1
-    assert nlu.THRESHOLD == data["threshold"] and nlu.MARGIN == data["margin"]
+    assert nlu.THRESHOLD == data["threshold"] and nlu.MARGIN == data["margin"] and nlu.VAGUE_MARGIN == data["vague_margin"]
     assert nlu.PROTOTYPES == {k: tuple(v) for k, v in data["prototypes"].items()} and "noise" in nlu.PROTOTYPES
     assert set(data["items"]) == {"coffee", "water", "milk", "bread"}
 
@@ -428,7 +428,7 @@ def test_wishes_closest_to_the_vague_prototypes_are_asked_about(text):
 
 
 def test_indirect_requests_still_reach_their_intent():
-    for text, goal in [("I'm dying of thirst.", {"predicate": "served", "item": "water", "target": "table_3"}),
+    for text, goal in [("It's like an igloo in here.", {"predicate": "ac", "change": "warmer"}),("I'm dying of thirst.", {"predicate": "served", "item": "water", "target": "table_3"}),
                        ("My fingers are numb.", {"predicate": "ac", "change": "warmer"}),
                        ("I can't make out the words on the page.", {"predicate": "lights", "state": "on"}),
                        ("Something wet is on the floor.", {"predicate": "floor_clean", "target": "table_3"})]:

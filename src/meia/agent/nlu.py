@@ -27,8 +27,9 @@ stages:
 2. Otherwise (clauses of three words or more), sentence embeddings from the packaged all-MiniLM-L6-v2 (loaded lazily
    once, offline): cosine similarity with a bank of prototype sentences per intent, including a ``noise`` intent for
    small talk and a ``vague`` intent for wishes that name no change ("the room feels off"). The best intent counts
-   when its best prototype scores >= `THRESHOLD`, beats the best noise prototype by `MARGIN` and beats the best vague
-   prototype (else the clause is reported in ``unknown``). An item inferred this way ("I'm parched" -> water) is dropped
+   when its best prototype scores >= `THRESHOLD` and beats the best noise prototype by `MARGIN`, unless the best
+   vague prototype beats it by `VAGUE_MARGIN` (then, as when nothing counts, the clause is reported in ``unknown``).
+   An item inferred this way ("I'm parched" -> water) is dropped
    when the guest names an item in that sentence or the same item anywhere.
 
 Across clauses: a complaint gives way to a command answering the same need ("open the curtains, it's so dark" ->
@@ -93,6 +94,8 @@ THRESHOLD: float = LEXICON["threshold"]
 """Minimum cosine similarity between a clause and an intent's best prototype."""
 MARGIN: float = LEXICON["margin"]
 """How far the best intent must beat the best small-talk prototype."""
+VAGUE_MARGIN: float = LEXICON["vague_margin"]
+"""How far the best ``vague`` prototype must beat the best intent for the clause to be asked about, not guessed."""
 
 _W: list[str] = LEXICON["number_words"]  # _W[n] is the word for n
 _NUMS = {w: i for i, w in enumerate(_W)} | LEXICON["quantity_words"]
@@ -215,7 +218,7 @@ def _classify(text: str) -> tuple[str | None, float]:
     noise, vague = scores.pop("noise"), scores.pop("vague", -1.0)
     intent = max(sorted(scores), key=scores.get)
     ok = scores[intent] >= THRESHOLD and scores[intent] - noise >= MARGIN
-    if ok and vague >= scores[intent]:  # closer to a wish that names no change than to any request: ask, don't guess
+    if ok and vague - scores[intent] >= VAGUE_MARGIN:  # closer to a wish that names no change than to any request: ask, don't guess
         return "vague", vague
     return (intent if ok else None), scores[intent]
 
