@@ -369,6 +369,7 @@ def test_ac_direction_grammar(text, change):
     ("The sun is right in my eyes, could you lower the blinds?", "curtains", "closed"),
     ("Open the curtains, it's so dark.", "curtains", "open"),  # the darkness is the reason, not a second request
     ("The lights are on but it's still gloomy, open the curtains too.", "curtains", "open"),
+    ("The blinds are up and the sun is in my eyes.", "curtains", "closed"),  # "are up" says how they are
 ])
 def test_light_and_curtain_hints(text, pred, state):
     assert understand(text, HERE).goals == [{"predicate": pred, "state": state}], understand(text, HERE).trace

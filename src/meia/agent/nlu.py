@@ -263,7 +263,8 @@ _LET_IN = re.compile(r"\blet\w*\b.{0,25}\b(?:day)?light\b.{0,12}\bin\b|\blet\b.{
 
 def _curtains(t: str) -> tuple[str, int] | None:
     """The curtain state a clause asks for: opening words (open, raise, back, apart, aside) beat closing ones."""
-    curt = re.search(rf"\b(?:{_CURTAIN})\b", t)
+    t = re.sub(rf"\b(?:{_CURTAIN})\s+(?:is|are|'s|'re|were|was)\s+(?:still\s+|all\s+)?(?:up|open|back)\b", " ", t)
+    curt = re.search(rf"\b(?:{_CURTAIN})\b", t)  # "the blinds are up and the sun's in my eyes": a statement, not "open"
     let_in = _LET_IN.search(t)
     if curt and re.search(r"\b(?:open\w*|raise\w*|lift\w*|up|back|apart|aside)\b", t):
         return "open", 2
@@ -455,7 +456,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence)
     a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|here)\b", plain))
     if not a["devices"] and not a["clean"] and re.search(
-            rf"\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:is|are|'s|'re)\s+(?:\w+\s+)?(?:on|open|running|working)\b", plain):
+            rf"\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:is|are|'s|'re)\s+(?:\w+\s+)?(?:on|open|up|back|running|working)\b", plain):
         return a | {"source": "statement"}  # "the lights are on but ...": how things are, no request
     if not a["devices"] and not a["clean"] and _vague(plain):  # a wish with no direction is reported, not guessed
         return a | {"source": "vague", "unknown": f"{plain} (which way?)"}
