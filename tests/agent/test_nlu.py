@@ -307,6 +307,7 @@ def _want(*specs: str) -> Counter:
     ("My son just knocked his milk off the table, it's all over the floor by table 3!", ["floor_clean:3"]),
     ("Could I grab a croissant? Oh and our table's a bit grubby.", ["served:bread@3", "table_clean:3"]),
     ("Table 4's floor is soaked.", ["floor_clean:4"]),
+    ("Could you mop the floor? It's right by table 8.", ["floor_clean:8"]),  # a place alone says where the mess is
     ("We're at table 2. Someone spilled their drink on the floor next to table 6.", ["floor_clean:6"]),
 ])
 def test_floor_or_table_top_by_where_the_mess_is(text, want):
@@ -323,6 +324,8 @@ def test_floor_or_table_top_by_where_the_mess_is(text, want):
      ["floor_clean:10", "chairs_straight:10", "chairs_straight:11"]),
     ("A coffee for table 2 and one for table 5.", ["served:coffee@2", "served:coffee@5"]),
     ("A pastry for me and a cappuccino for table 6.", ["served:bread@3", "served:coffee@6"]),  # not "for the two of us"
+    ("Two coffees, table 4.", ["served:coffee@4"] * 2),  # where they go (the old rule served two more there)
+    ("A latte for me, and table 6.", ["served:coffee@3", "served:coffee@6"]),  # one more there
     ("Someone knocked a latte onto the floor next to table 7, and table 7 itself is sticky.",
      ["floor_clean:7", "table_clean:7"]),  # ", and" before a new clause is not a list of tables
 ])

@@ -472,6 +472,9 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     elif a["refs"] and not re.sub(r"\b(?:table|here|we'?re|we are|i'?m|i am|at|sitting|sat|this is|is|on|we|i|are|am"
                                   r"|the)\b", "", _POLITE.sub("", plain)).strip(" ,'"):
         a["bare"], a["source"] = True, "table"
+    elif a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|it was|right|just|over|down|somewhere|all)\s+)*"
+                                    rf"(?:{_NEAR})\s+table(?:\s*&\s*table)*", _POLITE.sub("", plain).strip(" ,'")):
+        a["source"] = "place"  # "Could you mop the floor? It's by table 8.": where the previous clause's mess is
     elif _OFF_MENU.search(plain):
         a["source"], a["unknown"] = "off-menu", _OFF_MENU.search(plain).group(0)
     elif a["group"] is not None and not _ITEM_RE.search(plain):
@@ -563,12 +566,17 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     clauses = _split(*_ground(_normalise(text), domain.tables, context))
     party = party or next((a["group"] for a in clauses if a["group"]), None)
     default = guest
-    for i, a in enumerate(clauses):  # a bare "table 4" after a clause with targets repeats it, else names the speaker's
+    for i, a in enumerate(clauses):  # a bare "table 4" after a clause with a table repeats it there
         prev = clauses[i - 1] if i else None
-        if a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]):
+        if a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]) and (
+                prev["refs"] or prev["self"]):  # "a latte for me, and table 6": one more there
             a.update(items=prev["items"], clean=prev["clean"], source="carry", mult=prev.get("mult"))
+        elif a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]):
+            prev["refs"], default = a["refs"], a["refs"][0]  # "two coffees, table 4": where they go, not two more
         elif a["bare"]:
             default = a["refs"][0]
+        if a["source"] == "place" and prev and prev["clean"] and not prev["refs"] and a["sentence"] - prev["sentence"] <= 1:
+            prev["refs"], prev["self"] = a["refs"], False
         last = next((b["items"] for b in reversed(clauses[:i]) if b["items"]), [])
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
