@@ -319,6 +319,8 @@ def test_floor_or_table_top_by_where_the_mess_is(text, want):
     ("Clean tables 2 and 6, please.", ["table_clean:2", "table_clean:6"]),
     ("The floor by table 4 and table 6 is wet.", ["floor_clean:4", "floor_clean:6"]),
     ("Could you straighten the chairs at table 1 and table 12?", ["chairs_straight:1", "chairs_straight:12"]),
+    ("The chairs at tables 2 and 4 are a mess.", ["chairs_straight:2", "chairs_straight:4"]),
+    ("There is a puddle between table 4 and table 5.", ["floor_clean:4", "floor_clean:5"]),
     ("A water to table 2 and table 5.", ["served:water@2", "served:water@5"]),
     ("Can someone mop by table 10? And straighten the chairs at table 10 and 11.",
      ["floor_clean:10", "chairs_straight:10", "chairs_straight:11"]),

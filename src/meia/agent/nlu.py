@@ -372,7 +372,8 @@ def _table_places(t: str) -> tuple[bool, bool, bool]:
                     rf"|up\s+|over\s+)?{det}tables?\b", t)
     subject = False
     for m in re.finditer(r"\btables?\b", t):
-        before = re.sub(rf"{det}$", "", t[:m.start()]).strip()
+        before = re.sub(rf"(?:\btables?\s*(?:&|\band\b|\bor\b|,)\s*{det})+$", "", re.sub(rf"{det}$", "", t[:m.start()]))
+        before = re.sub(rf"{det}$", "", before).strip()  # "the chairs at table 2 & table 4 are": both after "at"
         prev = before.split()[-1] if before.split() else ""
         if prev not in _PREPOSITIONS and re.match(r"\S*\s*(?:i'?m at|we'?re at|i am at|we are at|here|itself|too|also|again|now|still|really)?\s*(?:'s|is|are|looks?"
                                                   r"|feels?|seems?|needs?|could use|has|have|got|was|were)\b", t[m.end():]):
