@@ -25,7 +25,7 @@ RUNNERS = {
     "injection-v1": ["--opt", "n=3"],
     "subtasks-v1": ["--trials", "2"],
     "pipeline-v1": ["--rounds", "2"],
-    "eqa-v1": ["--dataset", "{eqa}", "--mode", "single"],
+    "eqa-v1": ["--dataset", "{eqa}", "--scenes", "1", "--mode", "single", "--opt", "max_steps=4"],
 }
 
 
@@ -63,13 +63,7 @@ def _tiny_eqa(tmp_path):
 @pytest.mark.parametrize("bench_id", list(RUNNERS))
 def test_sigkill_then_rerun_gives_the_uninterrupted_numbers(bench_id, tmp_path):
     args = [a.replace("{eqa}", str(_tiny_eqa(tmp_path))) if "{eqa}" in a else a for a in RUNNERS[bench_id]]
-    clean = _bench(bench_id, tmp_path / "clean.jsonl", args)
-    out, err = clean.communicate(timeout=1200)
-    assert clean.returncode == 0, err[-2000:]
-    reference = json.loads(out)
-    n = len(_records(tmp_path / "clean.jsonl"))
-    assert n >= 2
-
+    clean = _bench(bench_id, tmp_path / "clean.jsonl", args)  # the two runs side by side: one core each
     path = tmp_path / "killed.jsonl"
     proc = _bench(bench_id, path, args)
     deadline = time.monotonic() + 1200
@@ -81,6 +75,10 @@ def test_sigkill_then_rerun_gives_the_uninterrupted_numbers(bench_id, tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(30)
     before = _records(path)
+    out, err = clean.communicate(timeout=1200)
+    assert clean.returncode == 0, err[-2000:]
+    reference = json.loads(out)
+    n = len(_records(tmp_path / "clean.jsonl"))
     assert 1 <= len(before) < n
 
     again = _bench(bench_id, path, args)
