@@ -354,6 +354,7 @@ def test_several_tables_in_one_clause(text, want):
     ("It's stuffy, turn the air con on.", "on"),
     ("Hey, the AC is off, it's really hot.", "on"),
     ("It's cold, switch the air conditioning off.", "off"),
+    ("The lights are fine but it's a bit chilly.", "warmer"),  # "are fine" is no request about the lights
 ])
 def test_ac_direction_grammar(text, change):
     assert understand(text, HERE).goals == [{"predicate": "ac", "change": change}], understand(text, HERE).trace
@@ -431,6 +432,12 @@ def test_bench_nlu_on_a_cases_file(tmp_path):
 def test_wishes_closest_to_the_vague_prototypes_are_asked_about(text):
     u = understand(text, HERE)
     assert u.goals == [] and u.unknown and u.trace[-1]["source"] == "vague", u.trace
+
+
+def test_a_reason_after_a_negation_is_no_request():
+    u = understand("Please don't turn the heating up, it's already warm; a water would be great though.", HERE)
+    assert u.goals == [{"predicate": "served", "item": "water", "target": "table_3"}], u.trace
+    assert understand("A water is fine for me.", HERE).goals == [{"predicate": "served", "item": "water", "target": "table_3"}]
 
 
 def test_indirect_requests_still_reach_their_intent():

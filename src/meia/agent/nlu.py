@@ -227,7 +227,9 @@ def _items(t: str) -> list[tuple[str, int]]:
     out, start = [], 0
     for m in _ITEM_RE.finditer(t):
         item, before, start = m.lastgroup, t[start:m.start()], m.end()
-        if _NOT_ORDER_BEFORE.search(before) or _SUBJECT_AFTER.match(t[m.end():]):
+        wish = re.search(r"\b(?:a|an|some|one|two|three|just)\s+$", before) and re.match(
+            r"\s*(?:is|'s)\s+(?:fine|ok|okay|perfect|great|good|lovely)\b", t[m.end():])  # "a water is fine for me"
+        if _NOT_ORDER_BEFORE.search(before) or (_SUBJECT_AFTER.match(t[m.end():]) and not wish):
             continue
         if item == "milk" and _WITH_BEFORE.search(before):  # "a latte with a splash of milk"
             continue
@@ -459,6 +461,10 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     if not a["devices"] and not a["clean"] and re.search(
             rf"\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:is|are|'s|'re)\s+(?:\w+\s+)?(?:on|open|up|back|running|working)\b", plain):
         return a | {"source": "statement"}  # "the lights are on but ...": how things are, no request
+    if not a["devices"] and not a["clean"] and re.search(
+            r"\b(?:is|are|'s|'re|seems?|looks?|feels?)\s+(?:\w+\s+)?(?:fine|ok|okay|alright|all right|perfect|good)\b", plain
+    ) and not _ITEM_RE.search(plain):
+        return a | {"source": "statement"}  # "the lights are fine but ..."
     if not a["devices"] and not a["clean"] and _vague(plain):  # a wish with no direction is reported, not guessed
         return a | {"source": "vague", "unknown": f"{plain} (which way?)"}
     a["items"] = [] if a["clean"] or _MESS.search(plain) else _items(plain)
@@ -587,7 +593,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             continue
         if a["clean"] and prev["clean"]:
             a.update(clean=[], source="elaboration")
-        elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"]):
+        elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"]
+                                             or prev["source"] == "negated"):  # "don't turn the heat up, it's warm"
             a.update(clean=[], items=[], devices=[], source="elaboration")
     for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
         if a["clean"] and not a.get("placed") and not a["refs"] and "chairs_straight" not in a["clean"]:
