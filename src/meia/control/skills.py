@@ -33,6 +33,8 @@ PRODUCERS = {
 }
 TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
 PLACE_STANCES = 3
+GRASP_REACH_M = 0.25
+"""When the arm cannot reach an item from where the robot stands, it steps in to stand this close to it."""
 PRESS_TRIES = 2
 """A press that did not give way (felt through the palm) is pushed again once."""
 PRODUCE_TRIES = 3
@@ -167,6 +169,12 @@ class SkillRunner:
             return SkillResult(skill, False, f"cannot see {name}")
         target = pts[np.argmax(pts[:, 2])] - np.array([0.0, 0.0, 0.05]) if at_top else (pts.min(axis=0) + pts.max(axis=0)) / 2
         res, arm = self._reach(target)
+        if not res.ok and retry and "out of reach" in (res.reason or ""):
+            # the arm does not get there from this stance: step in closer to what it sees, then try again
+            self._rest()
+            seen = None if self.memory.language.find(name) is not None else footprint(pts)
+            if self.nav.move_to(name, reach=GRASP_REACH_M, footprint=seen).ok:
+                return self._reach_and_grasp(skill, name, at_top, mode, retry=False)
         if not res.ok:
             return SkillResult(skill, False, res.reason)
         g = self.robot.grasp(name, arm=arm, mode=mode)
