@@ -216,3 +216,20 @@ def test_a_malformed_profile_file_exits_2(content, needle, tmp_path):
     p = meia("demo", "--profiles", str(bad), "--out", str(tmp_path / "out"))
     assert p.returncode == 2 and needle in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert not (tmp_path / "out").exists()  # nothing ran
+
+
+def test_faults_are_injected_noticed_and_named(memory_dir, tmp_path):
+    seed = cheap_seed()
+    bench = registry.get("pipeline")
+    with pytest.raises(BadInput, match="faults"):
+        bench.build(rounds=1, seed=seed, faults="teleport=0.5")
+    spec = "miss=0.6,block=0.6,slip=0.6,model_malformed=0.3"
+    records, summary = bench.run(tmp_path / "faults.jsonl", rounds=1, seed=seed, memory_dir=str(memory_dir),
+                                 faults=spec)
+    row = summary["per_round"][0]
+    assert "error" not in records[0], records[0].get("traceback")
+    assert row["faults"] and summary["faults_fired"] == {k: sum(f["kind"] == k for f in row["faults"])
+                                                         for k in {f["kind"] for f in row["faults"]}}
+    if not row["success"]:  # every failure carries the faults the round met
+        assert row["failures"] and all("[faults: " in f for f in row["failures"])
+    assert "faults fired:" in bench.table(summary)

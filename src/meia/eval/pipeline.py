@@ -49,6 +49,7 @@ import json
 import math
 import os
 import time
+import zlib
 from pathlib import Path
 from typing import Any
 
@@ -75,8 +76,11 @@ def _int(name: str, value, low: int) -> int:
 
 
 def check_options(rounds=20, seed=0, split="train", model="builtin", base_url=None, world_seed=0, memory_dir=None,
-                  profiles=None) -> dict:
+                  profiles=None, faults="none") -> dict:
     """The options, checked (`BadInput` with one line)."""
+    from meia.sim.faults import parse_faults
+
+    parse_faults(faults)
     _int("rounds", rounds, 1)
     _int("seed", seed, 0)
     _int("world_seed", world_seed, 0)
@@ -85,27 +89,36 @@ def check_options(rounds=20, seed=0, split="train", model="builtin", base_url=No
     if not isinstance(model, str) or not model.strip():
         raise BadInput(f"bad model {model!r}: use builtin or openai:<model>")
     return {"rounds": rounds, "seed": seed, "split": split, "model": model, "base_url": base_url,
-            "world_seed": world_seed, "memory_dir": memory_dir, "profiles": profiles}
+            "world_seed": world_seed, "memory_dir": memory_dir, "profiles": profiles, "faults": faults}
 
 
 def episodes(rounds: int = 20, seed: int = 0, split: str = "train", model: str = "builtin", base_url=None,
-             world_seed: int = 0, memory_dir=None, profiles=None) -> list[dict]:
+             world_seed: int = 0, memory_dir=None, profiles=None, faults: str = "none") -> list[dict]:
     """One episode per round; round k depends only on (seed, k, split): a larger `rounds` extends a run."""
     from meia.data.guests import load_profiles
     from meia.sim.scenario import make_round
 
-    check_options(rounds, seed, split, model, base_url, world_seed, memory_dir, profiles)
+    check_options(rounds, seed, split, model, base_url, world_seed, memory_dir, profiles, faults)
     prof = load_profiles(profiles)
     return [{"id": f"{split}-{k:03d}", "index": k, "spec": make_round(seed, k, split, prof)} for k in range(rounds)]
 
 
 def episode(ep: dict, config: dict) -> dict:
     """The runner's entry: one round in a fresh world, graded (see the module docstring)."""
+    from meia.models.faults import FaultyModel
+    from meia.sim.faults import model_rates
+
+    faults = config.get("faults") or "none"
     chat = make_chat(config.get("model", "builtin"), config.get("base_url"))
+    fault_seed = zlib.crc32(f"{ep['id']}/{config.get('seed', 0)}".encode())
+    rates, model_log = model_rates(faults), []
+    if rates:  # spoiled replies (--faults); a server's 429s and time-outs are the backend's (meia.models.faults)
+        chat = FaultyModel(chat, rates, fault_seed, model_log)
     scene, memory = pipeline_memory(int(config.get("seed", 0)), int(config.get("world_seed", 0)),
                                     config.get("memory_dir"))
     return run_round(ep["spec"], chat, memory, scene, world_seed=int(config.get("world_seed", 0)),
-                     index=int(ep.get("index", 0)), profiles=config.get("profiles"))
+                     index=int(ep.get("index", 0)), profiles=config.get("profiles"),
+                     faults=(faults, fault_seed, model_log))
 
 
 def make_chat(model: str = "builtin", base_url: str | None = None):
@@ -296,15 +309,18 @@ class Round:
 
 
 def run_round(spec: dict, chat, memory, scene: dict, *, world_seed: int = 0, out_dir=None, index: int = 0,
-              transcript=None, profiles=None) -> dict:
+              transcript=None, profiles=None, faults=None) -> dict:
     """Run and grade one round (see the module docstring); returns its record (contract C of issue 12).
 
     `out_dir`: where the round's camera frames go (none kept when None); `transcript`: a `Transcript` to
     record the model calls in (the round's own when None); `profiles`: the guest-profile file the round's
-    guests reword from when asked (the packaged one when None)."""
+    guests reword from when asked (the packaged one when None); `faults`: ``(spec, seed, model log)`` of
+    `meia.sim.faults` to inject in the round's world (the model's are already wrapped round `chat`)."""
     from meia.models.base import ModelError
+    from meia.sim.faults import install
 
     r = Round(spec, chat, memory, scene, world_seed, out_dir, index, transcript, profiles)
+    world_faults = install(r.world, faults[0], faults[1]) if faults else None
     graded: dict[str, Any] = {}
     try:
         try:
@@ -313,9 +329,15 @@ def run_round(spec: dict, chat, memory, scene: dict, *, world_seed: int = 0, out
             r.failures.append(f"model: {type(exc).__name__}: {' '.join(str(exc).split())[:200]}")
         _grade_rest(r, graded)
         guests_xy = graded.get("guests_xy", [])
+        fired = [*(world_faults.log if world_faults else []), *(faults[2] if faults else [])]
     finally:
         r.close()
-    return _record(r, graded, guests_xy)
+    rec = _record(r, graded, guests_xy)
+    rec["faults"] = fired
+    if fired and not rec["success"]:  # each failure named with the faults the round met
+        kinds = ", ".join(sorted({f["kind"] for f in fired}))
+        rec["failures"] = [f"{x} [faults: {kinds}]" for x in rec["failures"]] or [f"[faults: {kinds}]"]
+    return rec
 
 
 def _play(r: Round, graded: dict) -> None:
@@ -774,7 +796,7 @@ def _record(r: Round, graded: dict, guests_xy) -> dict:
 # ------------------------------------------------------------------ summary and table
 PER_ROUND_KEYS = ("round", "success", "group", "table", "needs_met", "needs_total", "questions_correct",
                   "anomalies_handled", "failures", "questions_total", "anomalies_total", "seconds", "path_m",
-                  "model_calls", "tokens")
+                  "model_calls", "tokens", "faults")
 
 
 def summary(records) -> dict:
@@ -795,7 +817,11 @@ def summary(records) -> dict:
     n = len(per_round)
     esr = round(sum(bool(p["success"]) for p in per_round) / n, 4) if n else 0.0
     secs = [p["seconds"] for p in per_round if isinstance(p.get("seconds"), (int, float))]
-    return {"benchmark": "pipeline-v1", "model": model, "rounds": n, "esr": esr, "split": split,
+    fired: dict[str, int] = {}
+    for p in per_round:
+        for f in p.get("faults") or []:
+            fired[f["kind"]] = fired.get(f["kind"], 0) + 1
+    return {"benchmark": "pipeline-v1", "model": model, "rounds": n, "esr": esr, "split": split, "faults_fired": fired,
             "paper_esr": PAPER_ESR, "median_seconds": sorted(secs)[len(secs) // 2] if secs else None,
             "per_round": per_round}
 
@@ -811,6 +837,8 @@ def table(s: dict) -> str:
                      f"{p.get('model_calls')} | "
                      f"{p.get('tokens')} | {'; '.join(p.get('failures') or []) or '-'} |")
     lines.append(f"ESR {s['esr']:.2f} over {s['rounds']} rounds (paper, GPT-4/GPT-4V: {PAPER_ESR:.2f})")
+    if s.get("faults_fired"):
+        lines.append("faults fired: " + ", ".join(f"{k} {n}" for k, n in sorted(s["faults_fired"].items())))
     return "\n".join(lines)
 
 
