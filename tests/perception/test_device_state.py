@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from meia.errors import BadInput
+from meia.eval.subtasks import look_at_panel, panel_pose  # the sub-task benchmark's own trial set-up
 from meia.perception.device_state import (
     ACReading, read_ac_panel, read_ac_power, read_curtains, read_lights, rectify,
 )
 from meia.sim.devices import AC_DISPLAY_TEXTURE, AC_MODES, ACState, ac_display_image
 
-PANEL = (19.985, 6.4)
 SKILL_POSE = (19.625, 6.075, 0.518)  # where move_to ac_panel put the robot after exploring the default cafe
 
 
@@ -30,27 +30,6 @@ def cafe():
     w = CafeWorld(0)
     yield w
     w.close()
-
-
-def panel_pose(rng: random.Random) -> tuple[float, float, float]:
-    """A standing spot 0.35-0.85 m from the panel, turned to face it (give or take 0.2 rad)."""
-    while True:
-        d, bearing = rng.uniform(0.35, 0.85), rng.uniform(-0.9, 0.9)
-        x, y = PANEL[0] - d * math.cos(bearing), PANEL[1] - d * math.sin(bearing)
-        if x <= 20.0 - 0.32:
-            return x, y, math.atan2(PANEL[1] - y, PANEL[0] - x) + rng.uniform(-0.2, 0.2)
-
-
-def look_at_panel(w, pose) -> None:
-    """Stand at `pose` and turn the head so that the display is in the middle of the image."""
-    w.robot.set_base_pose(*pose)
-    w.robot.set_joint_positions({"neck_yaw": 0.0, "neck_pitch": 0.0})
-    target = w.center_of("ac_display")
-    for _ in range(2):  # the camera sits ahead of the neck's axes: aim twice
-        eye, _ = w.robot.camera_pose_world("head")
-        yaw = math.atan2(target[1] - eye[1], target[0] - eye[0]) - pose[2]
-        pitch = math.atan2(eye[2] - target[2], math.hypot(target[0] - eye[0], target[1] - eye[1]))
-        w.robot.set_joint_positions({"neck_yaw": (yaw + math.pi) % (2 * math.pi) - math.pi, "neck_pitch": pitch})
 
 
 def random_states(n: int, seed: int):
