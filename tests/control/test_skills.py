@@ -64,6 +64,23 @@ def test_producers_make_and_hold_an_item_that_is_then_served(cafe, skill, statio
     assert w.held is None and items_on_table(w, "table_3")[item] == 1
 
 
+def test_a_long_item_placed_on_a_set_table_rests_wholly_on_its_top(cafe):
+    """table_1 holds two place settings; with a coffee served first, the free top left is narrow. The bread
+    (18 cm long, seen cut by the image's edge at the cabinet unless the head re-aims) must be set down where
+    all of it rests on the top, clear of the cups and the menu stand: before, it overhung and fell."""
+    w, sr = cafe()
+    run(sr, ("move_to", {"target": "coffee_machine"}), ("make_coffee", {}), ("move_to", {"target": "table_1"}),
+        ("place", {"target": "table_1"}), ("move_to", {"target": "bread_cabinet"}), ("grab_bread", {}))
+    bread = w.held
+    run(sr, ("move_to", {"target": "table_1"}), ("place", {"target": "table_1"}))
+    counts = items_on_table(w, "table_1")
+    assert w.held is None and counts["coffee"] == 1 and counts["bread"] == 1
+    (lo, hi), (tlo, thi) = w.aabb(bread), w.aabb("table_1")
+    over = max(tlo[0] - lo[0], hi[0] - thi[0], tlo[1] - lo[1], hi[1] - thi[1])
+    assert over < 0.01, f"the bread overhangs the edge by {over:.3f} m"
+    assert abs(lo[2] - thi[2]) < 0.02  # lying flat on the top, not tipped onto the cutlery
+
+
 def test_towel_wipes_the_dirt_off_and_goes_back(cafe):
     w, sr = cafe({"dirty_tables": ["table_6"]})
     goal = [{"predicate": "table_clean", "target": "table_6"}]

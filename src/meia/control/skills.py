@@ -33,13 +33,15 @@ PRODUCERS = {
 }
 TOOLS = {"take_towel": ("towel_rack", "towel"), "take_mop": ("mop_station", "mop")}
 PLACE_STANCES = 3
+"""place tries up to this many stances at a table (here, closer in, another side) before giving up."""
+PLACE_GAP_M = 0.012
+"""All of a placed item must stay this far from the table's edges and from what stands on the top."""
 GRASP_REACH_M = 0.25
 """When the arm cannot reach an item from where the robot stands, it steps in to stand this close to it."""
 PRESS_TRIES = 2
 """A press that did not give way (felt through the palm) is pushed again once."""
 PRODUCE_TRIES = 3
 """A station that made nothing is operated again, up to this many times in all."""
-"""place tries up to this many stances at a table (here, closer in, another side) before giving up."""
 ARM_REACH_XY_M = 0.85
 """Table-top points farther than this from the base's centre are tried last by place (the arm rarely gets there)."""
 MIN_GAP_M = 0.065
@@ -164,9 +166,10 @@ class SkillRunner:
                          retry: bool = True) -> SkillResult:
         """Grasp `name` where the head camera sees it: its centre, or near its top (a mop's handle).
         A grip that slips is tried once more from a new look (`retry`)."""
-        pts, _ = locate(self.robot, self.memory, name)
+        pts, obs = locate(self.robot, self.memory, name)
         if pts is None:
             return SkillResult(skill, False, f"cannot see {name}")
+        pts = self._whole_view(name, pts, obs)
         target = pts[np.argmax(pts[:, 2])] - np.array([0.0, 0.0, 0.05]) if at_top else (pts.min(axis=0) + pts.max(axis=0)) / 2
         res, arm = self._reach(target)
         if not res.ok and retry and "out of reach" in (res.reason or ""):
@@ -187,8 +190,32 @@ class SkillRunner:
         e = self.memory.language.find(name)
         if e is not None:  # MEM holds the whole object as seen from many views (a mop's head on the floor)
             lowest = min(lowest, float(e.position[2] - e.size[2] / 2))
-        self.robot.held_notes.update(hangs_below=float(self.robot.palm_position(arm)[2] - lowest), took_from=target)
+        palm = np.asarray(self.robot.palm_position(arm), dtype=float)
+        yaw = self.robot.pose[2]
+        c, s = math.cos(yaw), math.sin(yaw)
+        xy = pts[:: max(1, len(pts) // 200), :2] - palm[:2]
+        self.robot.held_notes.update(hangs_below=float(palm[2] - lowest), took_from=target,
+                                     footprint=xy @ np.array([[c, -s], [s, c]]))  # in the base's frame
         return SkillResult(skill, True, "", {"grasp_point": target.tolist()})
+
+    def _whole_view(self, name: str, pts: np.ndarray, obs) -> np.ndarray:
+        """`name`'s points from a head view that shows all of it: `pts` (seen in `obs`) when its pixels stay
+        off the image's border, else those of a view aimed at what was seen (the most seen when every view
+        cuts it)."""
+        oid = labels_in_view(self.robot, obs).get(name)
+        if oid is None or not _on_border(obs, oid):
+            return pts
+        best = pts
+        for view in self._looks_toward(pts.mean(axis=0)):
+            oid = labels_in_view(self.robot, view).get(name)
+            seen = None if oid is None else object_points(view, oid)
+            if seen is None:
+                continue
+            if not _on_border(view, oid):
+                return seen
+            if len(seen) > len(best):
+                best = seen
+        return best
 
     def _press(self, skill: str, name: str, points: np.ndarray | None = None, part: str = "middle") -> SkillResult:
         """Push `name` where the head camera sees it (`part`: its ``upper`` or ``lower`` half, or the middle)."""
@@ -320,7 +347,12 @@ class SkillRunner:
                 continue
             top = float(np.percentile(pts[:, 2], 95))
             clutter = self._clutter_on(e, top, obs)  # cups, plates, served items: do not set the item on them
-            for p in self._free_spots(e, clutter)[:40]:
+            spots, foot = self._free_spots(e, clutter), self._held_footprint()
+            if foot is not None:  # where all of the held item rests on free top; else where it overlaps least
+                gaps = np.array([self._gap(e, clutter, q + foot) for q in spots])
+                fit = [q for q, g in zip(spots, gaps) if g >= PLACE_GAP_M]
+                spots = fit or [spots[k] for k in np.argsort(-gaps, kind="stable")]
+            for p in spots[:40]:
                 res = self.robot.reach(np.array([p[0], p[1], top + self.hangs_below + 0.03]), arm=grip.arm)
                 if res.ok:
                     break
@@ -416,18 +448,21 @@ class SkillRunner:
     def _seen_at(self, name: str, pts: np.ndarray) -> dict:
         """Look where `name` was seen (the head aimed at it, three pitches round it): ``{name: points}`` if it
         is still there, ``{}`` if not."""
+        for obs in self._looks_toward(pts.mean(axis=0)):
+            found = seen_with_prefix(self.robot, obs, (name,))
+            if name in found:
+                return {name: found[name]}
+        return {}
+
+    def _looks_toward(self, c):
+        """Head views aimed at the world point `c`, at three pitches round it (made one at a time)."""
         x, y, yaw = self.robot.pose
-        c = pts.mean(axis=0)
         rel = math.atan2(c[1] - y, c[0] - x) - yaw
         rel = (rel + math.pi) % (2 * math.pi) - math.pi
         dist = max(math.hypot(c[0] - x, c[1] - y), 0.1)
         pitch = math.atan2(HEAD_HEIGHT_M - float(c[2]), dist)
         for dp in (0.0, -0.25, 0.25):
-            obs = head_look(self.robot, self.memory, float(np.clip(pitch + dp, -0.5, 0.8)), float(np.clip(rel, -1.4, 1.4)))
-            found = seen_with_prefix(self.robot, obs, (name,))
-            if name in found:
-                return {name: found[name]}
-        return {}
+            yield head_look(self.robot, self.memory, float(np.clip(pitch + dp, -0.5, 0.8)), float(np.clip(rel, -1.4, 1.4)))
 
     def _mess_extent(self, name: str, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The mess's extent: what is seen now and what MEM has seen of it from other views."""
@@ -450,6 +485,29 @@ class SkillRunner:
                 if self.robot.reach(np.array([x, y, z]), arm=arm).ok:
                     made += 1
         return made
+
+    def _held_footprint(self) -> np.ndarray | None:
+        """Floor-plane points of the held item relative to the palm now, or None: as the head camera
+        saw it when the hand took it, turned with the base since (the camera filters out what the
+        hand holds, as it does the robot's own body)."""
+        rel = self.robot.held_notes.get("footprint")
+        if rel is None:
+            return None
+        yaw = self.robot.pose[2]
+        c, s = math.cos(yaw), math.sin(yaw)
+        return np.asarray(rel) @ np.array([[c, s], [-s, c]])
+
+    def _gap(self, e, clutter: np.ndarray, item: np.ndarray) -> float:
+        """How far the item's floor-plane points `item` stay from what stands on the table and from its edges
+        (negative: over the edge)."""
+        hx, hy = e.size[0] / 2, e.size[1] / 2
+        edge = float(np.min(np.minimum(hx - np.abs(item[:, 0] - e.position[0]), hy - np.abs(item[:, 1] - e.position[1]))))
+        if not len(clutter):
+            return edge
+        from scipy.spatial import cKDTree  # noqa: PLC0415
+
+        d, _ = cKDTree(clutter).query(item)
+        return min(edge, float(np.min(d)))
 
     def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.13, edge: float = 0.07,
                     clearance: float = 0.12) -> list:
@@ -796,6 +854,12 @@ def _things_on(obs, e, top: float) -> np.ndarray:
     inside = (np.abs(p[:, 0] - e.position[0]) <= e.size[0] / 2) & (np.abs(p[:, 1] - e.position[1]) <= e.size[1] / 2)
     above = (p[:, 2] > top + 0.01) & (p[:, 2] < top + 0.4)
     return p[inside & above, :2]
+
+
+def _on_border(obs, oid: int) -> bool:
+    """Whether object `oid`'s pixels reach the edge of the image (the view cuts it)."""
+    m = obs.segmentation == oid
+    return bool(m[0].any() or m[-1].any() or m[:, 0].any() or m[:, -1].any())
 
 
 def _distance(pose, pts: np.ndarray) -> float:
