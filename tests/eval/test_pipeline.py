@@ -233,3 +233,17 @@ def test_faults_are_injected_noticed_and_named(memory_dir, tmp_path):
     if not row["success"]:  # every failure carries the faults the round met
         assert row["failures"] and all("[faults: " in f for f in row["failures"])
     assert "faults fired:" in bench.table(summary)
+
+
+def test_the_robot_says_why_a_request_failed():
+    ok = {"believed_success": True, "steps": [{"skill": "place", "ok": True, "attempt": 1}]}
+    assert P.reply_after(ok).startswith("Done")
+    failed = {"steps": [
+        {"skill": "move_to", "args": {"target": "table_1"}, "ok": False, "reason": "blocked", "attempt": 1},
+        {"skill": "move_to", "args": {"target": "table_1"}, "ok": True, "reason": "", "attempt": 2},
+        {"skill": "place", "args": {"target": "table_1"}, "ok": False,
+         "reason": "after letting go, bread_1 is not seen on table_1", "attempt": 2}]}
+    said = P.reply_after(failed)
+    assert said.startswith("I am sorry") and "place table 1" in said and "bread 1 is not seen on table 1" in said
+    assert "blocked" not in said  # the reason of the last attempt, not of an earlier one
+    assert "could not work out" in P.reply_after({"steps": [], "error": "the planner cannot carry out the requests"})

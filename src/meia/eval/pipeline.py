@@ -483,7 +483,13 @@ def reply_after(res: dict) -> str:
     last = [s for s in steps if s.get("attempt") == steps[-1].get("attempt")] if steps else []
     if last and all(s.get("ok") for s in last):  # every step ran, but looking again it did not see it done
         return "I have done it, although I could not see the result from where I stood."
-    return "I am sorry, I could not manage that."
+    failed = next((s for s in reversed(last) if not s.get("ok")), None)
+    if failed is None:  # nothing ran: no plan came of it
+        return "I am sorry, I could not work out how to do that."
+    args = " ".join(str(v) for v in (failed.get("args") or {}).values())
+    what = " ".join(w for w in (str(failed.get("skill", "")), args) if w).replace("_", " ")
+    why = str(failed.get("reason") or "it did not work").replace("_", " ")
+    return f"I am sorry, I could not manage that: {what} failed ({why})."
 
 
 MENTIONS = {"spill": "Oh dear, someone spilled a drink on the floor next to us.",
