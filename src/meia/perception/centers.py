@@ -214,6 +214,27 @@ def _segment_sum(values: np.ndarray, seg: np.ndarray, n: int) -> np.ndarray:
     return np.stack([np.bincount(seg, weights=values[:, a], minlength=n) for a in range(values.shape[1])], axis=1)
 
 
+def strided_take(sizes: np.ndarray, most: int) -> np.ndarray:
+    """Indices into concatenated groups of ``sizes`` that keep at most ``most`` of each group, evenly
+    strided: exactly ``np.linspace(0, n - 1, most).astype(np.int64)`` within a group of ``n > most``,
+    the whole group otherwise (what the one-group-at-a-time code takes, for all groups at once)."""
+    sizes = np.asarray(sizes, dtype=np.int64)
+    most = int(most)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    big = sizes > most
+    if not big.any():
+        return np.arange(int(sizes.sum()), dtype=np.int64)
+    n_out = np.where(big, most, sizes)
+    g = np.repeat(np.arange(len(sizes)), n_out)
+    k = np.arange(int(n_out.sum()), dtype=np.int64) - np.repeat(np.cumsum(n_out) - n_out, n_out)
+    # np.linspace: k * ((n - 1) / (most - 1)), the last one exactly n - 1
+    step = np.where(big, (sizes - 1) / max(most - 1, 1), 1.0)
+    idx = np.where(big[g], (k * step[g]).astype(np.int64), k)
+    last = big[g] & (k == most - 1)
+    idx[last] = sizes[g][last] - 1
+    return starts[g] + idx
+
+
 def two_means_batch(groups: list, random_state: int = 0, max_iter: int = 300, tol: float = 1e-4) -> np.ndarray:
     """`two_means` for many point sets at once: ``(G, 2, 2)`` centres, one pair per set.
 
@@ -228,9 +249,20 @@ def two_means_batch(groups: list, random_state: int = 0, max_iter: int = 300, to
     if G == 0:
         return np.zeros((0, 2, 2))
     sizes = np.array([len(g) for g in groups], dtype=np.int64)
+    return two_means_concat(np.concatenate([np.asarray(g, dtype=float) for g in groups]), sizes, random_state,
+                            max_iter, tol)
+
+
+def two_means_concat(X: np.ndarray, sizes: np.ndarray, random_state: int = 0, max_iter: int = 300,
+                     tol: float = 1e-4) -> np.ndarray:
+    """`two_means_batch` on sets already concatenated: ``X`` (N, 2), set ``k`` has ``sizes[k]`` rows."""
+    X = np.asarray(X, dtype=float)
+    sizes = np.asarray(sizes, dtype=np.int64)
+    G = len(sizes)
+    if G == 0:
+        return np.zeros((0, 2, 2))
     if np.any(sizes < 2):
         raise BadInput("two_means_batch needs at least two points per set")
-    X = np.concatenate([np.asarray(g, dtype=float) for g in groups])
     seg = np.repeat(np.arange(G), sizes)
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     mean = _segment_sum(X, seg, G) / sizes[:, None]
@@ -323,4 +355,31 @@ def kmeans_centers_batch(pixel_sets: list, zeta: float = DEFAULT_ZETA, *, random
         pick = np.where((d > zeta)[:, None], centers[:, 0], (centers[:, 0] + centers[:, 1]) / 2.0)
         for k, c in zip(todo, pick):
             out[k] = (float(c[0]), float(c[1]))
+    return out
+
+
+def kmeans_centers_concat(pixels: np.ndarray, sizes, zeta: float = DEFAULT_ZETA, *, random_state: int = 0,
+                          max_points: int | None = 4000) -> np.ndarray:
+    """`kmeans_centers_batch` on pixel sets already concatenated (``pixels`` (N, 2), set ``k`` has
+    ``sizes[k]`` rows, each ``>= 1``): ``(G, 2)`` centres, the same numbers without a Python loop per set."""
+    C = np.asarray(pixels, dtype=float)
+    sizes = np.asarray(sizes, dtype=np.int64)
+    G = len(sizes)
+    if G == 0:
+        return np.zeros((0, 2))
+    if C.ndim != 2 or C.shape[1] != 2 or np.any(sizes < 1) or int(sizes.sum()) != len(C):
+        raise BadInput(f"pixels must be (N, 2) with sets of at least one pixel, got shape {C.shape}, sizes sum "
+                       f"{int(sizes.sum())}")
+    if max_points is not None and np.any(sizes > max_points):
+        C = C[strided_take(sizes, int(max_points))]
+        sizes = np.minimum(sizes, int(max_points))
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    same = np.all(np.minimum.reduceat(C, starts, axis=0) == np.maximum.reduceat(C, starts, axis=0), axis=1)
+    out = C[starts].copy()  # a set of one distinct pixel: that pixel
+    todo = ~same
+    if todo.any():
+        rows = np.repeat(todo, sizes)
+        centers = two_means_concat(C[rows], sizes[todo], random_state)
+        d = np.sqrt(np.sum((centers[:, 0] - centers[:, 1]) ** 2, axis=1))
+        out[todo] = np.where((d > zeta)[:, None], centers[:, 0], (centers[:, 0] + centers[:, 1]) / 2.0)
     return out

@@ -32,10 +32,16 @@ class DeviceMemory:
             return
         if isinstance(labeler, Mapping):  # an id -> (name, category) table, as the language memory accepts
             labeler = labeler.get
-        curtains = ds.read_curtains(obs, labeler)
-        if curtains is not None:
-            self.curtains, self.seen_at["curtains"] = curtains, self.tick
-        ac = ds.read_ac_panel(obs, labeler)
+        # the view's labels once for both readers; each reader runs only when its device is in view
+        counts = ds.pixel_counts(obs.segmentation)
+        labels = ds.labels_in_view(obs, labeler, counts)
+        names = {n for n, _ in labels.values()}
+        if any(n.startswith(("curtain_", "window")) for n in names):
+            curtains = ds.read_curtains(obs, labeler, labels)
+            if curtains is not None:
+                self.curtains, self.seen_at["curtains"] = curtains, self.tick
+        display = sum(counts[i] for i, (n, _) in labels.items() if n == "ac_display")
+        ac = ds.read_ac_panel(obs, labeler, labels=labels) if display >= ds.MIN_DISPLAY_PX else None
         if ac is not None:
             self.ac, self.seen_at["ac"] = ac, self.tick
             self.ac_history = (self.ac_history + [(self.tick, ac)])[-50:]

@@ -81,13 +81,31 @@ def _check_obs(obs, need_seg: bool = True) -> None:
         raise BadInput(f"the {obs.camera} camera gives no segmentation; device states are read from the head camera")
 
 
-def labels_in_view(obs: Observation, labeler: Labeler) -> dict[int, tuple[str, str]]:
-    """``id -> (name, category)`` for every labelled object in the observation's segmentation."""
+def pixel_counts(segmentation: np.ndarray) -> dict[int, int]:
+    """``id -> pixels`` for every object id (>= 0) in a segmentation image (one `np.bincount` when the
+    ids are small, as the simulator's are)."""
+    seg = np.asarray(segmentation).reshape(-1)
+    if seg.size == 0:
+        return {}
+    lo, hi = int(seg.min()), int(seg.max())
+    if hi < 0:
+        return {}
+    if lo >= -1 and hi < 1 << 20:
+        counts = np.bincount(seg + 1, minlength=hi + 2)[1:]
+        ids = np.flatnonzero(counts)
+        return dict(zip(ids.tolist(), counts[ids].tolist()))
+    u, c = np.unique(seg, return_counts=True)
+    return {int(i): int(n) for i, n in zip(u.tolist(), c.tolist()) if i >= 0}
+
+
+def labels_in_view(obs: Observation, labeler: Labeler, counts: dict[int, int] | None = None) -> dict[int, tuple[str, str]]:
+    """``id -> (name, category)`` for every labelled object in the observation's segmentation
+    (``counts``: its `pixel_counts`, when the caller has them)."""
     if obs.segmentation is None:
         return {}
     out = {}
-    for oid in np.unique(obs.segmentation):
-        label = labeler(int(oid)) if oid >= 0 else None
+    for oid in (pixel_counts(obs.segmentation) if counts is None else counts):
+        label = labeler(int(oid))
         if label is not None:
             out[int(oid)] = (str(label[0]), str(label[1]))
     return out
@@ -101,10 +119,13 @@ def _mask_of(obs, labels, pred) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------------- AC display
-def read_ac_panel(obs: Observation, labeler: Labeler, min_pixels: int = MIN_DISPLAY_PX) -> ACReading | None:
-    """Read the AC display in `obs`; None when the display (or the plate around it) is not well in view."""
+def read_ac_panel(obs: Observation, labeler: Labeler, min_pixels: int = MIN_DISPLAY_PX,
+                  labels: dict[int, tuple[str, str]] | None = None) -> ACReading | None:
+    """Read the AC display in `obs`; None when the display (or the plate around it) is not well in view.
+
+    ``labels``: the view's `labels_in_view`, when the caller has them (several readers share one)."""
     _check_obs(obs)
-    labels = labels_in_view(obs, labeler)
+    labels = labels_in_view(obs, labeler) if labels is None else labels
     mask = _mask_of(obs, labels, lambda n, c: n == "ac_display")
     count = int(mask.sum())
     if count < min_pixels:
@@ -277,24 +298,39 @@ def read_lights(obs: Observation, labeler: Labeler | None = None) -> str | None:
     brightness of the brightest surfaces in view (lighting changes every camera's image).
     """
     _check_obs(obs, need_seg=False)
-    rgb = obs.rgb.astype(np.float32)
+    rgb = obs.rgb
     if labeler is not None and obs.segmentation is not None:
         lamps = _mask_of(obs, labels_in_view(obs, labeler), lambda n, c: c == "lamp")
         if lamps.sum() >= LAMP_MIN_PX:
-            px = rgb[lamps]
+            px = rgb[lamps].astype(np.float32)
             ratio = float(np.median(px[:, 2] / np.maximum(px[:, 0], 1.0)))
             return "on" if ratio < LAMP_BLUE_RED_ON else "off"
-    lit = rgb.max(axis=2)
+    lit = np.maximum(np.maximum(rgb[..., 0], rgb[..., 1]), rgb[..., 2])
     if obs.depth is not None:
         seen = valid_depth_mask(obs.depth)
-        if seen.sum() > 0.2 * seen.size:
+        if np.count_nonzero(seen) > 0.2 * seen.size:
             lit = lit[seen]
-    p95 = float(np.percentile(lit, 95))
+    p95 = _percentile(lit, 95.0)
     if p95 >= BRIGHT_ON:
         return "on"
     if p95 <= BRIGHT_OFF:
         return "off"
     return None
+
+
+def _percentile(values: np.ndarray, q: float) -> float:
+    """``np.percentile(values, q)`` (linear interpolation) of small non-negative integers (uint8 brightness)
+    from their histogram: the two order statistics around the position, no sort of the image."""
+    v = np.asarray(values).reshape(-1)
+    if v.dtype.kind not in "ui" or v.size == 0:
+        return float(np.percentile(v, q))
+    cum = np.cumsum(np.bincount(v))
+    pos = q / 100.0 * (v.size - 1)
+    f = int(np.floor(pos))
+    a = float(np.searchsorted(cum, f, side="right"))  # the f-th smallest value (0-based)
+    b = float(np.searchsorted(cum, min(f + 1, v.size - 1), side="right"))
+    t = pos - f
+    return a + (b - a) * t if t < 0.5 else b - (b - a) * (1.0 - t)
 
 
 # ----------------------------------------------------------------------------- curtains
@@ -306,16 +342,37 @@ MEET_GAP_M = 0.06
 BIN_M = 0.02
 
 
-def _floor_points(obs: Observation, oid: int, valid: np.ndarray, min_px: int = 20, most: int = 3000) -> np.ndarray | None:
-    """Floor-plane world points of object `oid`'s valid pixels (an even subsample of at most `most`)."""
-    m = (obs.segmentation == oid) & valid
-    if m.sum() < min_px:
+def _floor_points(obs: Observation, oid: int, valid: np.ndarray, min_px: int = 20, most: int = 3000,
+                 pixels: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray | None:
+    """Floor-plane world points of object `oid`'s valid pixels (an even subsample of at most `most`);
+    ``pixels``: those pixels' ``(rows, cols)`` in row-major order, when the caller has them."""
+    if pixels is None:
+        j, i = np.nonzero((obs.segmentation == oid) & valid)
+    else:
+        j, i = pixels
+    if len(j) < min_px:
         return None
-    j, i = np.nonzero(m)
     if len(j) > most:
         keep = np.linspace(0, len(j) - 1, most).astype(int)
         j, i = j[keep], i[keep]
     return pixel_to_world(i.astype(float), j.astype(float), obs.depth[j, i].astype(float), obs)[:, :2]
+
+
+def _valid_pixels_of(obs: Observation, ids: list[int], valid: np.ndarray) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """``id -> (rows, cols)`` of the valid pixels of each of `ids` (row-major), in one pass over the image."""
+    if not ids:
+        return {}
+    flat = obs.segmentation.reshape(-1)
+    lin = np.flatnonzero(np.isin(flat, ids) & valid.reshape(-1))
+    pid = flat[lin]
+    order = np.argsort(pid, kind="stable")
+    lin, pid = lin[order], pid[order]
+    width = obs.segmentation.shape[1]
+    out = {}
+    for oid in ids:
+        a, b = np.searchsorted(pid, oid, side="left"), np.searchsorted(pid, oid, side="right")
+        out[oid] = np.divmod(lin[a:b], width)
+    return out
 
 
 def _direction(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -325,21 +382,25 @@ def _direction(pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return u, np.array([-u[1], u[0]])
 
 
-def read_curtains(obs: Observation, labeler: Labeler) -> str | None:
+def read_curtains(obs: Observation, labeler: Labeler, labels: dict[int, tuple[str, str]] | None = None) -> str | None:
     """``"open"`` / ``"closed"`` from the curtain panels (``curtain_*``) and windows (``window_*``) in view.
 
     From depth, each panel and each window becomes a stretch of its wall. Closed: two panels meet
     in a run longer than one panel (they close in front of their window). Open: window glass is seen
     over a stretch of its wall that no panel covers (the glass seen through the gap behind a closed
-    panel lies within that panel's stretch). Otherwise None.
+    panel lies within that panel's stretch). Otherwise None. ``labels``: the view's `labels_in_view`,
+    when the caller has them.
     """
     _check_obs(obs)
-    labels = labels_in_view(obs, labeler)
+    labels = labels_in_view(obs, labeler) if labels is None else labels
+    if not any(n.startswith(("curtain_", "window")) for n, _ in labels.values()):
+        return None  # neither a panel nor a window in view
     valid = valid_depth_mask(obs.depth, 15.0)
-    panels = [q for i, (n, c) in labels.items() if n.startswith("curtain_") and c == "decor"
-              for q in [_floor_points(obs, i, valid)] if q is not None]
-    windows = [q for i, (n, c) in labels.items() if n.startswith("window")
-               for q in [_floor_points(obs, i, valid)] if q is not None]
+    panel_ids = [i for i, (n, c) in labels.items() if n.startswith("curtain_") and c == "decor"]
+    window_ids = [i for i, (n, c) in labels.items() if n.startswith("window")]
+    px = _valid_pixels_of(obs, panel_ids + window_ids, valid)
+    panels = [q for i in panel_ids for q in [_floor_points(obs, i, valid, pixels=px[i])] if q is not None]
+    windows = [q for i in window_ids for q in [_floor_points(obs, i, valid, pixels=px[i])] if q is not None]
     if _longest_run(panels) >= CLOSED_RUN_M:
         return "closed"
     if any(_clear_glass(win, panels) >= OPEN_GLASS_M for win in windows):
@@ -392,5 +453,5 @@ def _longest_run(panels: list[np.ndarray]) -> float:
     return best
 
 
-__all__ = ["ACReading", "display_corners", "glyph_template", "homography", "labels_in_view", "read_ac_panel",
+__all__ = ["ACReading", "display_corners", "glyph_template", "homography", "labels_in_view", "pixel_counts", "read_ac_panel",
            "read_ac_power", "read_curtains", "read_lights", "rectify"]

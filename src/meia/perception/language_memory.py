@@ -25,12 +25,14 @@ from typing import Callable, Mapping
 import numpy as np
 
 from meia.errors import BadInput
-from meia.perception.centers import DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, object_pixels
+from meia.perception.centers import (
+    DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, kmeans_centers_concat, strided_take,
+)
 from meia.perception.surface import SurfaceVoxels, keys_for
 from meia.perception.transforms import (
-    apply_matrix, camera_to_world_matrix, pixel_to_camera, valid_depth_mask,
+    camera_to_world_matrix, pixel_to_camera, valid_depth_mask,
 )
-from meia.sim.types import Observation
+from meia.sim.types import NO_OBJECT, Observation
 
 ELM_FORMAT = "meia-elm"
 ELM_VERSION = 1
@@ -152,6 +154,7 @@ class EnvironmentalLanguageMemory:
         self.kmeans_points = max(2, int(kmeans_points))
         self._entries: dict[int, ObjectEntry] = {}
         self._surfaces: dict[int, SurfaceVoxels] = {}
+        self._stale: set[int] = set()  # entries whose surface estimate awaits its robust box (`_refresh`)
         self._rays = None
 
     # --- queries -----------------------------------------------------------------------
@@ -167,11 +170,34 @@ class EnvironmentalLanguageMemory:
 
     def entries(self) -> list[ObjectEntry]:
         """All entries, sorted by id."""
+        self._refresh()
         return [self._entries[k] for k in sorted(self._entries)]
 
     def get(self, object_id: int) -> ObjectEntry | None:
         """The entry of a segmentation id, or ``None``."""
+        self._refresh()
         return self._entries.get(int(object_id))
+
+    def _refresh(self) -> None:
+        """Bring the surface estimates of the entries changed since the last read up to date.
+
+        An update merges an object's surface points at once but leaves the robust box of its
+        voxel set (the ``position_surface`` and ``size``) to the first read after it: an object
+        seen in several views before anyone asks costs one box, not one per view. Every query
+        goes through here, so a reader never sees a stale entry.
+        """
+        if not self._stale:
+            return
+        for oid in sorted(self._stale):
+            e, surf = self._entries.get(oid), self._surfaces.get(oid)
+            if e is None or surf is None:
+                continue
+            centre, size = surf.robust_box(self.trim)
+            e.position_surface = tuple(float(v) for v in centre)
+            e.size = tuple(float(v) for v in size)
+            if self.estimator == "surface":
+                e.position = e.position_surface
+        self._stale.clear()
 
     def find(self, name: str) -> ObjectEntry | None:
         """The entry named ``name`` (names are unique in the cafe), or ``None``."""
@@ -197,6 +223,7 @@ class EnvironmentalLanguageMemory:
         """Forget everything (single-round EQA empties memory before each question)."""
         self._entries.clear()
         self._surfaces.clear()
+        self._stale.clear()
 
     def object_table(self, decimals: int = 2) -> str:
         """A plain-text table ``id name category x y z`` (one object a line) for prompts."""
@@ -228,50 +255,108 @@ class EnvironmentalLanguageMemory:
             raise BadInput(f"segmentation shape {seg.shape} differs from depth shape {depth.shape}")
         valid = valid_depth_mask(depth, self.max_depth)
         M = camera_to_world_matrix(obs)
-        # the whole image's world points at once (one transform per view, not one per object)
+        g = self._view_groups(seg, valid, labeler)
+        if g is None:
+            return []
+        oids, labs, lin, sizes, pv, vsizes = g
         H, W = depth.shape
         K = obs.intrinsics
+        # the surface points: at most max_view_points of each object's valid pixels, evenly strided
+        # (only those pixels are moved into the world: one transform per view, not one per object)
+        take = strided_take(vsizes, self.max_view_points)
+        sub = pv[take]
+        ssizes = np.minimum(vsizes, self.max_view_points)
         key = (H, W, K.fx, K.fy, K.cx, K.cy)
         if self._rays is None or self._rays[0] != key:
             jj, ii = np.mgrid[0:H, 0:W]
-            self._rays = (key, np.stack([(ii - K.cx) / K.fx, (jj - K.cy) / K.fy, np.ones((H, W))], axis=-1))
-        world = (self._rays[1] * np.where(valid, depth, 0.0)[..., None]) @ M[:3, :3].T + M[:3, 3]
-        todo = []
-        for oid, pix in object_pixels(seg).items():
-            if pix.shape[0] < self.min_pixels:
-                continue
-            ok = valid[pix[:, 1], pix[:, 0]]
-            if int(ok.sum()) < self.min_pixels:
-                continue
-            lab = _label(labeler, oid)
-            if lab is None:
-                continue
-            pv = pix[ok]
-            if len(pv) > self.max_view_points:  # an evenly strided subset: the voxels still see every part
-                sub = pv[np.linspace(0, len(pv) - 1, self.max_view_points).astype(np.int64)]
-            else:
-                sub = pv
-            surface_pts = world[sub[:, 1], sub[:, 0]]
-            if not np.all(np.isfinite(surface_pts)):
-                continue
-            todo.append((oid, lab, pix, pv, surface_pts))
-        if not todo:
-            return []
-        centres = self._centres([t[2] for t in todo])
-        ready = []
-        for (oid, lab, pix, pv, surface_pts), (ci, cj) in zip(todo, centres):
-            k = int(np.argmin((pv[:, 0] - ci) ** 2 + (pv[:, 1] - cj) ** 2))
-            if abs(pv[k, 0] - ci) <= 0.5 and abs(pv[k, 1] - cj) <= 0.5:
-                i, j = ci, cj
-            else:  # the centre is not one of the object's valid pixels (a ring, a hole): the nearest one
-                i, j = float(pv[k, 0]), float(pv[k, 1])
-            d = float(depth[pv[k, 1], pv[k, 0]])
-            paper = apply_matrix(M, pixel_to_camera(i, j, d, K))
-            if not np.all(np.isfinite(paper)):
-                continue
-            ready.append((oid, lab, paper, surface_pts))
+            self._rays = (key, np.stack([(ii - K.cx) / K.fx, (jj - K.cy) / K.fy, np.ones((H, W))],
+                                        axis=-1).reshape(-1, 3))
+        dflat = depth.reshape(-1)
+        P = (self._rays[1][sub] * dflat[sub][:, None]) @ M[:3, :3].T + M[:3, 3]
+        gs = np.repeat(np.arange(len(oids)), ssizes)
+        finite = np.bincount(gs, weights=(~np.isfinite(P).all(axis=1)).astype(float), minlength=len(oids)) == 0
+        if not finite.all():  # drop the objects with a non-finite point (and redo the grouping's arrays)
+            keep_o = np.flatnonzero(finite)
+            if len(keep_o) == 0:
+                return []
+            P = P[finite[gs]]
+            lin = lin[np.repeat(finite, sizes)]
+            pv = pv[np.repeat(finite, vsizes)]
+            oids, labs = [oids[k] for k in keep_o], [labs[k] for k in keep_o]
+            sizes, vsizes, ssizes = sizes[keep_o], vsizes[keep_o], ssizes[keep_o]
+        G = len(oids)
+        # Algorithm 1 on each object's pixels (all of them, as (i, j) = (column, row))
+        pix = np.stack([lin % W, lin // W], axis=1)
+        centres = kmeans_centers_concat(pix, sizes, self.zeta, random_state=self.random_state,
+                                        max_points=self.kmeans_points) if self.n_init == 1 else np.array(
+            self._centres(np.split(pix, np.cumsum(sizes)[:-1])))
+        # the valid pixel nearest the centre (the first of equals, as np.argmin)
+        vi, vj = (pv % W).astype(float), (pv // W).astype(float)
+        gv = np.repeat(np.arange(G), vsizes)
+        d2 = (vi - centres[gv, 0]) ** 2 + (vj - centres[gv, 1]) ** 2
+        vstart = np.concatenate([[0], np.cumsum(vsizes)[:-1]])
+        mins = np.minimum.reduceat(d2, vstart)
+        at = np.flatnonzero(d2 == mins[gv])
+        first = at[np.concatenate([[True], gv[at[1:]] != gv[at[:-1]]])]
+        ni, nj = vi[first], vj[first]
+        on = (np.abs(ni - centres[:, 0]) <= 0.5) & (np.abs(nj - centres[:, 1]) <= 0.5)
+        i = np.where(on, centres[:, 0], ni)
+        j = np.where(on, centres[:, 1], nj)
+        d = dflat[pv[first]].astype(float)
+        paper = pixel_to_camera(i, j, d, K) @ M[:3, :3].T + M[:3, 3]
+        ok = np.all(np.isfinite(paper), axis=1)
+        starts = np.concatenate([[0], np.cumsum(ssizes)[:-1]])
+        ready = [(oids[k], labs[k], paper[k], P[starts[k]:starts[k] + ssizes[k]]) for k in np.flatnonzero(ok)]
         self._merge_all(ready, int(obs.frame))
         return sorted(oid for oid, *_ in ready)
+
+    def _view_groups(self, seg: np.ndarray, valid: np.ndarray, labeler):
+        """The objects of one view worth an update, with their pixels grouped in one sort.
+
+        Returns ``None`` when there are none, else ``(ids, labels, lin, sizes, pv, vsizes)``: the
+        object ids (ascending) and their ``(name, category)``, every pixel of each object as a
+        linear index (row-major within the object, objects one after the other) and the group
+        sizes, the same for the valid-depth pixels only. An object needs ``min_pixels`` pixels and
+        as many valid ones, and a label.
+        """
+        flat = seg.reshape(-1)
+        vflat = valid.reshape(-1)
+        if flat.size == 0:
+            return None
+        lo, hi = int(flat.min()), int(flat.max())
+        if hi < 0:
+            return None
+        if lo >= -1 and hi < 1 << 20:  # segmentation ids: small non-negative integers (and -1)
+            total = np.bincount(flat + 1, minlength=hi + 2)[1:]
+            nvalid = np.bincount(flat[vflat] + 1, minlength=hi + 2)[1:]
+            cand = np.flatnonzero((total >= self.min_pixels) & (nvalid >= self.min_pixels))
+            offset = None
+        else:  # arbitrary ids: the same through np.unique
+            u, inv = np.unique(flat, return_inverse=True)
+            total = np.bincount(inv, minlength=len(u))
+            nvalid = np.bincount(inv[vflat], minlength=len(u))
+            good = (u != NO_OBJECT) & (total >= self.min_pixels) & (nvalid >= self.min_pixels)
+            cand, offset = np.flatnonzero(good), u
+        oids, labs = [], []
+        for c in cand.tolist():
+            oid = int(c) if offset is None else int(offset[c])
+            lab = _label(labeler, oid)
+            if lab is not None:
+                oids.append(oid)
+                labs.append(lab)
+        if not oids:
+            return None
+        ids = np.asarray(oids, dtype=flat.dtype)
+        lin = np.flatnonzero(np.isin(flat, ids))
+        pid = flat[lin]
+        order = np.argsort(pid.astype(np.int16) if len(ids) and ids.max() < 32767 and ids.min() >= 0 else pid,
+                           kind="stable")
+        lin = lin[order]
+        sizes = np.bincount(np.searchsorted(ids, pid), minlength=len(ids))
+        pv_mask = vflat[lin]
+        pv = lin[pv_mask]
+        vsizes = np.bincount(np.repeat(np.arange(len(ids)), sizes)[pv_mask], minlength=len(ids))
+        return oids, labs, lin, sizes, pv, vsizes
 
     def _merge_all(self, ready: list, frame: int) -> None:
         """Merge every object of one view: surface points binned for all objects in one sort."""
@@ -316,7 +401,11 @@ class EnvironmentalLanguageMemory:
         self._merge_all([(oid, lab, paper, pts)], frame)
 
     def _set_entry(self, oid: int, lab, paper: np.ndarray, surf: SurfaceVoxels, old, frame: int) -> None:
-        centre, size = surf.robust_box(self.trim)
+        """The entry after one more view: the paper's estimate now, the surface estimate at the next
+        read (`_refresh`; until then it keeps the previous one)."""
+        self._stale.add(oid)
+        centre = np.zeros(3) if old is None else np.asarray(old.position_surface)
+        size = np.zeros(3) if old is None else np.asarray(old.size)
         n = 0 if old is None else old.observations
         paper_mean = paper if old is None else (np.asarray(old.position_paper) * n + paper) / (n + 1)
         paper_t = tuple(float(v) for v in paper_mean)
