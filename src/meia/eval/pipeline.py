@@ -342,8 +342,8 @@ def run_round(spec: dict, chat, memory, scene: dict, *, world_seed: int = 0, out
 
 def _play(r: Round, graded: dict) -> None:
     from meia.agent.dialogue import converse
-    from meia.agent.seating import choose_table
     from meia.agent.roles import RoleError
+    from meia.agent.seating import choose_table
     from meia.sim import guests as G
     from meia.sim.scenario import after_seating, apply_round, inject_anomaly
 
@@ -366,11 +366,17 @@ def _play(r: Round, graded: dict) -> None:
           "Do you have a wish for where to sit?")
     wish_text = g.get("wish_text")
     r.hear(lead, wish_text or "No, anywhere is fine.")
-    try:
-        choice = choose_table(host_model(r, "seating"), r.memory, host.sightings, n, wish_text, r.robot.pose,
-                              exclude=seen)
-    except RoleError as exc:
-        r.failures.append(f"seating: no usable table choice ({exc})")
+
+    def pick(after: str = ""):
+        try:
+            return choose_table(host_model(r, "seating"), r.memory, host.sightings, n, wish_text, r.robot.pose,
+                                exclude=seen)
+        except RoleError as exc:
+            r.failures.append(f"seating: no usable table choice{after} ({exc})")
+            return None
+
+    choice = pick()
+    if choice is None:
         return
     r.table = choice.table
     if choice.table is None:
@@ -388,11 +394,8 @@ def _play(r: Round, graded: dict) -> None:
         host.look_at_guests(choice.table)
         if not host.sightings.table_occupancy(host.tables(), exclude=seen).get(choice.table):
             break
-        try:
-            again = choose_table(host_model(r, "seating"), r.memory, host.sightings, n, wish_text, r.robot.pose,
-                                 exclude=seen)
-        except RoleError as exc:
-            r.failures.append(f"seating: no usable table choice after {choice.table} was taken ({exc})")
+        again = pick(f" after {choice.table} was taken")
+        if again is None:
             return
         if again.table is None or again.table == choice.table:
             break

@@ -149,6 +149,10 @@ class RobotIO:
             faulted = self._faulty_drive(faults, list(waypoints), final_yaw, free_near_start)
             if faulted is not None:
                 return faulted
+        return self._drive_plain(waypoints, final_yaw, free_near_start)
+
+    def _drive_plain(self, waypoints, final_yaw, free_near_start) -> ActionResult:
+        """The drive itself, with the bumper armed and no world fault."""
         grid, frame = self._contact_grid()
         sx, sy, _ = self._robot.pose
 
@@ -207,13 +211,6 @@ class RobotIO:
             rest.data["length_m"] = rest.data.get("length_m", 0.0) + res.data.get("length_m", 0.0)
             return rest
         return None
-
-    def _drive_plain(self, waypoints, final_yaw, free_near_start) -> ActionResult:
-        faults, self._world.faults = self._world.faults, None
-        try:
-            return self.drive(waypoints, final_yaw=final_yaw, free_near_start=free_near_start)
-        finally:
-            self._world.faults = faults
 
     def shift(self, x: float, y: float, yaw: float, free_near_start: float = 0.0, step: float = 0.03) -> ActionResult:
         """A short omnidirectional base move: straight to (x, y) while turning evenly to `yaw`.
