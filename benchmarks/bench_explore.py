@@ -11,6 +11,9 @@ folder, ``MEIA_CACHE_DIR``), then ``gymnasium.make("meia/Cafe-v0")`` is timed (i
 instead of exploring) and ``--gym-resets`` resets of it (median seconds; the first is reported
 apart). ``--gym-resets 0`` skips it.
 
+``explore_split_s``: the exploration's wall time split into rendering the camera images, memory
+updates, and the rest (driving, planning, choosing viewpoints).
+
 ``--pictures docs/img`` writes the floor plan and the occupancy-vs-layout picture of the README.
 """
 
@@ -39,8 +42,9 @@ def main() -> None:
 
     world = CafeWorld(args.seed)
     memory = MultimodalMemory()
+    robot = TimedRobot(world.robot_io())
     t0 = time.perf_counter()
-    rep = Explorer(world.robot_io(), memory).run()
+    rep = Explorer(robot, memory).run()
     seconds = time.perf_counter() - t0
     ms = memory.update_ms
     at20 = statistics.median(ms[10:30])
@@ -68,6 +72,8 @@ def main() -> None:
         "update_ms_median": round(statistics.median(ms), 2),
         "update_parts_ms_median": parts,
         "explore_seconds": round(seconds, 2),
+        "explore_split_s": {"render": round(robot.observe_s, 2), "memory_update": round(sum(ms) / 1000.0, 2),
+                            "rest": round(seconds - robot.observe_s - sum(ms) / 1000.0, 2)},
         "viewpoints": rep.viewpoints,
         "path_m": round(rep.path_m, 2),
         "peak_rss_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
@@ -76,9 +82,28 @@ def main() -> None:
         "paper_estimator": score["paper_estimator"],
         "coverage": score["coverage"],
         "occupancy_iou": score["occupancy_iou"],
+        "occupancy_iou_touching": score.get("occupancy_iou_touching"),
         "gym": gym_out,
     }, indent=2))
     world.close()
+
+
+class TimedRobot:
+    """The `RobotIO` passed through, with the time spent rendering camera images summed (``observe_s``)."""
+
+    def __init__(self, robot):
+        self._robot = robot
+        self.observe_s = 0.0
+
+    def observe(self, *args, **kwargs):
+        t = time.perf_counter()
+        try:
+            return self._robot.observe(*args, **kwargs)
+        finally:
+            self.observe_s += time.perf_counter() - t
+
+    def __getattr__(self, name):
+        return getattr(self._robot, name)
 
 
 def gym_resets(memory, seed: int, n: int) -> dict:

@@ -13,8 +13,11 @@ times and each update is timed. Reported (medians over frames, all measured in t
 * ``update_over_render``: median over frames of (update time / render time of that frame), and the
   ratio of the medians; the aim is at most 0.25;
 * ``update_ms_at_20`` / ``update_ms_at_200`` and their ratio (windows of 20 observations, aim <= 1.5);
+* ``first_read_ms``: the first query of the replayed language memory (it brings the surface boxes
+  of the objects changed since the last read up to date, work an update leaves to the next read);
 * the replayed memory's score against the true layout (position errors, ours and the paper's
-  estimator, key objects, coverage, occupancy IoU).
+  estimator, key objects, coverage, occupancy IoU, also against the layout rasterised robustly to
+  floating-point ties on cell boundaries).
 
 ``--profile FILE`` writes a cProfile of the replay.
 """
@@ -106,6 +109,9 @@ def main(argv=None) -> dict:
             profiler.disable()
     if profiler is not None:
         profiler.dump_stats(args.profile)
+    t = time.perf_counter()
+    memory.language.entries()
+    first_read_ms = (time.perf_counter() - t) * 1000.0
     update_ms = [statistics.median(v) for v in per_frame]
     ratios = [u / r for u, r in zip(update_ms, render_ms)]
     score = score_memory(world, memory)
@@ -140,6 +146,7 @@ def main(argv=None) -> dict:
         "update_ms_at_20": round(at20, 2),
         "update_ms_at_200": round(at200, 2),
         "ratio_200_over_20": round(at200 / at20, 3),
+        "first_read_ms": round(first_read_ms, 2),
         "explore_seconds_while_recording": round(explore_s, 2),
         "objects_found": score["objects_found"],
         "key_objects_found": score["key_objects_found"],
@@ -149,6 +156,7 @@ def main(argv=None) -> dict:
         "paper_estimator": score["paper_estimator"],
         "coverage": score["coverage"],
         "occupancy_iou": score["occupancy_iou"],
+        "occupancy_iou_touching": score.get("occupancy_iou_touching"),
     }
     print(json.dumps(out, indent=2))
     return out

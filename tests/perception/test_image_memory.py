@@ -52,7 +52,15 @@ def test_occupancy_grid_from_a_box_on_the_floor():
     xy = eim.cell_to_world(rows, cols)
     assert np.all((xy[:, 0] > 4.65) & (xy[:, 0] < 5.35) & (xy[:, 1] > 3.65) & (xy[:, 1] < 4.35))
     assert 0.0 < eim.coverage() < 0.2
-    assert np.array_equal(eim.explored(), occ != UNKNOWN)
+    # every explored cell is known; the only known cells not explored are obstacle cells the closing
+    # inferred beside observed ones (a face on a cell boundary marks both cells, see edge_tol)
+    explored = eim.explored()
+    assert np.all(occ[explored] != UNKNOWN)
+    inferred = (occ != UNKNOWN) & ~explored
+    assert np.all(occ[inferred] == OCCUPIED) and inferred.sum() <= 3
+    from scipy import ndimage
+
+    assert np.all(ndimage.binary_dilation(eim.obstacle_hits > 0, np.ones((3, 3), bool))[inferred])
     # the floor plan shows the box's colour at its cell, floor colour in front of it
     img = eim.floor_plan_image()[::-1]
     r, c = eim.world_to_cell((5.0, 4.0))
@@ -253,3 +261,22 @@ def test_point_cloud_written_as_ply(tmp_path):
     back = o3d.io.read_point_cloud(str(path))
     assert len(back.points) == len(eim.point_cloud().points) > 1000
     assert back.has_colors()
+
+
+def test_a_face_on_a_cell_boundary_marks_both_cells():
+    """The box's side faces at y = 3.7 and y = 4.3 lie on cell edges: with ``edge_tol`` the cells on both sides
+    get obstacle evidence (the layout's cells touching the box), without it only the side the points
+    rounded into."""
+    obs = render([BOX], (3.0, 4.0), 0.0, pitch=0.5)
+    on, off = EnvironmentalImageMemory(), EnvironmentalImageMemory(edge_tol=0.0)
+    on.update(obs)
+    off.update(obs)
+    assert on.config()["edge_tol"] > 0
+    for y in (3.675, 4.325):  # the rows of cells beyond the side faces y = 3.7 and y = 4.3
+        r, _ = on.world_to_cell((5.0, y))
+        assert on.obstacle_hits[r].sum() > 0 and off.obstacle_hits[r].sum() == 0
+    assert (on.obstacle_hits > 0).sum() > (off.obstacle_hits > 0).sum()
+    # nothing farther than the tolerance from the box is marked
+    rows, cols = np.nonzero(on.obstacle_hits > 0)
+    xy = on.cell_to_world(rows, cols)
+    assert np.all((xy[:, 0] > 4.6) & (xy[:, 0] < 5.4) & (xy[:, 1] > 3.6) & (xy[:, 1] < 4.4))

@@ -107,6 +107,7 @@ class Explorer:
         from skimage.graph import MCP_Geometric
 
         labels, n = self.frontiers()
+        self._labels = labels  # the clusters this choice was made among (`run` marks the one tried)
         if n == 0:
             return None
         frame = self.nav.frame()
@@ -158,7 +159,7 @@ class Explorer:
             if vp is None:
                 break
             x, y, yaw, label = vp
-            labels, _ = self.frontiers()
+            labels = self._labels  # as frontiers() gives now: nothing has changed since next_viewpoint
             def bump_look():  # after a bump: one look ahead, counted like every other frame
                 rep.frames += look(self.robot, self.memory)
                 rep.bump_looks += 1

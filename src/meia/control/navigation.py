@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from meia.common.gridpath import GridFrame, inflate, plan_path
+from meia.common.gridpath import GridFrame, plan_path
 from meia.sim.robot_api import BASE_RADIUS
 
 CONTACT_BLOCK_RADIUS = 0.12
@@ -22,6 +22,21 @@ CONTACT_BLOCK_RADIUS = 0.12
 
 MAP_MARGIN = 0.05
 """Extra clearance (metres) added to the robot radius when planning on the map."""
+
+
+def inflate_disc(blocked: np.ndarray, radius_m: float, resolution: float) -> np.ndarray:
+    """`meia.common.gridpath.inflate` (dilation by the disc of cells with ``dx^2 + dy^2 <= (radius /
+    resolution)^2``) through one Euclidean distance transform instead of a 20 x 20 structuring element:
+    the same cells (the squared distance to the nearest blocked cell is an integer, compared exactly)."""
+    from scipy import ndimage
+
+    r = radius_m / resolution
+    if int(math.ceil(r)) <= 0:
+        return blocked.copy()
+    if not blocked.any():
+        return np.zeros(blocked.shape, dtype=bool)
+    d = ndimage.distance_transform_edt(~blocked)
+    return np.rint(d * d) <= r * r
 
 
 @dataclass
@@ -78,10 +93,17 @@ class Navigator:
         """Cells the robot's centre may not enter: occupied (and unknown) cells, inflated."""
         from meia.perception.image_memory import OCCUPIED, UNKNOWN
 
-        occ = self.memory.image.occupancy()
+        image = self.memory.image
+        occ = image.occupancy()
         uf = self.unknown_is_free if unknown_is_free is None else unknown_is_free
-        base = occ == OCCUPIED
-        grown = inflate(base, BASE_RADIUS + extra, self.memory.image.resolution)
+        # the inflated obstacles, once per map state (the EIM keeps one occupancy object per state)
+        state = getattr(image, "_occ_cache", None)
+        cached = getattr(self, "_inflated", None)
+        if state is not None and cached is not None and cached[0] is state and cached[1] == extra:
+            grown = cached[2].copy()
+        else:
+            grown = inflate_disc(occ == OCCUPIED, BASE_RADIUS + extra, image.resolution)
+            self._inflated = (state, extra, grown.copy()) if state is not None else None
         if not uf:
             grown |= (occ == UNKNOWN) & ~self._been
         if self.bumps:

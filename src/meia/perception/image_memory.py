@@ -144,6 +144,8 @@ class EnvironmentalImageMemory:
         outlier_voxel: edge (metres) of the coarse voxels the statistical filter judges.
         fill_holes: enclosed non-obstacle patches of at most this many cells count as obstacle
             in `occupancy` (`fill_small_holes`); 0 turns it off.
+        edge_tol: an obstacle point this close (metres) to a cell edge counts in both cells (a face
+            on a cell boundary touches both); 0 counts it in its own cell only.
     """
 
     def __init__(
@@ -168,6 +170,7 @@ class EnvironmentalImageMemory:
         free_range: float = 3.5,
         outlier_voxel: float = 0.15,
         fill_holes: int = 200,
+        edge_tol: float = 0.003,
     ):
         b = tuple(float(v) for v in bounds)
         if len(b) != 4 or not (b[0] < b[1] and b[2] < b[3]) or not resolution > 0 or not voxel_size > 0:
@@ -184,6 +187,7 @@ class EnvironmentalImageMemory:
             raise BadInput(f"outlier_voxel must be > 0, got {outlier_voxel}")
         self.outlier_voxel = float(outlier_voxel)
         self.fill_holes = max(0, int(fill_holes))
+        self.edge_tol = max(0.0, float(edge_tol))
         self.origin = (b[0] - self.margin, b[2] - self.margin)
         self.shape = (int(np.ceil((b[3] - b[2] + 2 * self.margin) / self.resolution)),
                       int(np.ceil((b[1] - b[0] + 2 * self.margin) / self.resolution)))
@@ -195,6 +199,9 @@ class EnvironmentalImageMemory:
         self._cshape = (int(np.ceil(self.shape[1] * self.resolution / c)) + 1,
                         int(np.ceil(self.shape[0] * self.resolution / c)) + 1,
                         int(np.ceil((self.cloud_max_z - self.floor_min_z) / c)) + 1)
+        self._corner = np.array([self.origin[0], self.origin[1], self.floor_min_z])
+        self._vmax = np.array(self._vshape, dtype=np.int64) - 1
+        self._cmax = np.array(self._cshape, dtype=np.int64) - 1
         self._pix_cache: dict = {}
         self._dense = np.zeros((0, 3))
         self.clear()
@@ -229,7 +236,8 @@ class EnvironmentalImageMemory:
                 "cloud_max_z": self.cloud_max_z, "max_depth": self.max_depth, "pixel_stride": self.pixel_stride,
                 "self_radius": self.self_radius, "occupied_min_hits": self.occupied_min_hits,
                 "close_gaps": self.close_gaps, "max_cloud_points": self.max_cloud_points,
-                "edge_ratio": self.edge_ratio, "free_range": self.free_range, "outlier_voxel": self.outlier_voxel, "fill_holes": self.fill_holes}
+                "edge_ratio": self.edge_ratio, "free_range": self.free_range, "outlier_voxel": self.outlier_voxel, "fill_holes": self.fill_holes,
+                "edge_tol": self.edge_tol}
 
     def grid_info(self) -> dict:
         """Grid geometry and summary counts, for ``memory.json``."""
@@ -303,8 +311,8 @@ class EnvironmentalImageMemory:
 
     def _coarse_keys(self, pts: np.ndarray) -> np.ndarray:
         c, (nx, ny, nz) = self.outlier_voxel, self._cshape
-        k = np.floor((pts - [self.origin[0], self.origin[1], self.floor_min_z]) / c).astype(np.int64)
-        k = np.clip(k, 0, [nx - 1, ny - 1, nz - 1])
+        k = np.floor((pts - self._corner) / c).astype(np.int64)
+        np.clip(k, 0, self._cmax, out=k)
         return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
 
     def _filter_new(self, pts: np.ndarray, colors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -312,7 +320,13 @@ class EnvironmentalImageMemory:
         ck = self._coarse_keys(pts)
         if self._confirmed[ck].all():
             return pts, colors  # every point lands where an earlier view confirmed the surface
-        keys, inv = np.unique(ck, return_inverse=True)
+        # np.unique(ck, return_inverse=True) through the dense coarse table (no sort of the view's points)
+        mark = np.zeros(self._confirmed.shape, dtype=bool)
+        mark[ck] = True
+        keys = np.flatnonzero(mark)
+        slot = np.empty(self._confirmed.shape, dtype=np.int64)
+        slot[keys] = np.arange(len(keys))
+        inv = slot[ck]
         new = ~self._confirmed[keys]
         n_new = int(new.sum())
         n = len(keys)
@@ -409,13 +423,29 @@ class EnvironmentalImageMemory:
     def _fuse_obstacles(self, pts: np.ndarray) -> np.ndarray:
         """Obstacle evidence: outlier-free points (before down-sampling) inside the obstacle band.
 
+        A point within ``edge_tol`` of a cell's edge counts in the cell across that edge too: a
+        face that lies on a cell boundary (a wall, a table side aligned with the grid) touches both
+        cells, and its points fall on either side of the boundary only by the depth's rounding.
+
         Returns the linear indices of the cells this view put obstacle points in.
         """
         if len(pts) == 0:
             return np.zeros(0, dtype=np.int64)
         lo, hi = self.obstacle_band
         xy = pts[(pts[:, 2] >= lo) & (pts[:, 2] <= hi), :2]
-        rows, cs = self.world_to_cell(xy)
+        f = (xy - np.asarray(self.origin)) / self.resolution
+        cell = np.floor(f).astype(np.int64)
+        cols, rows = [cell[:, 0]], [cell[:, 1]]
+        if self.edge_tol > 0:
+            t = self.edge_tol / self.resolution
+            frac = f - cell
+            for axis in (0, 1):
+                for side, near in ((-1, frac[:, axis] < t), (1, frac[:, axis] > 1.0 - t)):
+                    if near.any():
+                        c, r = cell[near, 0], cell[near, 1]
+                        cols.append(c + side if axis == 0 else c)
+                        rows.append(r + side if axis == 1 else r)
+        rows, cs = np.concatenate(rows), np.concatenate(cols)
         ok = self.in_grid(rows, cs)
         u, c = np.unique(rows[ok] * self.shape[1] + cs[ok], return_counts=True)
         self.obstacle_hits.reshape(-1)[u] += c.astype(np.int32)
@@ -497,8 +527,8 @@ class EnvironmentalImageMemory:
 
     def _voxel_keys(self, pts: np.ndarray) -> np.ndarray:
         v, (nx, ny, nz) = self.voxel_size, self._vshape
-        k = np.floor((pts - [self.origin[0], self.origin[1], self.floor_min_z]) / v).astype(np.int64)
-        k = np.clip(k, 0, [nx - 1, ny - 1, nz - 1])
+        k = np.floor((pts - self._corner) / v).astype(np.int64)
+        np.clip(k, 0, self._vmax, out=k)
         return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
 
     def _fuse_cloud(self, pts: np.ndarray, cols: np.ndarray, keys: np.ndarray | None = None) -> None:

@@ -359,21 +359,24 @@ class EnvironmentalLanguageMemory:
         return oids, labs, lin, sizes, pv, vsizes
 
     def _merge_all(self, ready: list, frame: int) -> None:
-        """Merge every object of one view: surface points binned for all objects in one sort."""
+        """Merge every object of one view: the moved test and the binning of the surface points done
+        for all objects together (one sort), then each object's voxel set takes its part."""
         if not ready:
             return
+        G = len(ready)
+        sizes = np.array([len(r[3]) for r in ready])
+        P = np.concatenate([r[3] for r in ready])
+        g = np.repeat(np.arange(G), sizes)
+        surfs = [self._surfaces.get(oid) for oid, *_ in ready]
+        moved = self._moved_all(surfs, P, g, G)
         sets = []
-        for oid, lab, paper, pts in ready:
-            surf = self._surfaces.get(oid)
-            old = self._entries.get(oid)
-            if surf is not None and self._moved(surf, pts):
+        for k, (oid, lab, paper, pts) in enumerate(ready):
+            surf, old = surfs[k], self._entries.get(oid)
+            if moved[k]:
                 surf, old = None, None
             if surf is None:
                 surf = self._surfaces[oid] = SurfaceVoxels(self.voxel_size, self.max_voxels)
             sets.append((surf, old))
-        sizes = np.array([len(r[3]) for r in ready])
-        P = np.concatenate([r[3] for r in ready])
-        g = np.repeat(np.arange(len(ready)), sizes)
         keys = keys_for(P, np.repeat([s.voxel for s, _ in sets], sizes))
         order = np.lexsort((keys, g))
         gs, ks = g[order], keys[order]
@@ -381,11 +384,31 @@ class EnvironmentalLanguageMemory:
         uk, ug = ks[first], gs[first]
         sums = np.add.reduceat(P[order], first, axis=0)
         counts = np.diff(np.append(first, len(P))).astype(float)
-        bounds = np.searchsorted(ug, np.arange(len(ready) + 1))
+        bounds = np.searchsorted(ug, np.arange(G + 1))
         for k, ((oid, lab, paper, _), (surf, old)) in enumerate(zip(ready, sets)):
             a, b = bounds[k], bounds[k + 1]
             surf.add_voxels(uk[a:b], sums[a:b], counts[a:b])
             self._set_entry(oid, lab, paper, surf, old, frame)
+
+    def _moved_all(self, surfs: list, P: np.ndarray, g: np.ndarray, G: int) -> np.ndarray:
+        """`_moved` for every object of a view at once (``P``: their points, ``g``: whose each is)."""
+        moved = np.zeros(G, dtype=bool)
+        if self.moved_threshold is None:
+            return moved
+        known = [k for k, s in enumerate(surfs) if s is not None and len(s)]
+        if not known:
+            return moved
+        lo = np.full((G, 2), np.inf)
+        hi = np.full((G, 2), -np.inf)
+        for k in known:
+            centre, size = surfs[k].robust_box(self.trim)
+            lo[k] = centre[:2] - size[:2] / 2 - self.moved_threshold
+            hi[k] = centre[:2] + size[:2] / 2 + self.moved_threshold
+        xy = P[:, :2]
+        inside = np.all((xy >= lo[g]) & (xy <= hi[g]), axis=1)
+        hits = np.bincount(g[inside], minlength=G)
+        moved[known] = hits[known] == 0
+        return moved
 
     def _centres(self, pixel_sets: list) -> list[tuple[float, float]]:
         """Algorithm 1 for all the view's objects together (`kmeans_centers_batch`), or one by one
