@@ -304,9 +304,11 @@ def two_means_concat(X: np.ndarray, sizes: np.ndarray, random_state: int = 0, ma
         w = 2.0 * (centers[:, 0] - centers[:, 1])  # d_1 < d_0  <=>  x . 2 (c0 - c1) < |c0|^2 - |c1|^2
         b = c2[:, 0] - c2[:, 1]
         labels = x0 * w[s, 0] + x1 * w[s, 1] < b[s]
-        lf = labels.astype(float)
-        n1 = np.bincount(s, weights=lf, minlength=G)
-        s1 = np.stack([np.bincount(s, weights=x0 * lf, minlength=G), np.bincount(s, weights=x1 * lf, minlength=G)], 1)
+        # sums over the points labelled 1 only (the same sums: the others added 0.0)
+        s_l = s[labels]
+        n1 = np.bincount(s_l, minlength=G).astype(float)
+        s1 = np.stack([np.bincount(s_l, weights=x0[labels], minlength=G),
+                       np.bincount(s_l, weights=x1[labels], minlength=G)], 1)
         new = centers.copy()
         has1 = active & (n1 > 0)
         new[has1, 1] = s1[has1] / n1[has1, None]
@@ -316,7 +318,7 @@ def two_means_concat(X: np.ndarray, sizes: np.ndarray, random_state: int = 0, ma
         new[none1, 0] = total[none1] / sizes[none1, None]
         shift = np.sum((new - centers) ** 2, axis=(1, 2))
         centers = np.where(active[:, None, None], new, centers)
-        changed = np.bincount(s, weights=(labels != labels_old).astype(float), minlength=G) > 0
+        changed = np.bincount(s[labels != labels_old], minlength=G) > 0
         done = active & ((have_old & ~changed) | (shift <= tol_abs))
         have_old |= active
         active &= ~done

@@ -312,7 +312,7 @@ class EnvironmentalImageMemory:
     def _coarse_keys(self, pts: np.ndarray) -> np.ndarray:
         c, (nx, ny, nz) = self.outlier_voxel, self._cshape
         k = np.floor((pts - self._corner) / c).astype(np.int64)
-        np.clip(k, 0, self._cmax, out=k)
+        np.minimum(np.maximum(k, 0, out=k), self._cmax, out=k)
         return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
 
     def _filter_new(self, pts: np.ndarray, colors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -528,7 +528,7 @@ class EnvironmentalImageMemory:
     def _voxel_keys(self, pts: np.ndarray) -> np.ndarray:
         v, (nx, ny, nz) = self.voxel_size, self._vshape
         k = np.floor((pts - self._corner) / v).astype(np.int64)
-        np.clip(k, 0, self._vmax, out=k)
+        np.minimum(np.maximum(k, 0, out=k), self._vmax, out=k)
         return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
 
     def _fuse_cloud(self, pts: np.ndarray, cols: np.ndarray, keys: np.ndarray | None = None) -> None:

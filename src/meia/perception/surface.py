@@ -92,14 +92,22 @@ class SurfaceVoxels:
             return
         self._box = None
         # the voxel set is kept sorted by key: known voxels add in place, new ones are inserted
+        n = len(self.keys)
         pos = np.searchsorted(self.keys, uk)
-        known = pos < len(self.keys)
-        known[known] = self.keys[pos[known]] == uk[known]
-        if known.any():
-            self.sums[pos[known]] += sums[known]
-            self.counts[pos[known]] += counts[known]
+        if n:
+            known = self.keys.take(np.minimum(pos, n - 1)) == uk
+            known &= pos < n
+        else:
+            known = np.zeros(len(uk), dtype=bool)
+        nf = len(uk) - int(np.count_nonzero(known))
+        if nf == 0:
+            self.sums[pos] += sums
+            self.counts[pos] += counts
+        elif nf < len(uk):
+            p = pos[known]
+            self.sums[p] += sums[known]
+            self.counts[p] += counts[known]
         fresh = ~known
-        nf = int(fresh.sum())
         if nf:
             m = len(self.keys) + nf
             slot = pos[fresh] + np.arange(nf)  # where the new voxels go in the merged, sorted arrays

@@ -189,6 +189,22 @@ def camera_to_world_matrix(obs_or_R, cam_T=None, robot_euler=None, robot_T=None)
             rotation is not proper (``cam_R`` must map the right-handed camera frame into
             the left-handed ginger frame, so ``det(cam_R) = -1``).
     """
+    if isinstance(obs_or_R, Observation) and cam_T is None:
+        # one view asks for its transform several times (image memory, language memory, readers)
+        o = obs_or_R
+        key = tuple(np.asarray(a).tobytes() for a in (o.cam_R, o.cam_T, o.robot_euler, o.robot_T))
+        if _LAST_POSE[0] is o and _LAST_POSE[1] == key:
+            return _LAST_POSE[2].copy()
+        M = _camera_to_world(obs_or_R)
+        _LAST_POSE[:] = [o, key, M.copy()]
+        return M
+    return _camera_to_world(obs_or_R, cam_T, robot_euler, robot_T)
+
+
+_LAST_POSE: list = [None, None, None]  # the last Observation, its pose arrays' bytes, its matrix
+
+
+def _camera_to_world(obs_or_R, cam_T=None, robot_euler=None, robot_T=None) -> np.ndarray:
     R, T, euler, Tg = _pose_arrays(obs_or_R, cam_T, robot_euler, robot_T)
     Rg = euler_to_matrix(euler)
     M = np.eye(4)
