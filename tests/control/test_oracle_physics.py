@@ -1,4 +1,5 @@
-"""The oracle's plans, executed in the physics world, meet their goals: 50 seeded goal sets.
+"""The oracle's plans, executed in the physics world, meet their goals: the first 20 of the benchmark's 50
+seeded goal sets (5 of them with misplaced chairs; every predicate and every physical skill among them).
 
 The robot plans from what it perceives plus what the guest reported (the goals); each set is
 graded against its written goals in the simulator, and the domain's prediction is cross-checked
@@ -6,18 +7,19 @@ against the world and against the robot's perception after every step. The sets 
 registered benchmark ``oracle-physics-v1`` on two worker processes (`meia.eval.runner`).
 
 Chairs are carried by the hand and base (suction on the back) and checked by eye; cleaning goes by
-tool coverage. Measured: 50/50 (README)."""
+tool coverage. The whole benchmark, ``meia bench oracle-physics-v1`` (50 sets), measured 50/50 (README); the
+suite runs the first 20 to stay within its time budget."""
 
 import pytest
 
 from meia.domain import SKILL_NAMES
 from meia.eval import registry
 
-N_SETS = 50
+N_SETS = 20
 
 
 @pytest.mark.slow
-def test_fifty_oracle_plans_meet_every_goal_in_physics(explored, tmp_path):
+def test_twenty_oracle_plans_meet_every_goal_in_physics(explored, tmp_path):
     memory_dir = tmp_path / "memory"
     explored[0].save(memory_dir)
     bench = registry.get("oracle-physics-v1")
