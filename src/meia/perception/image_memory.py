@@ -7,7 +7,7 @@ For each RGB-D `Observation` (paper, "Environmental Image Memory"):
    back-projected with the intrinsics (Eq. 1) and moved into the world with the camera pose
    (`camera_to_world_matrix`);
 2. the points are cropped to the map (grid bounds, a height range, not the robot's own body);
-3. statistical outlier removal (Open3D ``remove_statistical_outlier``: a point whose mean
+3. statistical outlier removal (Open3D's ``remove_statistical_outlier`` rule, `remove_outliers`: a point whose mean
    distance to its ``nb_neighbors`` nearest neighbours exceeds the global mean of those
    distances by more than ``std_ratio`` standard deviations) runs where new points land: on
    the centroids of the view's ``outlier_voxel`` voxels, judged among all of them, decided for
@@ -41,7 +41,6 @@ import json
 from pathlib import Path
 
 import numpy as np
-import open3d as o3d
 
 from meia.errors import BadInput
 from meia.perception.floor_plan import UNSEEN_COLOR, draw_labels, visible_floor_cells
@@ -99,8 +98,16 @@ def depth_edges(depth: np.ndarray, ratio: float = 0.05) -> np.ndarray:
     return out
 
 
-def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float = 2.0) -> np.ndarray:
-    """Indices of the points kept by statistical outlier removal (Open3D), sorted.
+def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float = 2.0,
+                    backend: str = "scipy") -> np.ndarray:
+    """Indices of the points kept by statistical outlier removal, sorted.
+
+    Open3D's ``remove_statistical_outlier``: each point's mean distance to its ``nb_neighbors``
+    nearest points (itself included, at distance 0) is compared with the mean of those means
+    plus ``std_ratio`` sample standard deviations (Open3D's sums leave out zero means, its divisors
+    do not); a point is kept when its mean is positive and below that threshold. ``backend="scipy"`` computes exactly that with scipy's k-d tree (so the
+    robot's process needs no Open3D, whose import alone takes 1-2 s); ``backend="open3d"`` calls
+    Open3D (`tests/perception/test_image_memory.py` checks that both keep the same points).
 
     Args:
         points: ``(N, 3)`` points.
@@ -111,9 +118,24 @@ def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
     if len(pts) <= nb_neighbors:
         return np.arange(len(pts))
-    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
-    _, ind = pcd.remove_statistical_outlier(nb_neighbors=int(nb_neighbors), std_ratio=float(std_ratio))
-    return np.sort(np.asarray(ind, dtype=np.int64))
+    if backend == "open3d":
+        import open3d as o3d  # noqa: PLC0415
+
+        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+        _, ind = pcd.remove_statistical_outlier(nb_neighbors=int(nb_neighbors), std_ratio=float(std_ratio))
+        return np.sort(np.asarray(ind, dtype=np.int64))
+    if backend != "scipy":
+        raise BadInput(f"unknown outlier-removal backend {backend!r}; use 'scipy' or 'open3d'")
+    from scipy.spatial import cKDTree  # noqa: PLC0415
+
+    dist, _ = cKDTree(pts).query(pts, k=int(nb_neighbors))
+    avg = dist.reshape(len(pts), -1).mean(axis=1)
+    # as Open3D: every point counts in the divisors, only positive means in the sums
+    valid = avg > 0
+    n = len(pts)
+    mean = float(avg[valid].sum() / n)
+    std = float(np.sqrt(((avg[valid] - mean) ** 2).sum() / (n - 1)))
+    return np.flatnonzero(valid & (avg < mean + float(std_ratio) * std))
 
 
 class EnvironmentalImageMemory:
@@ -277,37 +299,47 @@ class EnvironmentalImageMemory:
 
     # --- update --------------------------------------------------------------------------
 
-    def frame_cloud(self, obs: Observation) -> o3d.geometry.PointCloud:
-        """Steps 1-3 for one view: the cropped, down-sampled, outlier-free world cloud.
+    def frame_cloud(self, obs: Observation):
+        """Steps 1-3 for one view as an Open3D cloud: the cropped, down-sampled, outlier-free world
+        cloud (`frame_arrays` as ``open3d.geometry.PointCloud``)."""
+        import open3d as o3d  # noqa: PLC0415
+
+        pts, cols = self.frame_arrays(obs)
+        pcd = o3d.geometry.PointCloud()
+        if len(pts):
+            pcd.points = o3d.utility.Vector3dVector(pts)
+            pcd.colors = o3d.utility.Vector3dVector(cols)
+        return pcd
+
+    def frame_arrays(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
+        """Steps 1-3 for one view: the cropped, down-sampled, outlier-free world points and colours.
 
         Pixels on the far side of a depth discontinuity (`depth_edges`) are dropped before
         projection. The statistical filter then runs where new points land, at the cost its
         data deserves: the view's points are binned into ``outlier_voxel`` voxels; voxels that
-        passed the filter in an earlier view are kept as they are, and Open3D's
-        ``remove_statistical_outlier`` judges the centroids of the others (a few hundred,
-        not the ~19,000 points of the view). The points of the rejected voxels are dropped;
-        the rest, at pixel density, are the view's obstacle evidence (``self._dense``) and,
-        voxel down-sampled to ``voxel_size``, its cloud.
+        passed the filter in an earlier view are kept as they are, and the statistical filter
+        (`remove_outliers`) judges the centroids of the others (a few hundred, not the ~19,000
+        points of the view). The points of the rejected voxels are dropped; the rest, at pixel
+        density, are the view's obstacle evidence (``self._dense``) and, voxel down-sampled to
+        ``voxel_size``, its cloud: ``(points (N, 3), colours (N, 3) in 0..1)``.
         """
         pts, colors = self._frame_points(obs)
         self._dense = np.zeros((0, 3))
         self._frame_keys = None
-        pcd = o3d.geometry.PointCloud()
+        empty = (np.zeros((0, 3)), np.zeros((0, 3)))
         if len(pts) == 0:
-            return pcd
+            return empty
         pts, colors = self._filter_new(pts, colors)
         self._dense = pts
         if len(pts) == 0:
-            return pcd
+            return empty
         keys, inv = np.unique(self._voxel_keys(pts), return_inverse=True)
         n = len(keys)
         cnt = np.bincount(inv, minlength=n).astype(float)
         cxyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
         crgb = np.stack([np.bincount(inv, weights=colors[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
-        pcd.points = o3d.utility.Vector3dVector(cxyz)
-        pcd.colors = o3d.utility.Vector3dVector(crgb)
         self._frame_keys = keys
-        return pcd
+        return cxyz, crgb
 
     def _coarse_keys(self, pts: np.ndarray) -> np.ndarray:
         c, (nx, ny, nz) = self.outlier_voxel, self._cshape
@@ -378,8 +410,7 @@ class EnvironmentalImageMemory:
 
     def update(self, obs: Observation) -> int:
         """Fuse one RGB-D view into the map; returns the number of points fused."""
-        pcd = self.frame_cloud(obs)
-        pts, cols = np.asarray(pcd.points), np.asarray(pcd.colors)
+        pts, cols = self.frame_arrays(obs)
         self.frames += 1
         self._occ_cache = None
         if len(pts):
@@ -617,8 +648,10 @@ class EnvironmentalImageMemory:
         """
         return draw_labels(self.floor_plan_image(), objects, lambda xy: self.world_to_image(xy, scale), scale, path)
 
-    def point_cloud(self) -> o3d.geometry.PointCloud:
-        """The fused global cloud (voxel centroids with mean colours) as a new Open3D cloud."""
+    def point_cloud(self):
+        """The fused global cloud (voxel centroids with mean colours) as a new ``open3d.geometry.PointCloud``."""
+        import open3d as o3d  # noqa: PLC0415
+
         n = self._size
         pcd = o3d.geometry.PointCloud()
         if n:
@@ -629,6 +662,8 @@ class EnvironmentalImageMemory:
 
     def save_point_cloud(self, path) -> Path:
         """Write the fused cloud as a binary PLY (Open3D), for Open3D's viewer, MeshLab or CloudCompare."""
+        import open3d as o3d  # noqa: PLC0415
+
         path = Path(path)
         if not o3d.io.write_point_cloud(str(path), self.point_cloud(), write_ascii=False):
             raise BadInput(f"cannot write point cloud {path}")
