@@ -152,8 +152,9 @@ def test_lights_and_curtains_switch(cafe):
     w, sr = cafe({"lights": "on", "curtains": "open"})
     run(sr, ("move_to", {"target": "light_switch"}), ("control_lights", {"state": "off"}))
     assert w.devices.lights == "off"
-    run(sr, ("move_to", {"target": "curtains"}), ("control_curtains", {"state": "closed"}))
+    _, res = run(sr, ("move_to", {"target": "curtains"}), ("control_curtains", {"state": "closed"}))
     assert w.devices.curtains_cover_windows() > 0.9
+    assert res.data["seen"] == "closed"  # the robot looked and saw them close (so it need not re-plan)
 
 
 def test_say_shows_on_the_display(cafe):

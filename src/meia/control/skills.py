@@ -48,6 +48,8 @@ MIN_GAP_M = 0.065
 """A spot this close to something on the table is a last resort (a cup is 8.5 cm across)."""
 PLACE_REACH_M = 0.3
 """A stance taken for place stands at most this far beyond the robot's radius from the table's edge."""
+CURTAIN_TURN_RAD, CURTAIN_LOOKS = 1.4, 3
+"""After pressing the curtains' switch the head turns to at most this many remembered panels this far to a side."""
 CHAIR_YAWS = (0.0, 0.7, -0.7, 1.4, -1.4)
 CHAIR_NEAR_M = 1.0
 """A remembered chair within this distance of a table's footprint (and nearest that table) is one of its chairs."""
@@ -615,10 +617,28 @@ class SkillRunner:
             return res
         head_look(self.robot, self.memory)  # look at the effect: the room's light, the curtains if in view
         devices = self.memory.devices
+        if not devices.seen_last(device) and device == "curtains":
+            self._look_at_curtains()
         seen = getattr(devices, device) if devices.seen_last(device) else None
         if seen is not None and seen != state:
             return SkillResult(skill, False, f"pressed the {station} but the {device} still look {seen}", res.data)
         return SkillResult(skill, True, "", {**res.data, "seen": seen})
+
+    def _look_at_curtains(self) -> None:
+        """Turn the head to the remembered curtain panels within its reach, nearest first, until a view
+        reads the curtains (the switch's wall may face away from the windows)."""
+        x, y, yaw = self.robot.pose
+        panels = []
+        for m in self.memory.language.entries():
+            if m.name.startswith("curtain_"):
+                c = np.asarray(m.position[:3], dtype=float)
+                turn = (math.atan2(c[1] - y, c[0] - x) - yaw + math.pi) % (2 * math.pi) - math.pi
+                if abs(turn) <= CURTAIN_TURN_RAD:
+                    panels.append((math.hypot(c[0] - x, c[1] - y), m.name, c))
+        for _, _, c in sorted(panels, key=lambda t: t[:2])[:CURTAIN_LOOKS]:
+            for _ in self._looks_toward(c):
+                if self.memory.devices.seen_last("curtains"):
+                    return
 
     def _skill_control_curtains(self, state: str) -> SkillResult:
         return self._switch("control_curtains", "curtains", "upper" if state == "open" else "lower", "curtains", state)
