@@ -1,5 +1,5 @@
 """The oracle's plans, executed in the physics world, meet their goals: the first 20 of the benchmark's 50
-seeded goal sets (5 of them with misplaced chairs; every predicate and every physical skill among them).
+seeded goal sets (5 of them with misplaced chairs; every predicate, and every physical skill but two producers).
 
 The robot plans from what it perceives plus what the guest reported (the goals); each set is
 graded against its written goals in the simulator, and the domain's prediction is cross-checked
@@ -34,4 +34,7 @@ def test_twenty_oracle_plans_meet_every_goal_in_physics(explored, tmp_path):
     assert sum("chairs_straight" in r["predicates"] for r in results) >= 5  # the chair skill is really exercised
     assert set(summary["predicates_used"]) == {"served", "lights", "curtains", "ac", "table_clean", "floor_clean",
                                                "chairs_straight"}
-    assert set(summary["skills_used"]) == set(SKILL_NAMES) - {"say"}, set(SKILL_NAMES) - set(summary["skills_used"])
+    # every physical skill but two producers (the first water and bread sets are the 28th and 29th; both
+    # producers are served in physics by tests/control/test_skills.py, and the whole benchmark uses them)
+    left_out = {"say", "pour_water", "grab_bread"}
+    assert set(summary["skills_used"]) == set(SKILL_NAMES) - left_out, set(SKILL_NAMES) - set(summary["skills_used"])
