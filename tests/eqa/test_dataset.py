@@ -150,7 +150,7 @@ def test_load_dataset_reads_the_package_and_refuses_bad_files(tmp_path, packaged
     with pytest.raises(BadInput, match="no dataset file"):
         D.load_dataset(tmp_path / "nope.json")
     (tmp_path / "bad.json").write_text("{not json")
-    with pytest.raises(BadInput, match="is not JSON"):
+    with pytest.raises(BadInput, match="is not valid JSON"):
         D.load_dataset(tmp_path / "bad.json")
 
     def write(edit):

@@ -37,7 +37,6 @@ import json
 import re
 from functools import lru_cache
 from importlib.resources import files
-from pathlib import Path
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
@@ -316,16 +315,9 @@ def load_profiles(path=None) -> Profiles:
     """
     if path is None:
         return _packaged()
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise BadInput(f"cannot read guest profiles {str(p)!r}: {getattr(exc, 'strerror', None) or exc}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise BadInput(f"guest profiles {str(p)!r}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-    return parse_profiles(data, repr(str(p)))
+    from meia.common.inputs import load_json  # noqa: PLC0415 - the one checked path for input files
+
+    return parse_profiles(load_json(path, "guest profiles"), repr(str(path)))
 
 
 __all__ = ["ANOMALY_KINDS", "Clarification", "Mention", "NEED_KINDS", "Need", "PROFILES_FILE", "Phrasings", "Profile", "Profiles", "QUESTION_KINDS",

@@ -473,18 +473,16 @@ def load_dataset(path=None) -> dict:
         text = packaged_path().read_text(encoding="utf-8")
         where = "the packaged eqa-v1.json"
     else:
+        from meia.common.inputs import read_text  # noqa: PLC0415 - the one checked path for input files
+
         p = Path(path)
         where = str(p)
-        if not p.is_file():
+        if not p.exists():
             raise BadInput(f"no dataset file {where}")
-        try:
-            text = p.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise BadInput(f"cannot read dataset {where}: {exc}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise BadInput(f"dataset {where} is not JSON: {exc.msg} at line {exc.lineno}") from None
+        text = read_text(p, "dataset")
+    from meia.common.inputs import parse_json  # noqa: PLC0415
+
+    data = parse_json(text, f"dataset {where}")
     if not isinstance(data, dict):
         raise BadInput(f"dataset {where}: expected an object with version, scenes and questions")
     if data.get("version") != VERSION:
