@@ -282,30 +282,11 @@ def test_a_face_on_a_cell_boundary_marks_both_cells():
     assert np.all((xy[:, 0] > 4.6) & (xy[:, 0] < 5.4) & (xy[:, 1] > 3.6) & (xy[:, 1] < 4.4))
 
 
-def test_outlier_removal_with_scipy_keeps_the_points_open3d_keeps():
-    """`remove_outliers` computes Open3D's statistical rule with scipy's k-d tree; both keep the same
-    points (clouds with far outliers, a tight cluster of duplicates whose mean distance is 0, few points)."""
+def test_outlier_removal_drops_far_points_and_keeps_the_cluster():
     rng = np.random.default_rng(3)
-    clouds = [np.concatenate([rng.normal(0, 0.3, (400, 3)), rng.uniform(-5, 5, (12, 3))]),
-              np.concatenate([rng.uniform(0, 2, (300, 3)), np.zeros((25, 3))]),
-              rng.normal(0, 1, (30, 3))]
-    for pts in clouds:
-        for nb, sr in ((20, 2.0), (8, 1.0)):
-            a = remove_outliers(pts, nb, sr)
-            b = remove_outliers(pts, nb, sr, backend="open3d")
-            assert np.array_equal(a, b)
-    assert len(remove_outliers(clouds[0], 20, 2.0)) < len(clouds[0])  # the far points go
-    with pytest.raises(BadInput):
-        remove_outliers(clouds[0], backend="pcl")
-
-
-def test_the_image_memory_does_not_need_open3d_to_update():
-    import subprocess
-    import sys
-
-    code = ("import sys; from meia.perception.image_memory import EnvironmentalImageMemory; "
-            "from meia.perception.synthetic import box, render; "
-            "e = EnvironmentalImageMemory(); e.update(render([box(7, (5.0, 4.0, 0.4), (0.6, 0.6, 0.8))], (3.0, 4.0), 0.0)); "
-            "print('open3d' in sys.modules)")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip() == "False"
+    cluster, far = rng.normal(0, 0.3, (400, 3)), rng.uniform(-5, 5, (12, 3))
+    far = far[np.linalg.norm(far, axis=1) > 3.0]
+    kept = remove_outliers(np.concatenate([cluster, far]), 20, 2.0)
+    assert not np.isin(np.arange(400, 400 + len(far)), kept).any()  # every far point goes
+    assert np.isin(np.arange(400), kept).mean() > 0.95
+    assert np.array_equal(remove_outliers(cluster[:15], 20, 2.0), np.arange(15))  # too few to judge: all kept

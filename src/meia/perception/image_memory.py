@@ -98,16 +98,11 @@ def depth_edges(depth: np.ndarray, ratio: float = 0.05) -> np.ndarray:
     return out
 
 
-def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float = 2.0,
-                    backend: str = "scipy") -> np.ndarray:
-    """Indices of the points kept by statistical outlier removal, sorted.
+def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float = 2.0) -> np.ndarray:
+    """Indices of the points kept by Open3D's statistical outlier removal, sorted.
 
-    Open3D's ``remove_statistical_outlier``: each point's mean distance to its ``nb_neighbors``
-    nearest points (itself included, at distance 0) is compared with the mean of those means
-    plus ``std_ratio`` sample standard deviations (Open3D's sums leave out zero means, its divisors
-    do not); a point is kept when its mean is positive and below that threshold. ``backend="scipy"`` computes exactly that with scipy's k-d tree (so the
-    robot's process needs no Open3D, whose import alone takes 1-2 s); ``backend="open3d"`` calls
-    Open3D (`tests/perception/test_image_memory.py` checks that both keep the same points).
+    A point is kept when its mean distance to its ``nb_neighbors`` nearest points lies below
+    the mean of those means plus ``std_ratio`` standard deviations.
 
     Args:
         points: ``(N, 3)`` points.
@@ -118,24 +113,11 @@ def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float
     pts = np.asarray(points, dtype=float).reshape(-1, 3)
     if len(pts) <= nb_neighbors:
         return np.arange(len(pts))
-    if backend == "open3d":
-        import open3d as o3d  # noqa: PLC0415
+    import open3d as o3d  # noqa: PLC0415
 
-        pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
-        _, ind = pcd.remove_statistical_outlier(nb_neighbors=int(nb_neighbors), std_ratio=float(std_ratio))
-        return np.sort(np.asarray(ind, dtype=np.int64))
-    if backend != "scipy":
-        raise BadInput(f"unknown outlier-removal backend {backend!r}; use 'scipy' or 'open3d'")
-    from scipy.spatial import cKDTree  # noqa: PLC0415
-
-    dist, _ = cKDTree(pts).query(pts, k=int(nb_neighbors))
-    avg = dist.reshape(len(pts), -1).mean(axis=1)
-    # as Open3D: every point counts in the divisors, only positive means in the sums
-    valid = avg > 0
-    n = len(pts)
-    mean = float(avg[valid].sum() / n)
-    std = float(np.sqrt(((avg[valid] - mean) ** 2).sum() / (n - 1)))
-    return np.flatnonzero(valid & (avg < mean + float(std_ratio) * std))
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts))
+    _, ind = pcd.remove_statistical_outlier(nb_neighbors=int(nb_neighbors), std_ratio=float(std_ratio))
+    return np.sort(np.asarray(ind, dtype=np.int64))
 
 
 class EnvironmentalImageMemory:
