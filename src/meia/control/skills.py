@@ -350,10 +350,8 @@ class SkillRunner:
             top = float(np.percentile(pts[:, 2], 95))
             clutter = self._clutter_on(e, top, obs)  # cups, plates, served items: do not set the item on them
             spots, foot = self._free_spots(e, clutter), self._held_footprint()
-            if foot is not None:  # where all of the held item rests on free top; else where it overlaps least
-                gaps = np.array([self._gap(e, clutter, q + foot) for q in spots])
-                fit = [q for q, g in zip(spots, gaps) if g >= PLACE_GAP_M]
-                spots = fit or [spots[k] for k in np.argsort(-gaps, kind="stable")]
+            if foot is not None:  # where all of the held item rests on free top (from the last stance: or nearly)
+                spots = _by_fit(e, clutter, spots, foot, everything=stance == PLACE_STANCES - 1)
             for p in spots[:40]:
                 res = self.robot.reach(np.array([p[0], p[1], top + self.hangs_below + 0.03]), arm=grip.arm)
                 if res.ok:
@@ -498,18 +496,6 @@ class SkillRunner:
         yaw = self.robot.pose[2]
         c, s = math.cos(yaw), math.sin(yaw)
         return np.asarray(rel) @ np.array([[c, s], [-s, c]])
-
-    def _gap(self, e, clutter: np.ndarray, item: np.ndarray) -> float:
-        """How far the item's floor-plane points `item` stay from what stands on the table and from its edges
-        (negative: over the edge)."""
-        hx, hy = e.size[0] / 2, e.size[1] / 2
-        edge = float(np.min(np.minimum(hx - np.abs(item[:, 0] - e.position[0]), hy - np.abs(item[:, 1] - e.position[1]))))
-        if not len(clutter):
-            return edge
-        from scipy.spatial import cKDTree  # noqa: PLC0415
-
-        d, _ = cKDTree(clutter).query(item)
-        return min(edge, float(np.min(d)))
 
     def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.13, edge: float = 0.07,
                     clearance: float = 0.12) -> list:
@@ -874,6 +860,31 @@ def _things_on(obs, e, top: float) -> np.ndarray:
     inside = (np.abs(p[:, 0] - e.position[0]) <= e.size[0] / 2) & (np.abs(p[:, 1] - e.position[1]) <= e.size[1] / 2)
     above = (p[:, 2] > top + 0.01) & (p[:, 2] < top + 0.4)
     return p[inside & above, :2]
+
+
+def _by_fit(e, clutter: np.ndarray, spots: list, foot: np.ndarray, everything: bool) -> list:
+    """The palm spots (in their order) where the held item, `foot` its floor-plane points round the palm,
+    rests wholly on the top of table entry `e`, `PLACE_GAP_M` clear of its edges and of `clutter`. With
+    `everything`, the others follow: those clear of the edges touching something, least first, then the
+    rest, least over the edge first."""
+    if not spots:
+        return []
+    pts = np.asarray(spots, dtype=float)[:, None, :] + foot[None, :, :]
+    edge = np.minimum(e.size[0] / 2 - np.abs(pts[..., 0] - e.position[0]),
+                      e.size[1] / 2 - np.abs(pts[..., 1] - e.position[1])).min(axis=1)
+    if len(clutter):
+        from scipy.spatial import cKDTree  # noqa: PLC0415
+
+        clear = cKDTree(clutter).query(pts.reshape(-1, 2))[0].reshape(len(spots), -1).min(axis=1)
+    else:
+        clear = np.full(len(spots), np.inf)
+    on_top = edge >= PLACE_GAP_M
+    order = list(np.flatnonzero(on_top & (clear >= PLACE_GAP_M)))
+    if everything:
+        touching = np.flatnonzero(on_top & (clear < PLACE_GAP_M))
+        over = np.flatnonzero(~on_top)
+        order += list(touching[np.argsort(-clear[touching], kind="stable")]) + list(over[np.argsort(-edge[over], kind="stable")])
+    return [spots[k] for k in order]
 
 
 def _on_border(obs, oid: int) -> bool:
