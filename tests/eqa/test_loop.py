@@ -155,8 +155,28 @@ def test_llm_path_repair_reachable_unreachable_and_a_wrong_answer(data, world0, 
     assert "repaired after" in decisions[0]["reason"]
     first = llm_server.requests[0]["body"]["messages"][-1]["content"]
     assert isinstance(first, list) and sum(p.get("type") == "image_url" for p in first) == 2  # floor plan + view
+    d = eval_eqa.decisions(res["trace"])  # what a results row keeps of the loop
+    assert [x["skill"] for x in d] == ["explore", "explore", "answer"]
+    assert d[0]["reached"] and d[0]["args"]["look_at"] == "table_1" and d[0]["m"] > 0
+    assert not d[1]["reached"] and d[1]["args"]["position"] == [-0.5, -0.5] and d[1]["why"]
+    assert d[2]["args"] == {"answer": "a sponge"} and d[2]["reason"] == "the sponge is beside it"
+    assert "repaired after" in d[0]["reason"] and len(d[0]["reason"]) <= 100
     res2 = agent.ask(_question(data, "q_00001")["question"])  # the gold answer is envelope
     assert res2["answer"] == "teapot" and not eval_eqa.correct(res2["answer"], "envelope")
+
+
+def test_rows_keep_the_loops_decisions_even_when_forced(data, world0, llm, llm_server):
+    """A results row holds the decisions: here one unreachable plan, then the step limit's forced answer."""
+    _at_door(world0)
+    llm_server.push(llm_server.reply({"thoughts": "try the corner", "sufficient": False, "position": [-0.5, -0.5],
+                                      "look_at": None}))
+    (row,) = eval_eqa.run_questions(world0, [_question(data, "q_00002")], model=llm(), max_steps=1)
+    assert row["forced"] and (row["ec"], row["upc"]) == (1, 1)
+    first, last = row["decisions"]
+    assert (first["skill"], first["reached"], first["args"]) == ("explore", False, {"position": [-0.5, -0.5]})
+    assert last["skill"] == "answer" and last["forced"] and last["args"]["answer"] == row["answer"]
+    assert row["parsed"]["kind"] == "same_table_item"
+    json.dumps(row)
 
 
 def test_eqa_runner_resumes_without_rerunning(tmp_path, data, world0, monkeypatch):
@@ -180,6 +200,14 @@ def test_eqa_runner_resumes_without_rerunning(tmp_path, data, world0, monkeypatc
     assert second[0]["result"] == first[0]["result"]
     _, records = read_results(path)
     assert sorted(r["id"] for r in records) == ["single/q_00002", "single/q_00005"]
+    for rec in second:  # each row keeps the loop's decisions, consistent with its metrics
+        (row,) = rec["result"]["questions"]
+        d = row["decisions"]
+        moves = [x for x in d if x["skill"] == "explore"]
+        assert d[-1]["skill"] == "answer" and d[-1]["args"]["answer"] == row["answer"]
+        assert len(moves) == row["ec"] and sum(not x["reached"] for x in moves) == row["upc"]
+        assert sum(x["m"] for x in moves) * 100 == pytest.approx(row["pl_cm"], abs=1.0)
+    assert any(x["args"].get("look_at") for x in second[0]["result"]["questions"][0]["decisions"])
     s = bench.summarise(second)
     assert s["model"] == "builtin" and s["results"]["single"]["n"] == 2
     assert s["results"]["single"]["acc"] == 1.0, [q for r in second for q in r["result"]["questions"]]

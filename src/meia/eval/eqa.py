@@ -127,6 +127,28 @@ def _to_door(world) -> None:
     world.robot.set_base_pose(*START_POSE)
 
 
+def decisions(trace: list[dict], forced: bool = False, reason_chars: int = 100) -> list[dict]:
+    """The loop's decisions from its trace, compact, one dict each: ``step``, ``skill`` (``answer``, ``explore``
+    or ``invalid``), ``args`` (the answer, or the position and the table to look at closely), ``reason`` (cut to
+    `reason_chars`); an explore decision also gets its move's outcome: ``reached``, ``m`` (metres driven) and,
+    when not reached, ``why``. With `forced` (the loop ran out of steps) the last answer is marked ``forced``."""
+    from meia.models.base import one_line
+
+    out: list[dict] = []
+    for t in trace:
+        if t["event"] == "decision":
+            args = {k: t[k] for k in ("answer", "position", "look_at") if t.get(k) is not None}
+            out.append({"step": t["step"], "skill": t["kind"], "args": args,
+                        "reason": one_line(t.get("reason") or "", reason_chars)})
+        elif t["event"] == "move" and out and out[-1]["skill"] == "explore":
+            out[-1].update({"reached": bool(t["ok"]), "m": t["length_m"]})
+            if not t["ok"]:
+                out[-1]["why"] = one_line(t.get("reason") or "", reason_chars)
+    if forced and out and out[-1]["skill"] == "answer":
+        out[-1]["forced"] = True
+    return out
+
+
 def run_questions(world, questions: list[dict], mode: str = "single", ablation: str = "full", model=None,
                   max_steps: int = 40) -> list[dict]:
     """Ask `questions` of one scene in `world` with the answer loop; one graded row each."""
@@ -150,7 +172,8 @@ def run_questions(world, questions: list[dict], mode: str = "single", ablation: 
                      "ec": res["ec"], "upc": res["upc"], "pl_cm": res["pl_cm"], "forced": res["forced"],
                      "seconds": round(secs, 2), "update_seconds": round(upd, 2),
                      "notes_only": res["notes_only"],
-                     "positions": res["positions"]})
+                     "positions": res["positions"], "parsed": res.get("parsed"),
+                     "decisions": decisions(res["trace"], bool(res["forced"]))})
     return rows
 
 
@@ -241,5 +264,5 @@ def table(s: dict) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["ABLATION_ROWS", "MODES", "TYPES", "correct", "episode", "episodes", "metrics", "normalise",
-           "run_questions", "summary", "table"]
+__all__ = ["ABLATION_ROWS", "MODES", "TYPES", "correct", "decisions", "episode", "episodes", "metrics",
+           "normalise", "run_questions", "summary", "table"]
