@@ -349,6 +349,7 @@ register(
     episode_fn="meia.eval.injection:episode",
     summarise_fn="meia.eval.injection:summary",
     table_fn="meia.eval.injection:table",
-    defaults={"set_path": None, "n": None, "model": "builtin", "base_url": None, "world_seed": 0, "memory_dir": None},
+    defaults={"set_path": None, "n": None, "model": "builtin", "base_url": None, "world_seed": 0, "memory_dir": None,
+              "path": "agent"},
     sizing=("n",),
 )
