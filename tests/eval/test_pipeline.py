@@ -235,6 +235,20 @@ def test_faults_are_injected_noticed_and_named(memory_dir, tmp_path):
     assert "faults fired:" in bench.table(summary)
 
 
+def test_a_table_taken_while_the_robot_leads_is_seen_and_the_group_led_on(memory_dir, tmp_path):
+    """``taken``: another guest sits down at the chosen table during the walk; the robot looks on arrival,
+    sees it and leads the group to another table (graded on where the group really sits)."""
+    seed = cheap_seed()
+    records, summary = registry.get("pipeline").run(tmp_path / "taken.jsonl", rounds=1, seed=seed,
+                                                    memory_dir=str(memory_dir), faults="taken=1")
+    rec = records[0]["result"]
+    fired = [f for f in rec["faults"] if f["kind"] == "taken"]
+    assert len(fired) == 1
+    first = fired[0]["detail"].rsplit(" ", 1)[-1]
+    assert any(n.startswith(f"seating: {first} was taken, led on to") for n in rec["notes"]), rec["notes"]
+    assert rec["table"] != first and rec["seated_ok"], (rec["table"], rec["seated_ok"])
+
+
 def test_the_robot_says_why_a_request_failed():
     ok = {"believed_success": True, "steps": [{"skill": "place", "ok": True, "attempt": 1}]}
     assert P.reply_after(ok).startswith("Done")

@@ -345,7 +345,7 @@ def _play(r: Round, graded: dict) -> None:
     from meia.agent.roles import RoleError
     from meia.agent.seating import choose_table
     from meia.sim import guests as G
-    from meia.sim.scenario import after_seating, apply_round, inject_anomaly
+    from meia.sim.scenario import BACKGROUND_PROFILE, after_seating, apply_round, inject_anomaly
 
     spec, world, host = r.spec, r.world, r.host
     apply_round(world, spec)
@@ -385,12 +385,14 @@ def _play(r: Round, graded: dict) -> None:
         return
     r.say(f"Please follow me, I will take you to {choice.table.replace('_', ' ')}.")
     for attempt in range(3):
+        if attempt == 0 and world.faults is not None and world.faults.fires("taken"):
+            # another guest sits down at the chosen table while the robot leads the group there
+            G.seated_group(world, choice.table, 1, BACKGROUND_PROFILE)
+            world.faults.note("taken", f"another guest sat down at {choice.table}", world.frames)
         led = host.lead(choice.table, on_leg=lambda trail: G.follow(world, group, trail))
         if not led.ok:
             r.notes.append(f"leading: {led.reason}")
-        if not choice.look:
-            break
-        # the robot had not seen whether anyone sits there: it looks now, and leads on if the table is taken
+        # on arrival the robot looks whether anyone sits there, and leads on if the table is taken
         host.look_at_guests(choice.table)
         if not host.sightings.table_occupancy(host.tables(), exclude=seen).get(choice.table):
             break

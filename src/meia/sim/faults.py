@@ -21,7 +21,10 @@ World faults (`WorldFaults`, attached with `install`; the robot's boundary `Robo
     a passer-by steps into the planned path ~1 m ahead of the robot: the bumper stops the base, the
     robot re-plans around; the guest walks away ``BLOCK_SECONDS`` of driving later;
 ``miss``
-    a button press does not register: the palm reaches the button but nothing gives way.
+    a button press does not register: the palm reaches the button but nothing gives way;
+``taken``
+    (the pipeline) while the robot leads a group to the table it chose, another guest sits down at
+    it: the robot sees it when it gets there and leads the group on to another table.
 
 Model faults (`meia.models.faults.FaultyModel`, wrapped around any `ChatModel`):
 
@@ -44,10 +47,10 @@ from dataclasses import dataclass, field
 
 from meia.errors import BadInput
 
-WORLD_KINDS = ("slip", "drop", "stock", "block", "miss")
+WORLD_KINDS = ("slip", "drop", "stock", "block", "miss", "taken")
 MODEL_KINDS = ("model_timeout", "model_rate_limit", "model_malformed", "model_unknown")
 KINDS = WORLD_KINDS + MODEL_KINDS
-DEFAULT_RATES = {"slip": 0.1, "drop": 0.05, "stock": 0.15, "block": 0.1, "miss": 0.1,
+DEFAULT_RATES = {"slip": 0.1, "drop": 0.05, "stock": 0.15, "block": 0.1, "miss": 0.1, "taken": 0.1,
                  "model_timeout": 0.05, "model_rate_limit": 0.05, "model_malformed": 0.05, "model_unknown": 0.05}
 STOCK_OUT_PRESSES = 2
 """A station out of stock makes nothing this many times in a row."""
