@@ -104,6 +104,19 @@ def test_mop_removes_the_spill(cafe):
     assert w.held is None
 
 
+def test_a_mess_hidden_behind_seated_guests_is_found_by_walking_round_the_table(cafe):
+    """Garbage on the far side of table_1, two guests seated at it: from where the robot first stands the table
+    and the guests hide it (before, it looked from one more spot, saw nothing and called the floor clean)."""
+    from meia.sim import guests as G
+
+    w, sr = cafe()
+    G.seated_group(w, "table_1", 2, "regular")
+    name = w.make_spill("table_1", kind="garbage")
+    run(sr, ("move_to", {"target": "mop_station"}), ("take_mop", {}), ("move_to", {"target": "table_1"}))
+    (res,) = run(sr, ("mop_floor", {"target": "table_1"}))
+    assert res.data["removed"] == [name] and name not in w.objects
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("table", ["table_10", "table_6", "table_3"])
 def test_chairs_are_carried_back_to_their_places(cafe, monkeypatch, table):

@@ -48,6 +48,8 @@ MIN_GAP_M = 0.065
 """A spot this close to something on the table is a last resort (a cup is 8.5 cm across)."""
 PLACE_REACH_M = 0.3
 """A stance taken for place stands at most this far beyond the robot's radius from the table's edge."""
+CLEAN_LOOK_STANCES = 3
+"""A cleaning skill that sees no mess where one was reported looks from up to this many more sides of the table."""
 CURTAIN_TURN_RAD, CURTAIN_LOOKS = 1.4, 3
 """After pressing the curtains' switch the head turns to at most this many remembered panels this far to a side."""
 CHAIR_YAWS = (0.0, 0.7, -0.7, 1.4, -1.4)
@@ -411,13 +413,16 @@ class SkillRunner:
             return SkillResult(skill, False, f"not holding {tool}")
         e = self.memory.language.find(target)
         near = self._mess_near(e, prefixes)
-        if not near:  # look from the other side of the table before giving up
-            x, y, _ = self.robot.pose
-            far = 0.8 * (e.size[0] + e.size[1]) + 0.5  # stand on the far side of the table
-            if self.nav.move_to(target, avoid=(x, y, far)).ok:
-                near = self._mess_near(e, prefixes)
-        if not near:  # looked from both sides and saw no mess: it is clean already (the report was wrong)
-            return SkillResult(skill, True, "", {"removed": [], "note": f"no mess seen at {target}"})
+        looked = [self.robot.pose[:2]]
+        apart = 0.5 * (e.size[0] + e.size[1]) + 0.4  # the next look stands this far from every earlier one
+        while not near and len(looked) <= CLEAN_LOOK_STANCES:  # walk round the table (a guest or chair may hide it)
+            if not self.nav.move_to(target, avoid=[(x, y, apart) for x, y in looked]).ok:
+                break
+            looked.append(self.robot.pose[:2])
+            near = self._mess_near(e, prefixes)
+        if not near:  # looked from round the table and saw no mess: it is clean already (the report was wrong)
+            return SkillResult(skill, True, "", {"removed": [], "note": f"no mess seen at {target}",
+                                                 "looked_from": len(looked)})
         removed, left = [], []
         for name, pts in near.items():
             gone, spots = False, []
