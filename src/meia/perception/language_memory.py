@@ -400,6 +400,14 @@ class EnvironmentalLanguageMemory:
             return moved
         lo = np.full((G, 2), np.inf)
         hi = np.full((G, 2), -np.inf)
+        starts = np.searchsorted(g, np.arange(G + 1))
+        px, py = np.ascontiguousarray(P[:, 0]), np.ascontiguousarray(P[:, 1])
+        # certainly not moved (a point near an earlier box centre that still lies inside the trimmed
+        # extent): no box needed now, the next read computes it
+        known = [k for k in known if not surfs[k].surely_near(px[starts[k]:starts[k + 1]], py[starts[k]:starts[k + 1]],
+                                                              self.moved_threshold, self.trim)]
+        if not known:
+            return moved
         for k in known:
             centre, size = surfs[k].robust_box(self.trim)
             lo[k] = centre[:2] - size[:2] / 2 - self.moved_threshold

@@ -54,6 +54,7 @@ class SurfaceVoxels:
         self.sums = np.zeros((0, 3))
         self.counts = np.zeros(0)
         self._box = None  # (trim, centre, size) of the last robust_box, until the next add
+        self._hint = None  # the centre of the last robust_box computed (kept across adds; see `surely_near`)
 
     def __len__(self) -> int:
         return len(self.keys)
@@ -140,11 +141,41 @@ class SurfaceVoxels:
         lo, hi = _quantiles(self.centroids(), t)
         centre, size = (lo + hi) / 2.0, hi - lo
         self._box = (t, centre, size)
+        self._hint = centre
         return centre.copy(), size.copy()
+
+    def surely_near(self, x: np.ndarray, y: np.ndarray, margin: float, trim: float = 0.02) -> bool:
+        """Whether some of the points ``(x, y)`` (two (N,) arrays) certainly lies inside the horizontal
+        `robust_box` grown by ``margin`` on every side, decided without computing that box.
+
+        The centre of an earlier box, ``m``, is tested against the current voxels: when at least
+        ``f + 2`` centroids lie at or below it and at least ``n - f_hi`` at or above it on an axis
+        (``f``, ``f_hi``: the floor ranks of the trimmed quantiles), it lies between the two
+        order statistics that bound the trimmed extent on that axis, so any point within
+        ``margin`` of ``m`` (less 1 micrometre for rounding) is inside the grown box. Two counts
+        per axis instead of a partition. ``False`` means "not certain" (the caller computes the
+        box), never "outside".
+        """
+        if self._box is not None or self._hint is None or len(self.keys) < 2 or len(x) == 0:
+            return False
+        m0, m1 = float(self._hint[0]), float(self._hint[1])
+        r = margin - 1e-6
+        if not np.any((np.abs(x - m0) <= r) & (np.abs(y - m1) <= r)):
+            return False
+        n = len(self.keys)
+        t = min(max(float(trim), 0.0), 0.49)
+        need_below = int(np.floor(t * (n - 1))) + 2
+        need_above = n - int(np.floor((1.0 - t) * (n - 1)))
+        for a, m in ((0, m0), (1, m1)):
+            c = self.sums[:, a] / self.counts  # the centroids' coordinate, as `centroids` computes it
+            if np.count_nonzero(c <= m) < need_below or np.count_nonzero(c >= m) < need_above:
+                return False
+        return True
 
 
 def _quantiles(c: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
-    """``np.quantile(c, [t, 1 - t], axis=0)`` (linear interpolation) with one partition call."""
+    """``np.quantile(c, [t, 1 - t], axis=0)`` (linear interpolation): one partition per axis, of a
+    contiguous column (the same order statistics as partitioning ``c`` along axis 0, faster)."""
     n = len(c)
     if n == 1:
         return c[0].copy(), c[0].copy()
@@ -155,11 +186,15 @@ def _quantiles(c: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
         f = int(np.floor(pos))
         kth.update({f, min(f + 1, n - 1)})
         out.append((pos, f))
-    part = np.partition(c, sorted(kth), axis=0)
+    kth = sorted(kth)
+    part = np.empty((len(kth), c.shape[1]))
+    for a in range(c.shape[1]):
+        part[:, a] = np.partition(np.ascontiguousarray(c[:, a]), kth)[kth]
+    row = {k: r for r, k in enumerate(kth)}
     res = []
     for pos, f in out:
         g = pos - f
-        a = part[f]
-        b = part[min(f + 1, n - 1)]
+        a = part[row[f]]
+        b = part[row[min(f + 1, n - 1)]]
         res.append(a + (b - a) * g if g > 0 else a.copy())
     return res[0], res[1]
