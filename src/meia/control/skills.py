@@ -353,7 +353,7 @@ class SkillRunner:
             clutter = self._clutter_on(e, top, obs)  # cups, plates, served items: do not set the item on them
             spots, foot = self._free_spots(e, clutter), self._held_footprint()
             if foot is not None:  # where all of the held item rests on free top (from the last stance: or nearly)
-                spots = _by_fit(e, clutter, spots, foot, everything=stance == PLACE_STANCES - 1)
+                spots = _by_fit(e, clutter, spots, foot, self.robot.pose[:2], everything=stance == PLACE_STANCES - 1)
             for p in spots[:40]:
                 res = self.robot.reach(np.array([p[0], p[1], top + self.hangs_below + 0.03]), arm=grip.arm)
                 if res.ok:
@@ -867,11 +867,11 @@ def _things_on(obs, e, top: float) -> np.ndarray:
     return p[inside & above, :2]
 
 
-def _by_fit(e, clutter: np.ndarray, spots: list, foot: np.ndarray, everything: bool) -> list:
+def _by_fit(e, clutter: np.ndarray, spots: list, foot: np.ndarray, base, everything: bool) -> list:
     """The palm spots (in their order) where the held item, `foot` its floor-plane points round the palm,
     rests wholly on the top of table entry `e`, `PLACE_GAP_M` clear of its edges and of `clutter`. With
     `everything`, the others follow: those clear of the edges touching something, least first, then the
-    rest, least over the edge first."""
+    rest, least over the edge first; each kind within the arm's reach of `base` (x, y) before the rest."""
     if not spots:
         return []
     pts = np.asarray(spots, dtype=float)[:, None, :] + foot[None, :, :]
@@ -884,11 +884,19 @@ def _by_fit(e, clutter: np.ndarray, spots: list, foot: np.ndarray, everything: b
     else:
         clear = np.full(len(spots), np.inf)
     on_top = edge >= PLACE_GAP_M
-    order = list(np.flatnonzero(on_top & (clear >= PLACE_GAP_M)))
-    if everything:
-        touching = np.flatnonzero(on_top & (clear < PLACE_GAP_M))
-        over = np.flatnonzero(~on_top)
-        order += list(touching[np.argsort(-clear[touching], kind="stable")]) + list(over[np.argsort(-edge[over], kind="stable")])
+    fit = on_top & (clear >= PLACE_GAP_M)
+    if not everything:
+        return [spots[k] for k in np.flatnonzero(fit)]
+    xy = np.asarray(spots, dtype=float)
+    near = np.hypot(xy[:, 0] - base[0], xy[:, 1] - base[1]) <= ARM_REACH_XY_M
+    touching, over = on_top & ~fit, ~on_top
+    order = []
+    for reach in (near, ~near):
+        order += list(np.flatnonzero(fit & reach))
+        k = np.flatnonzero(touching & reach)
+        order += list(k[np.argsort(-clear[k], kind="stable")])
+        k = np.flatnonzero(over & reach)
+        order += list(k[np.argsort(-edge[k], kind="stable")])
     return [spots[k] for k in order]
 
 
