@@ -535,9 +535,19 @@ class SkillRunner:
         return out
 
     def _mess_near(self, entry, prefixes) -> dict:
-        seen = visible_names(self.robot, self.memory, prefixes)
-        return {n: p for n, p in seen.items()
-                if math.hypot(p[:, 0].mean() - entry.position[0], p[:, 1].mean() - entry.position[1]) < NEAR_TABLE_M}
+        """Messes (names starting with `prefixes`) seen from here within `NEAR_TABLE_M` of table `entry`: in the
+        usual looks ahead, and where MEM remembers one near it (the head aimed there: it may lie behind or beside
+        the robot)."""
+
+        def near(p) -> bool:
+            return math.hypot(p[:, 0].mean() - entry.position[0], p[:, 1].mean() - entry.position[1]) < NEAR_TABLE_M
+
+        found = {n: p for n, p in visible_names(self.robot, self.memory, prefixes).items() if near(p)}
+        for m in list(self.memory.language.entries()):
+            at = np.asarray(m.position[:3], dtype=float)[None, :]
+            if m.name.startswith(prefixes) and m.name not in found and near(at):
+                found.update({n: p for n, p in self._seen_at(m.name, at).items() if near(p)})
+        return found
 
     def _skill_wipe_table(self, target: str) -> SkillResult:
         return self._clean("wipe_table", target, "towel", ("dirt_",), TOWEL_SPACING)
