@@ -195,11 +195,9 @@ class SkillRunner:
         if e is not None:  # MEM holds the whole object as seen from many views (a mop's head on the floor)
             lowest = min(lowest, float(e.position[2] - e.size[2] / 2))
         palm = np.asarray(self.robot.palm_position(arm), dtype=float)
-        yaw = self.robot.pose[2]
-        c, s = math.cos(yaw), math.sin(yaw)
         xy = pts[:: max(1, len(pts) // 200), :2] - palm[:2]
         self.robot.held_notes.update(hangs_below=float(palm[2] - lowest), took_from=target,
-                                     footprint=xy @ np.array([[c, -s], [s, c]]))  # in the base's frame
+                                     footprint=_turn(xy, -self.robot.pose[2]))  # in the base's frame
         return SkillResult(skill, True, "", {"grasp_point": target.tolist()})
 
     def _whole_view(self, name: str, pts: np.ndarray, obs) -> np.ndarray:
@@ -496,11 +494,7 @@ class SkillRunner:
         saw it when the hand took it, turned with the base since (the camera filters out what the
         hand holds, as it does the robot's own body)."""
         rel = self.robot.held_notes.get("footprint")
-        if rel is None:
-            return None
-        yaw = self.robot.pose[2]
-        c, s = math.cos(yaw), math.sin(yaw)
-        return np.asarray(rel) @ np.array([[c, s], [-s, c]])
+        return None if rel is None else _turn(np.asarray(rel), self.robot.pose[2])
 
     def _free_spots(self, e, clutter: np.ndarray, inset: float = 0.13, edge: float = 0.07,
                     clearance: float = 0.12) -> list:
@@ -908,6 +902,12 @@ def _by_fit(e, clutter: np.ndarray, spots: list, foot: np.ndarray, base, everyth
         k = np.flatnonzero(over & reach)
         order += list(k[np.argsort(-edge[k], kind="stable")])
     return [spots[k] for k in order]
+
+
+def _turn(xy: np.ndarray, angle: float) -> np.ndarray:
+    """Floor-plane points `xy` (N, 2) turned by `angle` radians about the origin."""
+    c, s = math.cos(angle), math.sin(angle)
+    return xy @ np.array([[c, s], [-s, c]])
 
 
 def _on_border(obs, oid: int) -> bool:
