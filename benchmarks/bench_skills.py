@@ -8,7 +8,11 @@ its effect is read off the simulator with `meia.eval.scoring.grade` / `world_sta
 compared with what the skill reported (``honest``: reported success == the world's truth).
 ``place`` runs up to four times at a table, the k-th with k coffees already served there.
 
+Cases run as episodes of `meia.eval.runner.run_episodes`: ``--workers N`` runs them in N processes
+and ``--results FILE`` keeps one JSON line per finished case, so a rerun of the same command resumes.
+
     python benchmarks/bench_skills.py --seeds 0 --tables table_10 --skills straighten_chair
+    python benchmarks/bench_skills.py --seeds 0 1 2 --workers 2 --results out/bench/skills.jsonl
 """
 
 from __future__ import annotations
@@ -18,12 +22,15 @@ import copy
 import json
 import math
 import sys
+import tempfile
 import time
 from collections import Counter, defaultdict
+from pathlib import Path
 
 from meia.control.executor import Executor
 from meia.control.skills import AT_DISTANCE, PRODUCERS, TOOLS
 from meia.eval.cases import memory_for
+from meia.eval.runner import run_episodes
 from meia.eval.scoring import grade, world_state
 from meia.sim.world import CafeWorld
 
@@ -124,6 +131,29 @@ def run_case(seed, memory, case) -> list[dict]:
     return rows
 
 
+def episode(ep: dict, config: dict) -> dict:
+    """One case of one seed (the runner's episode function): its rows."""
+    world = CafeWorld(ep["seed"])
+    with world:
+        memory = memory_for(world)
+        tables = config["tables"] or world.table_names()
+    return {"rows": run_case(ep["seed"], memory, cases(tables, config["skills"])[ep["case"]])}
+
+
+def episodes_for(seeds, tables, skills) -> list[dict]:
+    """Every case of every seed; stations first, then each table's cases seed by seed."""
+    eps = []
+    for seed in seeds:
+        world = CafeWorld(seed)
+        with world:
+            memory_for(world)  # explored once here, before any worker asks for it
+            names = tables or world.table_names()
+        for i, case in enumerate(cases(names, skills)):
+            eps.append({"id": f"s{seed}-{i:03d}-{case[0]}-{case[1]}", "seed": seed, "case": i,
+                        "station": case[1] not in names})
+    return sorted(eps, key=lambda e: (not e["station"], e["case"], e["seed"]))
+
+
 def summarise(rows) -> dict:
     by = defaultdict(list)
     for r in rows:
@@ -149,21 +179,25 @@ def main(argv=None) -> None:
     ap.add_argument("--tables", nargs="+", default=None, help="tables to try (default: all of the seed's cafe)")
     ap.add_argument("--skills", nargs="+", default=None, help="only these skills")
     ap.add_argument("--rows", action="store_true", help="also print every run")
-    ap.add_argument("--progress", action="store_true", help="print every run to stderr as it finishes")
+    ap.add_argument("--progress", action="store_true", help="a progress bar on the terminal")
+    ap.add_argument("--workers", type=int, default=1, help="parallel processes (default 1)")
+    ap.add_argument("--results", default=None, help="results file (JSON Lines); a rerun resumes it")
     args = ap.parse_args(argv)
-    rows, t0 = [], time.time()
-    for seed in args.seeds:
-        world = CafeWorld(seed)
-        with world:
-            memory = memory_for(world)
-            tables = args.tables or world.table_names()
-        for case in cases(tables, args.skills):
-            for row in run_case(seed, memory, case):
-                rows.append(row)
-                if args.progress:
-                    print(json.dumps(row), file=sys.stderr, flush=True)
+    t0 = time.time()
+    eps = episodes_for(args.seeds, args.tables, args.skills)
+    config = {"tables": args.tables, "skills": args.skills}
+    with tempfile.TemporaryDirectory() as tmp:
+        records = run_episodes(eps, "bench_skills:episode", args.results or Path(tmp) / "skills.jsonl",
+                               config=config, benchmark="bench-skills", workers=args.workers,
+                               progress=args.progress)
+    rows, errors = [], []
+    for rec in records:
+        if rec.get("result") is None:
+            errors.append({"id": rec["id"], "error": rec.get("error")})
+        else:
+            rows.extend(rec["result"]["rows"])
     report = {"seeds": args.seeds, "tables": args.tables or "all", "skills": args.skills or "all",
-              "seconds": round(time.time() - t0, 1), "per_skill": summarise(rows)}
+              "seconds": round(time.time() - t0, 1), "per_skill": summarise(rows), "errors": errors}
     if args.rows:
         report["rows"] = rows
     print(json.dumps(report, indent=2))
