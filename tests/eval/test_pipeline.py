@@ -180,6 +180,13 @@ def test_a_guest_asked_again_rewords_from_the_same_split():
     assert P.guest_reply(r, vague, clarifying_question(Summary([]))) == "Plain water, please."
 
 
+def test_first_picks_rounds_of_the_full_run():
+    full = P.episodes(rounds=8, split="heldout")
+    assert P.episodes(rounds=2, first=5, split="heldout") == full[5:7]
+    bench = registry.get("pipeline-v1")
+    assert bench.config(rounds=2, first=5) == bench.config(rounds=20)  # a slice resumes in the full run's file
+
+
 def test_the_path_is_cut_into_legs():
     from meia.agent.host import split_legs
 
@@ -198,6 +205,7 @@ def meia(*args, timeout=120):
     (("bench", "pipeline", "--rounds", "0"), "--rounds"),
     (("bench", "pipeline", "--rounds", "-2"), "--rounds"),
     (("bench", "pipeline", "--split", "test", "--rounds", "1"), "split"),
+    (("bench", "pipeline", "--rounds", "1", "--opt", "first=-1"), "first"),
     (("demo", "--rounds", "0"), "--rounds"),
     (("demo", "--profiles", "/nonexistent/guests.json"), "guest profiles"),
     (("demo", "--split", "dev"), "--split"),

@@ -1,8 +1,10 @@
 """Every benchmark runner survives SIGKILL (issue 13): `meia bench ID` killed after its first finished episode
 and run again gives the same final numbers as a run that was never interrupted, with no episode run twice.
 
-Each benchmark runs with the smallest options that still have two episodes; timing fields differ between
-runs and are left out of the comparison, everything else must be equal.
+Each benchmark runs with the smallest options that still have two episodes (for planning and the pipeline, two of
+their cheapest); timing fields differ between runs and are left out of the comparison, everything else must be
+equal. The uninterrupted run and the killed one start side by side, and the rerun starts as soon as the kill is
+done, so the test costs about one uninterrupted run.
 """
 
 from __future__ import annotations
@@ -21,10 +23,10 @@ ROOT = Path(__file__).resolve().parents[2]
 TIMING = ("seconds", "ms", "latency", "time", "update_share")
 
 RUNNERS = {
-    "planning-v1": ["--opt", "methods=meia", "--opt", "n=2"],
+    "planning-v1": ["--opt", "methods=meia", "--cases", "{plan}"],
     "injection-v1": ["--opt", "n=3"],
     "subtasks-v1": ["--trials", "2"],
-    "pipeline-v1": ["--rounds", "2"],
+    "pipeline-v1": ["--rounds", "2", "--opt", "first=5"],  # rounds 5 and 6 of seed 0: two short ones
     "eqa-v1": ["--dataset", "{eqa}", "--scenes", "1", "--mode", "single", "--opt", "max_steps=4"],
 }
 
@@ -60,9 +62,22 @@ def _tiny_eqa(tmp_path):
     return path
 
 
+def _tiny_planning(tmp_path):
+    """Two short cases of planning-v1 (p-s10: a coffee; p-s14: a coffee and the lights), as a cases file."""
+    from importlib import resources
+
+    lines = resources.files("meia.data").joinpath("cases/planning-v1.jsonl").read_text().splitlines()
+    keep = [x for x in lines if x.strip() and json.loads(x)["id"] in ("p-s10", "p-s14")]
+    assert len(keep) == 2
+    path = tmp_path / "planning-tiny.jsonl"
+    path.write_text("\n".join(keep) + "\n")
+    return path
+
+
 @pytest.mark.parametrize("bench_id", list(RUNNERS))
 def test_sigkill_then_rerun_gives_the_uninterrupted_numbers(bench_id, tmp_path):
-    args = [a.replace("{eqa}", str(_tiny_eqa(tmp_path))) if "{eqa}" in a else a for a in RUNNERS[bench_id]]
+    files = {"{eqa}": _tiny_eqa, "{plan}": _tiny_planning}
+    args = [str(files[a](tmp_path)) if a in files else a for a in RUNNERS[bench_id]]
     clean = _bench(bench_id, tmp_path / "clean.jsonl", args)  # the two runs side by side: one core each
     path = tmp_path / "killed.jsonl"
     proc = _bench(bench_id, path, args)
@@ -75,13 +90,13 @@ def test_sigkill_then_rerun_gives_the_uninterrupted_numbers(bench_id, tmp_path):
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait(30)
     before = _records(path)
+    again = _bench(bench_id, path, args)  # beside the uninterrupted run, which goes on
     out, err = clean.communicate(timeout=1200)
     assert clean.returncode == 0, err[-2000:]
     reference = json.loads(out)
     n = len(_records(tmp_path / "clean.jsonl"))
     assert 1 <= len(before) < n
 
-    again = _bench(bench_id, path, args)
     out, err = again.communicate(timeout=1200)
     assert again.returncode == 0, err[-2000:]
     after = _records(path)

@@ -76,12 +76,13 @@ def _int(name: str, value, low: int) -> int:
 
 
 def check_options(rounds=20, seed=0, split="train", model="builtin", base_url=None, world_seed=0, memory_dir=None,
-                  profiles=None, faults="none") -> dict:
+                  profiles=None, faults="none", first=0) -> dict:
     """The options, checked (`BadInput` with one line)."""
     from meia.sim.faults import parse_faults
 
     parse_faults(faults)
     _int("rounds", rounds, 1)
+    _int("first", first, 0)
     _int("seed", seed, 0)
     _int("world_seed", world_seed, 0)
     if split not in SPLITS:
@@ -89,18 +90,20 @@ def check_options(rounds=20, seed=0, split="train", model="builtin", base_url=No
     if not isinstance(model, str) or not model.strip():
         raise BadInput(f"bad model {model!r}: use builtin or openai:<model>")
     return {"rounds": rounds, "seed": seed, "split": split, "model": model, "base_url": base_url,
-            "world_seed": world_seed, "memory_dir": memory_dir, "profiles": profiles, "faults": faults}
+            "world_seed": world_seed, "memory_dir": memory_dir, "profiles": profiles, "faults": faults, "first": first}
 
 
 def episodes(rounds: int = 20, seed: int = 0, split: str = "train", model: str = "builtin", base_url=None,
-             world_seed: int = 0, memory_dir=None, profiles=None, faults: str = "none") -> list[dict]:
-    """One episode per round; round k depends only on (seed, k, split): a larger `rounds` extends a run."""
+             world_seed: int = 0, memory_dir=None, profiles=None, faults: str = "none", first: int = 0) -> list[dict]:
+    """Rounds `first` .. `first + rounds - 1`, one episode each; round k depends only on (seed, k, split), so a
+    larger `rounds` extends a run and ``first=9, rounds=1`` is round 9 of the full run, alone."""
     from meia.data.guests import load_profiles
     from meia.sim.scenario import make_round
 
-    check_options(rounds, seed, split, model, base_url, world_seed, memory_dir, profiles, faults)
+    check_options(rounds, seed, split, model, base_url, world_seed, memory_dir, profiles, faults, first)
     prof = load_profiles(profiles)
-    return [{"id": f"{split}-{k:03d}", "index": k, "spec": make_round(seed, k, split, prof)} for k in range(rounds)]
+    return [{"id": f"{split}-{k:03d}", "index": k, "spec": make_round(seed, k, split, prof)}
+            for k in range(first, first + rounds)]
 
 
 def episode(ep: dict, config: dict) -> dict:

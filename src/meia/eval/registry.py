@@ -336,8 +336,8 @@ register(
     summarise_fn="meia.eval.pipeline:summary",
     table_fn="meia.eval.pipeline:table",
     defaults={"rounds": 20, "seed": 0, "split": "train", "model": "builtin", "base_url": None, "world_seed": 0,
-              "memory_dir": None, "profiles": None, "faults": "none"},
-    sizing=("rounds",),
+              "memory_dir": None, "profiles": None, "faults": "none", "first": 0},
+    sizing=("rounds", "first"),
 )
 
 register(
