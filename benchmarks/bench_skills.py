@@ -2,7 +2,7 @@
 
 Each case runs in a fresh `CafeWorld` of its seed with the case's setup, through `Executor` /
 `SkillRunner` on ``world.robot_io()`` and a copy of an explored memory (one exploration per
-seed, ~35 s). Only the case's last skill is judged; the skills before it bring the robot
+seed, ~35 s, kept in the exploration cache). Only the case's last skill is judged; the skills before it bring the robot
 there (a failure there is counted as ``setup failed``). Whether the judged skill really had
 its effect is read off the simulator with `meia.eval.scoring.grade` / `world_state`, and
 compared with what the skill reported (``honest``: reported success == the world's truth).
@@ -29,7 +29,7 @@ from pathlib import Path
 
 from meia.control.executor import Executor
 from meia.control.skills import AT_DISTANCE, PRODUCERS, TOOLS
-from meia.eval.cases import memory_for
+from meia.eval.planning import explored_memory
 from meia.eval.runner import run_episodes
 from meia.eval.scoring import grade, world_state
 from meia.sim.world import CafeWorld
@@ -133,9 +133,9 @@ def run_case(seed, memory, case) -> list[dict]:
 
 def episode(ep: dict, config: dict) -> dict:
     """One case of one seed (the runner's episode function): its rows."""
+    memory = explored_memory(ep["seed"])  # once per worker process, from the exploration cache
     world = CafeWorld(ep["seed"])
     with world:
-        memory = memory_for(world)
         tables = config["tables"] or world.table_names()
     return {"rows": run_case(ep["seed"], memory, cases(tables, config["skills"])[ep["case"]])}
 
@@ -144,9 +144,9 @@ def episodes_for(seeds, tables, skills) -> list[dict]:
     """Every case of every seed; stations first, then each table's cases seed by seed."""
     eps = []
     for seed in seeds:
+        explored_memory(seed)  # explored (or loaded) once here, before any worker asks for it
         world = CafeWorld(seed)
         with world:
-            memory_for(world)  # explored once here, before any worker asks for it
             names = tables or world.table_names()
         for i, case in enumerate(cases(names, skills)):
             eps.append({"id": f"s{seed}-{i:03d}-{case[0]}-{case[1]}", "seed": seed, "case": i,
