@@ -207,6 +207,7 @@ class EnvironmentalImageMemory:
         self._vmax = np.array(self._vshape, dtype=np.int64) - 1
         self._cmax = np.array(self._cshape, dtype=np.int64) - 1
         self._pix_cache: dict = {}
+        self._scratch = None  # `_unique_voxels`' table, the size of the voxel -> slot table
         self._dense = np.zeros((0, 3))
         self.clear()
 
@@ -315,13 +316,28 @@ class EnvironmentalImageMemory:
         self._dense = pts
         if len(pts) == 0:
             return empty
-        keys, inv = np.unique(self._voxel_keys(pts), return_inverse=True)
+        keys, inv = self._unique_voxels(self._voxel_keys(pts))
         n = len(keys)
         cnt = np.bincount(inv, minlength=n).astype(float)
         cxyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
         crgb = np.stack([np.bincount(inv, weights=colors[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
         self._frame_keys = keys
         return cxyz, crgb
+
+    def _unique_voxels(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``np.unique(keys, return_inverse=True)`` of a view's voxel keys through a dense scratch table
+        (key -> slot + 1, zero elsewhere, reset after use): one sort of the distinct keys (a few
+        thousand) instead of an argsort of the view's points (~19,000). The same two arrays."""
+        if self._scratch is None:
+            self._scratch = np.zeros(len(self._slot_grid), dtype=np.int32)  # untouched pages stay unmapped
+        sc = self._scratch
+        at = np.arange(1, len(keys) + 1, dtype=np.int32)
+        sc[keys] = at
+        uniq = np.sort(keys[sc[keys] == at])  # one point per distinct key (the last one written), sorted
+        sc[uniq] = np.arange(1, len(uniq) + 1, dtype=np.int32)
+        inv = sc[keys].astype(np.int64) - 1
+        sc[uniq] = 0
+        return uniq, inv
 
     def _coarse_keys(self, pts: np.ndarray) -> np.ndarray:
         c, (nx, ny, nz) = self.outlier_voxel, self._cshape
@@ -460,9 +476,10 @@ class EnvironmentalImageMemory:
                         rows.append(r + side if axis == 1 else r)
         rows, cs = np.concatenate(rows), np.concatenate(cols)
         ok = self.in_grid(rows, cs)
-        u, c = np.unique(rows[ok] * self.shape[1] + cs[ok], return_counts=True)
-        self.obstacle_hits.reshape(-1)[u] += c.astype(np.int32)
-        return u
+        # the counts per cell over the whole grid (np.unique's cells and counts without a sort)
+        c = np.bincount(rows[ok] * self.shape[1] + cs[ok], minlength=self.obstacle_hits.size)
+        self.obstacle_hits += c.reshape(self.shape).astype(np.int32)
+        return np.flatnonzero(c)
 
     def _free_seen(self, obs: Observation, view_obstacles: np.ndarray) -> None:
         """Clear the obstacle evidence of cells this view sees empty (a moved chair's old place).
