@@ -15,7 +15,7 @@ demo: setup
 	.venv/bin/meia demo --out $(OUT)
 
 test: setup-test
-	.venv/bin/python -m pytest -q
+	.venv/bin/python -m pytest -q --durations=15
 
 bench: setup
 	.venv/bin/python benchmarks/bench_world.py

@@ -44,6 +44,7 @@ from meia.agent.eqa import _plural
 from meia.agent.seating import (
     WINDOW_NEAR, FloorPlanRole, ask_checked, floor_plan_with_guests, landmarks, satisfies, table_listing,
 )
+from meia.common.geometry import wrap_angle
 from meia.errors import BadInput
 from meia.models.base import one_line
 
@@ -210,8 +211,6 @@ def question_kind(text: str) -> tuple[str, str]:
 
 
 # ------------------------------------------------------------------ geometry
-def _angle(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 def _nearest_point(x: float, y: float, e) -> tuple[float, float]:
@@ -232,7 +231,7 @@ def direction_words(guest_xy, target_xy, guest_yaw: float | None = None, marks: 
         return "right here"
     bearing = math.atan2(ty - gy, tx - gx)
     if guest_yaw is not None:
-        rel = math.degrees(_angle(bearing - float(guest_yaw)))
+        rel = math.degrees(wrap_angle(bearing - float(guest_yaw)))
         if abs(rel) <= 45:
             return "ahead"
         if abs(rel) >= 135:
@@ -244,7 +243,7 @@ def direction_words(guest_xy, target_xy, guest_yaw: float | None = None, marks: 
             continue
         for e in (marks or {}).get(kind, []):
             px, py = _nearest_point(gx, gy, e)
-            diffs.append((abs(_angle(math.atan2(py - gy, px - gx) - bearing)), label))
+            diffs.append((abs(wrap_angle(math.atan2(py - gy, px - gx) - bearing)), label))
     if not diffs:
         return "over there"
     near, far = min(diffs), max(diffs)

@@ -17,6 +17,8 @@ import math
 
 import numpy as np
 
+from meia.common.geometry import wrap_angle
+
 SEAT_OFFSET_M = 0.32
 """A chair's centre stands this far beyond the table's long edge."""
 SEAT_SPACING_M = 0.6
@@ -35,8 +37,6 @@ STRAIGHT_M, STRAIGHT_RAD = 0.045, 0.10
 """A chair this close to its slot (centre distance, heading difference) is left alone."""
 
 
-def wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 def seat_slots(center, size, n_chairs: int) -> list[tuple[float, float, float]]:
@@ -117,7 +117,7 @@ def chair_pose(pts: np.ndarray, viewer_xy, toward_xy) -> tuple[float, float, flo
 
 def pose_error(a, b) -> tuple[float, float]:
     """(centre distance m, |heading difference| rad) of two (x, y, yaw) poses."""
-    return math.hypot(a[0] - b[0], a[1] - b[1]), abs(wrap(a[2] - b[2]))
+    return math.hypot(a[0] - b[0], a[1] - b[1]), abs(wrap_angle(a[2] - b[2]))
 
 
 def is_straight(pose, slot, tol_m: float = STRAIGHT_M, tol_rad: float = STRAIGHT_RAD) -> bool:
@@ -161,12 +161,12 @@ def carry_pose(robot_pose, chair_from, chair_to, t: float = 1.0) -> tuple[float,
     The chair turns about its own centre while its centre moves in a straight line; the base
     keeps its pose relative to the chair.
     """
-    dth = wrap(chair_to[2] - chair_from[2]) * t
+    dth = wrap_angle(chair_to[2] - chair_from[2]) * t
     cx = chair_from[0] + (chair_to[0] - chair_from[0]) * t
     cy = chair_from[1] + (chair_to[1] - chair_from[1]) * t
     rx, ry = robot_pose[0] - chair_from[0], robot_pose[1] - chair_from[1]
     c, s = math.cos(dth), math.sin(dth)
-    return (cx + c * rx - s * ry, cy + s * rx + c * ry, wrap(robot_pose[2] + dth))
+    return (cx + c * rx - s * ry, cy + s * rx + c * ry, wrap_angle(robot_pose[2] + dth))
 
 
 __all__ = ["seat_slots", "chair_pose", "back_span", "view_shows_chair", "pose_error", "is_straight", "assign_slots", "carry_pose",

@@ -18,6 +18,7 @@ import numpy as np
 from meia.control.chairs import (STRAIGHT_M, STRAIGHT_RAD, assign_slots, carry_pose, chair_pose, is_straight, pose_error,
                                  seat_slots, view_shows_chair)
 from meia.common.ac_display import AC_BUTTON_NAMES
+from meia.common.geometry import bearing
 from meia.control.explore import look
 from meia.control.navigation import Navigator
 from meia.control.perceive import HEAD_PITCHES, head_look, labels_in_view, locate, object_points, seen_with_prefix, visible_names
@@ -459,9 +460,8 @@ class SkillRunner:
 
     def _looks_toward(self, c):
         """Head views aimed at the world point `c`, at three pitches round it (made one at a time)."""
-        x, y, yaw = self.robot.pose
-        rel = math.atan2(c[1] - y, c[0] - x) - yaw
-        rel = (rel + math.pi) % (2 * math.pi) - math.pi
+        x, y, _ = self.robot.pose
+        rel = bearing(self.robot.pose, c)
         dist = max(math.hypot(c[0] - x, c[1] - y), 0.1)
         pitch = math.atan2(HEAD_HEIGHT_M - float(c[2]), dist)
         for dp in (0.0, -0.25, 0.25):
@@ -622,13 +622,12 @@ class SkillRunner:
     def _look_at_curtains(self) -> None:
         """Turn the head to the remembered curtain panels within its reach, nearest first, until a view
         reads the curtains (the switch's wall may face away from the windows)."""
-        x, y, yaw = self.robot.pose
+        x, y, _ = self.robot.pose
         panels = []
         for m in self.memory.language.entries():
             if m.name.startswith("curtain_"):
                 c = np.asarray(m.position[:3], dtype=float)
-                turn = (math.atan2(c[1] - y, c[0] - x) - yaw + math.pi) % (2 * math.pi) - math.pi
-                if abs(turn) <= CURTAIN_TURN_RAD:
+                if abs(bearing(self.robot.pose, c)) <= CURTAIN_TURN_RAD:
                     panels.append((math.hypot(c[0] - x, c[1] - y), m.name, c))
         for _, _, c in sorted(panels, key=lambda t: t[:2])[:CURTAIN_LOOKS]:
             for _ in self._looks_toward(c):
