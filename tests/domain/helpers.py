@@ -7,39 +7,13 @@ import random
 from collections import deque
 
 from meia.domain import AC_ACTIONS, SOURCE, CafeDomain, CafeState, Step, all_met, apply, make_step, parse_goals, unmet
-from meia.domain.state import FOOD
+from meia.eval.registry import sample_case
 
 
 def random_case(rng: random.Random, domain: CafeDomain, n_goals: int, tables: int | None = None):
-    """A consistent (setup, goals) pair with `n_goals` goals drawn over all seven predicates."""
-    pool = list(domain.tables[: tables or len(domain.tables)])
-    setup = {"dirty_tables": [], "spills_near": [], "misplaced_chairs_at": [],
-             "lights": rng.choice(["on", "off"]), "curtains": rng.choice(["open", "closed"]),
-             "ac": {"power": rng.choice(["on", "off"]), "temperature": rng.randint(18, 28)}}
-    goals, used = [], set()
-    kinds = ["served", "served", "served", "lights", "curtains", "ac", "table_clean", "floor_clean", "chairs_straight"]
-    while len(goals) < n_goals:
-        kind = rng.choice(kinds)
-        if kind in ("lights", "curtains", "ac") and kind in used:
-            continue
-        if kind == "served":
-            goals.append({"predicate": "served", "item": rng.choice(FOOD), "target": rng.choice(pool)})
-        elif kind == "lights":
-            goals.append({"predicate": "lights", "state": "off" if setup["lights"] == "on" else "on"})
-        elif kind == "curtains":
-            goals.append({"predicate": "curtains", "state": "closed" if setup["curtains"] == "open" else "open"})
-        elif kind == "ac":
-            goals.append({"predicate": "ac", "change": rng.choice(AC_ACTIONS)})
-        else:
-            key = {"table_clean": "dirty_tables", "floor_clean": "spills_near", "chairs_straight": "misplaced_chairs_at"}[kind]
-            free = [t for t in pool if t not in setup[key]]
-            if not free:
-                continue
-            table = rng.choice(free)
-            setup[key].append(table)
-            goals.append({"predicate": kind, "target": table})
-        used.add(kind)
-    return setup, goals
+    """A consistent (setup, goals) pair with `n_goals` goals drawn over all seven predicates (the oracle
+    benchmark's sampler, over the first `tables` tables of `domain`)."""
+    return sample_case(rng, list(domain.tables[: tables or len(domain.tables)]), n_goals)
 
 
 def all_steps(domain: CafeDomain) -> list[Step]:

@@ -150,7 +150,7 @@ _ANOMALY = {"table_clean": "dirty_tables", "floor_clean": "spills_near", "chairs
 
 
 def sample_case(rng, tables: Sequence[str], n_goals: int) -> tuple[dict, list[dict]]:
-    """A consistent (setup, goals) pair with `n_goals` goals over all seven predicates (as tests/domain do)."""
+    """A consistent (setup, goals) pair with `n_goals` goals over all seven predicates (tests/domain sample with it too)."""
     from meia.domain import AC_ACTIONS, FOOD
 
     setup = {"dirty_tables": [], "spills_near": [], "misplaced_chairs_at": [],
