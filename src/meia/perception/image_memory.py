@@ -98,6 +98,19 @@ def depth_edges(depth: np.ndarray, ratio: float = 0.05) -> np.ndarray:
     return out
 
 
+def unique_inverse(keys: np.ndarray, table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(keys, return_inverse=True)`` for non-negative integer keys below ``len(table)``, through
+    ``table`` (int32, all zero, and left so): key -> slot + 1. One sort of the distinct keys (a few
+    hundred or thousand) instead of an argsort of all of them (a view's ~19,000 points)."""
+    at = np.arange(1, len(keys) + 1, dtype=np.int32)
+    table[keys] = at
+    uniq = np.sort(keys[table[keys] == at])  # one entry per distinct key (the last one written), sorted
+    table[uniq] = np.arange(1, len(uniq) + 1, dtype=np.int32)
+    inv = table[keys].astype(np.int64) - 1
+    table[uniq] = 0
+    return uniq, inv
+
+
 def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float = 2.0) -> np.ndarray:
     """Indices of the points kept by Open3D's statistical outlier removal, sorted.
 
@@ -207,7 +220,7 @@ class EnvironmentalImageMemory:
         self._vmax = np.array(self._vshape, dtype=np.int64) - 1
         self._cmax = np.array(self._cshape, dtype=np.int64) - 1
         self._pix_cache: dict = {}
-        self._scratch = None  # `_unique_voxels`' table, the size of the voxel -> slot table
+        self._scratch = self._cscratch = None  # `unique_inverse`'s tables: voxel keys, coarse voxel keys
         self._dense = np.zeros((0, 3))
         self.clear()
 
@@ -325,19 +338,11 @@ class EnvironmentalImageMemory:
         return cxyz, crgb
 
     def _unique_voxels(self, keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``np.unique(keys, return_inverse=True)`` of a view's voxel keys through a dense scratch table
-        (key -> slot + 1, zero elsewhere, reset after use): one sort of the distinct keys (a few
-        thousand) instead of an argsort of the view's points (~19,000). The same two arrays."""
+        """``np.unique(keys, return_inverse=True)`` of a view's voxel keys (`unique_inverse` with a table
+        the size of the voxel -> slot table; its untouched pages stay unmapped)."""
         if self._scratch is None:
-            self._scratch = np.zeros(len(self._slot_grid), dtype=np.int32)  # untouched pages stay unmapped
-        sc = self._scratch
-        at = np.arange(1, len(keys) + 1, dtype=np.int32)
-        sc[keys] = at
-        uniq = np.sort(keys[sc[keys] == at])  # one point per distinct key (the last one written), sorted
-        sc[uniq] = np.arange(1, len(uniq) + 1, dtype=np.int32)
-        inv = sc[keys].astype(np.int64) - 1
-        sc[uniq] = 0
-        return uniq, inv
+            self._scratch = np.zeros(len(self._slot_grid), dtype=np.int32)
+        return unique_inverse(keys, self._scratch)
 
     def _coarse_keys(self, pts: np.ndarray) -> np.ndarray:
         c, (nx, ny, nz) = self.outlier_voxel, self._cshape
@@ -350,13 +355,9 @@ class EnvironmentalImageMemory:
         ck = self._coarse_keys(pts)
         if self._confirmed[ck].all():
             return pts, colors  # every point lands where an earlier view confirmed the surface
-        # np.unique(ck, return_inverse=True) through the dense coarse table (no sort of the view's points)
-        mark = np.zeros(self._confirmed.shape, dtype=bool)
-        mark[ck] = True
-        keys = np.flatnonzero(mark)
-        slot = np.empty(self._confirmed.shape, dtype=np.int64)
-        slot[keys] = np.arange(len(keys))
-        inv = slot[ck]
+        if self._cscratch is None:
+            self._cscratch = np.zeros(len(self._confirmed), dtype=np.int32)
+        keys, inv = unique_inverse(ck, self._cscratch)
         new = ~self._confirmed[keys]
         n_new = int(new.sum())
         n = len(keys)
@@ -476,10 +477,16 @@ class EnvironmentalImageMemory:
                         rows.append(r + side if axis == 1 else r)
         rows, cs = np.concatenate(rows), np.concatenate(cols)
         ok = self.in_grid(rows, cs)
-        # the counts per cell over the whole grid (np.unique's cells and counts without a sort)
-        c = np.bincount(rows[ok] * self.shape[1] + cs[ok], minlength=self.obstacle_hits.size)
-        self.obstacle_hits += c.reshape(self.shape).astype(np.int32)
-        return np.flatnonzero(c)
+        lin = rows[ok] * self.shape[1] + cs[ok]
+        if len(lin) == 0:
+            return np.zeros(0, dtype=np.int64)
+        # np.unique's cells and counts without a sort: one bincount over the view's span of cells
+        lo = int(lin.min())
+        c = np.bincount(lin - lo)
+        nz = np.flatnonzero(c)
+        u = nz + lo
+        self.obstacle_hits.reshape(-1)[u] += c[nz].astype(np.int32)
+        return u
 
     def _free_seen(self, obs: Observation, view_obstacles: np.ndarray) -> None:
         """Clear the obstacle evidence of cells this view sees empty (a moved chair's old place).

@@ -285,11 +285,17 @@ class EnvironmentalLanguageMemory:
             oids, labs = [oids[k] for k in keep_o], [labs[k] for k in keep_o]
             sizes, vsizes, ssizes = sizes[keep_o], vsizes[keep_o], ssizes[keep_o]
         G = len(oids)
-        # Algorithm 1 on each object's pixels (all of them, as (i, j) = (column, row))
-        pix = np.stack([lin % W, lin // W], axis=1)
-        centres = kmeans_centers_concat(pix, sizes, self.zeta, random_state=self.random_state,
-                                        max_points=self.kmeans_points) if self.n_init == 1 else np.array(
-            self._centres(np.split(pix, np.cumsum(sizes)[:-1])))
+        # Algorithm 1 on each object's pixels (as (i, j) = (column, row)); the batched K-Means sees at
+        # most kmeans_points of them, evenly strided: taken here, before the pixels become coordinates
+        # (the same subset `kmeans_centers_concat` would take, so it takes none)
+        if self.n_init == 1:
+            klin = lin[strided_take(sizes, self.kmeans_points)]
+            centres = kmeans_centers_concat(np.stack([klin % W, klin // W], axis=1),
+                                            np.minimum(sizes, self.kmeans_points), self.zeta,
+                                            random_state=self.random_state, max_points=self.kmeans_points)
+        else:
+            pix = np.stack([lin % W, lin // W], axis=1)
+            centres = np.array(self._centres(np.split(pix, np.cumsum(sizes)[:-1])))
         # the valid pixel nearest the centre (the first of equals, as np.argmin)
         vi, vj = (pv % W).astype(float), (pv // W).astype(float)
         gv = np.repeat(np.arange(G), vsizes)
@@ -326,9 +332,11 @@ class EnvironmentalLanguageMemory:
         lo, hi = int(flat.min()), int(flat.max())
         if hi < 0:
             return None
-        if lo >= -1 and hi < 1 << 20:  # segmentation ids: small non-negative integers (and -1)
-            total = np.bincount(flat + 1, minlength=hi + 2)[1:]
-            nvalid = np.bincount(flat[vflat] + 1, minlength=hi + 2)[1:]
+        small = lo >= -1 and hi < 1 << 20  # segmentation ids: small non-negative integers (and -1)
+        if small:
+            flat1 = flat + 1
+            total = np.bincount(flat1, minlength=hi + 2)[1:]
+            nvalid = np.bincount(flat1[vflat], minlength=hi + 2)[1:]
             cand = np.flatnonzero((total >= self.min_pixels) & (nvalid >= self.min_pixels))
             offset = None
         else:  # arbitrary ids: the same through np.unique
@@ -337,25 +345,29 @@ class EnvironmentalLanguageMemory:
             nvalid = np.bincount(inv[vflat], minlength=len(u))
             good = (u != NO_OBJECT) & (total >= self.min_pixels) & (nvalid >= self.min_pixels)
             cand, offset = np.flatnonzero(good), u
-        oids, labs = [], []
+        oids, labs, picked = [], [], []
         for c in cand.tolist():
             oid = int(c) if offset is None else int(offset[c])
             lab = _label(labeler, oid)
             if lab is not None:
                 oids.append(oid)
                 labs.append(lab)
+                picked.append(c)
         if not oids:
             return None
         ids = np.asarray(oids, dtype=flat.dtype)
-        lin = np.flatnonzero(np.isin(flat, ids))
+        if small:  # the pixels of the chosen ids through an id -> chosen table (np.isin's answer)
+            chosen = np.zeros(hi + 2, dtype=bool)
+            chosen[ids + 1] = True
+            lin = np.flatnonzero(chosen[flat1])
+        else:
+            lin = np.flatnonzero(np.isin(flat, ids))
         pid = flat[lin]
         order = np.argsort(pid.astype(np.int16) if len(ids) and ids.max() < 32767 and ids.min() >= 0 else pid,
                            kind="stable")
         lin = lin[order]
-        sizes = np.bincount(np.searchsorted(ids, pid), minlength=len(ids))
-        pv_mask = vflat[lin]
-        pv = lin[pv_mask]
-        vsizes = np.bincount(np.repeat(np.arange(len(ids)), sizes)[pv_mask], minlength=len(ids))
+        sizes, vsizes = total[picked], nvalid[picked]  # every pixel of a chosen id is in `lin`
+        pv = lin[vflat[lin]]
         return oids, labs, lin, sizes, pv, vsizes
 
     def _merge_all(self, ready: list, frame: int) -> None:
