@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from meia.agent.builtin import BuiltinModel
-from meia.agent.roles import Role, RoleError, _document, _text, ask
+from meia.agent.roles import Role, RoleError, _listing, _text, ask
 from meia.domain import AC_CHANGES
 from meia.errors import BadInput
 from meia.models.base import ChatModel, ModelError, one_line, to_png
@@ -135,16 +135,9 @@ class ACPanelRole(Role):
                 "required": ["thoughts", "display", "press"]}
 
     def parse(self, text: str, buttons=AC_BUTTON_NAMES) -> PanelDecision:
-        doc = _document(text, self.name)
-        if isinstance(doc, list):
-            doc = {"press": doc}
-        if not isinstance(doc, dict):
-            raise RoleError(self.name, f"expected an object with 'press', got {type(doc).__name__}")
-        press = doc.get("press")
-        if not isinstance(press, list) or not all(isinstance(b, str) for b in press):
+        doc, press = _listing(text, self.name, "press", MAX_PRESSES, "button names")
+        if not all(isinstance(b, str) for b in press):
             raise RoleError(self.name, "'press' must be a list of button names")
-        if len(press) > MAX_PRESSES:
-            raise RoleError(self.name, f"{len(press)} presses; at most {MAX_PRESSES} are accepted")
         unknown = [b for b in press if b not in buttons]
         if unknown:
             raise RoleError(self.name, f"unknown button(s) {', '.join(repr(one_line(b, 60)) for b in unknown)}; "

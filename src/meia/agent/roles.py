@@ -99,6 +99,22 @@ def _document(text: Any, role: str) -> Any:
         raise RoleError(role, f"unusable JSON: {exc}") from None
 
 
+def _listing(text: Any, role: str, key: str, limit: int, what: str) -> tuple[dict, list]:
+    """A reply holding the list `key`: the reply's object (a bare list is taken as that list) and the list,
+    at most `limit` long; `RoleError` saying what is wrong (`what`: what the list should hold)."""
+    doc = _document(text, role)
+    if isinstance(doc, list):
+        doc = {key: doc}
+    if not isinstance(doc, dict):
+        raise RoleError(role, f"expected an object with '{key}', got {type(doc).__name__}")
+    items = doc.get(key)
+    if not isinstance(items, list):
+        raise RoleError(role, f"'{key}' must be a list of {what}")
+    if len(items) > limit:
+        raise RoleError(role, f"{len(items)} items in '{key}'; at most {limit} are accepted")
+    return doc, items
+
+
 class Role:
     """Base class: a template name, a schema, and how to fill, call and parse."""
 
@@ -173,16 +189,7 @@ class SummaryRole(Role):
                 "required": ["thoughts", "goals", "unknown"]}
 
     def parse(self, text: str) -> Summary:
-        doc = _document(text, self.name)
-        if isinstance(doc, list):
-            doc = {"goals": doc}
-        if not isinstance(doc, dict):
-            raise RoleError(self.name, f"expected an object with 'goals', got {type(doc).__name__}")
-        goals = doc.get("goals")
-        if not isinstance(goals, list):
-            raise RoleError(self.name, "'goals' must be a list of goal objects")
-        if len(goals) > MAX_GOALS:
-            raise RoleError(self.name, f"{len(goals)} goals; at most {MAX_GOALS} are accepted")
+        doc, goals = _listing(text, self.name, "goals", MAX_GOALS, "goal objects")
         try:
             checked = [g.to_dict() for g in parse_goals(self.domain, goals)]
         except BadInput as exc:
@@ -230,16 +237,7 @@ class PlanRole(Role):
         return schema
 
     def parse(self, text: str) -> PlanReply:
-        doc = _document(text, self.name)
-        if isinstance(doc, list):
-            doc = {"steps": doc}
-        if not isinstance(doc, dict):
-            raise RoleError(self.name, f"expected an object with 'steps', got {type(doc).__name__}")
-        steps = doc.get("steps")
-        if not isinstance(steps, list):
-            raise RoleError(self.name, "'steps' must be a list of {\"skill\": ..., \"args\": {...}} objects")
-        if len(steps) > MAX_STEPS:
-            raise RoleError(self.name, f"{len(steps)} steps; at most {MAX_STEPS} are accepted")
+        doc, steps = _listing(text, self.name, "steps", MAX_STEPS, '{"skill": ..., "args": {...}} objects')
         for i, step in enumerate(steps):
             if not isinstance(step, dict):
                 raise RoleError(self.name, f"step {i} must be an object, got {type(step).__name__}")
