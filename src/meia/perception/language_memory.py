@@ -394,12 +394,13 @@ class EnvironmentalLanguageMemory:
         gs, ks = g[order], keys[order]
         first = np.flatnonzero(np.concatenate([[True], (gs[1:] != gs[:-1]) | (ks[1:] != ks[:-1])]))
         uk, ug = ks[first], gs[first]
-        sums = np.add.reduceat(P[order], first, axis=0)
-        counts = np.diff(np.append(first, len(P))).astype(float)
-        bounds = np.searchsorted(ug, np.arange(G + 1))
+        rows = np.empty((len(first), 4))  # per voxel: the sums of its points and their count
+        rows[:, :3] = np.add.reduceat(P[order], first, axis=0)
+        rows[:, 3] = np.diff(np.append(first, len(P)))
+        bounds = np.searchsorted(ug, np.arange(G + 1)).tolist()
         for k, ((oid, lab, paper, _), (surf, old)) in enumerate(zip(ready, sets)):
             a, b = bounds[k], bounds[k + 1]
-            surf.add_voxels(uk[a:b], sums[a:b], counts[a:b])
+            surf.add_rows(uk[a:b], rows[a:b])
             self._set_entry(oid, lab, paper, surf, old, frame)
 
     def _moved_all(self, surfs: list, P: np.ndarray, g: np.ndarray, G: int) -> np.ndarray:
@@ -424,9 +425,11 @@ class EnvironmentalLanguageMemory:
             centre, size = surfs[k].robust_box(self.trim)
             lo[k] = centre[:2] - size[:2] / 2 - self.moved_threshold
             hi[k] = centre[:2] + size[:2] / 2 + self.moved_threshold
-        xy = P[:, :2]
-        inside = np.all((xy >= lo[g]) & (xy <= hi[g]), axis=1)
-        hits = np.bincount(g[inside], minlength=G)
+        # only the points of the objects still in question (the shortcut settled the others)
+        idx = np.concatenate([np.arange(starts[k], starts[k + 1]) for k in known])
+        xy, gk = P[idx, :2], g[idx]
+        inside = np.all((xy >= lo[gk]) & (xy <= hi[gk]), axis=1)
+        hits = np.bincount(gk[inside], minlength=G)
         moved[known] = hits[known] == 0
         return moved
 
@@ -447,17 +450,18 @@ class EnvironmentalLanguageMemory:
         """The entry after one more view: the paper's estimate now, the surface estimate at the next
         read (`_refresh`; until then it keeps the previous one)."""
         self._stale.add(oid)
-        centre = np.zeros(3) if old is None else np.asarray(old.position_surface)
-        size = np.zeros(3) if old is None else np.asarray(old.size)
-        n = 0 if old is None else old.observations
-        paper_mean = paper if old is None else (np.asarray(old.position_paper) * n + paper) / (n + 1)
-        paper_t = tuple(float(v) for v in paper_mean)
-        surface_t = tuple(float(v) for v in centre)
+        if old is None:
+            n, surface_t, size_t = 0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+            paper_mean = paper
+        else:  # the surface estimate and size stay the previous entry's (tuples of floats) until `_refresh`
+            n, surface_t, size_t = old.observations, old.position_surface, old.size
+            paper_mean = (np.asarray(old.position_paper) * n + paper) / (n + 1)
+        paper_t = tuple(paper_mean.tolist())
         self._entries[oid] = ObjectEntry(
             id=oid, name=lab[0], category=lab[1],
             position=surface_t if self.estimator == "surface" else paper_t,
             position_paper=paper_t, position_surface=surface_t,
-            size=tuple(float(v) for v in size), observations=n + 1,
+            size=size_t, observations=n + 1,
             last_seen=max(frame, -1 if old is None else old.last_seen),
         )
 

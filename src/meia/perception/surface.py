@@ -11,6 +11,7 @@ import numpy as np
 
 _OFFSET = 1 << 20  # voxel indices in [-2^20, 2^20) per axis fit 21 bits each
 _MASK = (1 << 21) - 1
+_SENTINEL = np.iinfo(np.int64).max  # above every key (keys use 63 bits)
 
 
 def _keys(points: np.ndarray, voxel: float) -> np.ndarray:
@@ -50,14 +51,36 @@ class SurfaceVoxels:
             raise ValueError(f"voxel must be > 0, got {voxel}")
         self.voxel = float(voxel)
         self.max_voxels = max(8, int(max_voxels))
-        self.keys = np.zeros(0, dtype=np.int64)
-        self.sums = np.zeros((0, 3))
-        self.counts = np.zeros(0)
+        # sorted keys followed by one sentinel above every key (a lookup past the end needs no bound
+        # check); each voxel's (sum x, sum y, sum z, count) in one row (one gather, add and insert)
+        self._k = np.full(1, _SENTINEL, dtype=np.int64)
+        self._d = np.zeros((0, 4))
         self._box = None  # (trim, centre, size) of the last robust_box, until the next add
         self._hint = None  # the centre of the last robust_box computed (kept across adds; see `surely_near`)
 
+    @property
+    def keys(self) -> np.ndarray:
+        """``(K,)`` sorted int64 voxel keys."""
+        return self._k[:-1]
+
+    @property
+    def sums(self) -> np.ndarray:
+        """``(K, 3)`` sums of the points of each voxel."""
+        return self._d[:, :3]
+
+    @property
+    def counts(self) -> np.ndarray:
+        """``(K,)`` number of points of each voxel (float)."""
+        return self._d[:, 3]
+
+    def _set(self, keys: np.ndarray, sums: np.ndarray, counts: np.ndarray) -> None:
+        self._k = np.append(np.asarray(keys, dtype=np.int64), np.int64(_SENTINEL))
+        d = np.empty((len(counts), 4))
+        d[:, :3], d[:, 3] = sums, counts
+        self._d = d
+
     def __len__(self) -> int:
-        return len(self.keys)
+        return len(self._k) - 1
 
     @classmethod
     def from_arrays(cls, voxel: float, max_voxels: int, sums: np.ndarray, counts: np.ndarray) -> "SurfaceVoxels":
@@ -70,7 +93,7 @@ class SurfaceVoxels:
         if len(counts):
             keys = _keys(sums / counts[:, None], s.voxel)
             order = np.argsort(keys, kind="stable")
-            s.keys, s.sums, s.counts = keys[order], sums[order], counts[order]
+            s._set(keys[order], sums[order], counts[order])
         return s
 
     def centroids(self) -> np.ndarray:
@@ -91,36 +114,40 @@ class SurfaceVoxels:
         of many objects' points at once)."""
         if len(uk) == 0:
             return
+        rows = np.empty((len(uk), 4))
+        rows[:, :3], rows[:, 3] = sums, counts
+        self.add_rows(uk, rows)
+
+    def add_rows(self, uk: np.ndarray, rows: np.ndarray) -> None:
+        """`add_voxels` with the sums and counts as one ``(K, 4)`` array ``(sum x, sum y, sum z, count)``."""
+        if len(uk) == 0:
+            return
         self._box = None
         # the voxel set is kept sorted by key: known voxels add in place, new ones are inserted
-        n = len(self.keys)
-        pos = np.searchsorted(self.keys, uk)
-        if n:
-            known = self.keys.take(np.minimum(pos, n - 1)) == uk
-            known &= pos < n
-        else:
-            known = np.zeros(len(uk), dtype=bool)
+        pos = self._k.searchsorted(uk)
+        known = self._k[pos] == uk  # the sentinel answers for keys past the last one
         nf = len(uk) - int(np.count_nonzero(known))
         if nf == 0:
-            self.sums[pos] += sums
-            self.counts[pos] += counts
-        elif nf < len(uk):
-            p = pos[known]
-            self.sums[p] += sums[known]
-            self.counts[p] += counts[known]
-        fresh = ~known
-        if nf:
-            m = len(self.keys) + nf
+            self._d[pos] += rows
+        else:
+            if nf < len(uk):
+                p = pos[known]
+                self._d[p] += rows[known]
+            fresh = ~known
+            n = len(self._d)
+            m = n + nf
             slot = pos[fresh] + np.arange(nf)  # where the new voxels go in the merged, sorted arrays
-            old = np.ones(m, dtype=bool)
+            old = np.ones(m + 1, dtype=bool)
             old[slot] = False
-            keys, s3, cnt = np.empty(m, dtype=np.int64), np.empty((m, 3)), np.empty(m)
-            keys[old], s3[old], cnt[old] = self.keys, self.sums, self.counts
-            keys[slot], s3[slot], cnt[slot] = uk[fresh], sums[fresh], counts[fresh]
-            self.keys, self.sums, self.counts = keys, s3, cnt
-        while len(self.keys) > self.max_voxels:
+            keys, d = np.empty(m + 1, dtype=np.int64), np.empty((m, 4))
+            keys[old] = self._k
+            keys[slot] = uk[fresh]
+            d[old[:m]] = self._d
+            d[slot] = rows[fresh]
+            self._k, self._d = keys, d
+        while len(self._d) > self.max_voxels:
             self.voxel *= 2.0
-            self.keys, self.sums, self.counts = _merge(_keys(self.centroids(), self.voxel), self.sums, self.counts)
+            self._set(*_merge(_keys(self.centroids(), self.voxel), self.sums, self.counts))
 
     def robust_box(self, trim: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
         """Centre and size of the trimmed axis-aligned extent of the voxel centroids.
@@ -133,7 +160,7 @@ class SurfaceVoxels:
             state of the set (the language memory asks for it twice per view: to check whether
             the object moved, and for its new estimate).
         """
-        if len(self.keys) == 0:
+        if len(self._d) == 0:
             return np.zeros(3), np.zeros(3)
         t = min(max(float(trim), 0.0), 0.49)
         if self._box is not None and self._box[0] == t:
@@ -156,13 +183,13 @@ class SurfaceVoxels:
         per axis instead of a partition. ``False`` means "not certain" (the caller computes the
         box), never "outside".
         """
-        if self._box is not None or self._hint is None or len(self.keys) < 2 or len(x) == 0:
+        if self._box is not None or self._hint is None or len(self._d) < 2 or len(x) == 0:
             return False
         m0, m1 = float(self._hint[0]), float(self._hint[1])
         r = margin - 1e-6
         if not np.any((np.abs(x - m0) <= r) & (np.abs(y - m1) <= r)):
             return False
-        n = len(self.keys)
+        n = len(self._d)
         t = min(max(float(trim), 0.0), 0.49)
         need_below = int(np.floor(t * (n - 1))) + 2
         need_above = n - int(np.floor((1.0 - t) * (n - 1)))
