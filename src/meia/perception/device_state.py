@@ -401,19 +401,32 @@ def read_curtains(obs: Observation, labeler: Labeler, labels: dict[int, tuple[st
     px = _valid_pixels_of(obs, panel_ids + window_ids, valid)
     panels = [q for i in panel_ids for q in [_floor_points(obs, i, valid, pixels=px[i])] if q is not None]
     windows = [q for i in window_ids for q in [_floor_points(obs, i, valid, pixels=px[i])] if q is not None]
-    if _longest_run(panels) >= CLOSED_RUN_M:
+    walls: dict = {}  # each panel's wall direction and mean, computed once for both tests
+    if _longest_run(panels, walls) >= CLOSED_RUN_M:
         return "closed"
-    if any(_clear_glass(win, panels) >= OPEN_GLASS_M for win in windows):
+    if any(_clear_glass(win, panels, walls) >= OPEN_GLASS_M for win in windows):
         return "open"
     return None
 
 
-def _same_wall(u, n, off, pts, tol: float = 0.2) -> bool:
-    u2, _ = _direction(pts)
-    return abs(float(u @ u2)) > 0.95 and abs(float(pts.mean(axis=0) @ n) - off) < tol
+def _wall_of(pts: np.ndarray, walls: dict | None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(direction, normal, mean)`` of a flat object's floor-plane points (`_direction`), remembered in
+    ``walls`` (keyed by the array's identity, for one reading) when given."""
+    if walls is not None and id(pts) in walls:
+        return walls[id(pts)]
+    u, n = _direction(pts)
+    out = (u, n, pts.mean(axis=0))
+    if walls is not None:
+        walls[id(pts)] = out
+    return out
 
 
-def _clear_glass(glass: np.ndarray, panels: list[np.ndarray]) -> float:
+def _same_wall(u, n, off, pts, tol: float = 0.2, walls: dict | None = None) -> bool:
+    u2, _, mean = _wall_of(pts, walls)
+    return abs(float(u @ u2)) > 0.95 and abs(float(mean @ n) - off) < tol
+
+
+def _clear_glass(glass: np.ndarray, panels: list[np.ndarray], walls: dict | None = None) -> float:
     """Metres of the window's wall where glass is seen and no panel hangs."""
     u, n = _direction(glass)
     off = float(glass.mean(axis=0) @ n)
@@ -422,27 +435,27 @@ def _clear_glass(glass: np.ndarray, panels: list[np.ndarray]) -> float:
     bins = np.zeros(int((float(a.max()) - lo) / BIN_M) + 1, dtype=bool)
     bins[((a - lo) / BIN_M).astype(int)] = True
     for pts in panels:
-        if _same_wall(u, n, off, pts):
-            p = pts @ u
-            b0, b1 = int(np.floor((np.percentile(p, 1) - lo) / BIN_M)), int(np.ceil((np.percentile(p, 99) - lo) / BIN_M))
+        if _same_wall(u, n, off, pts, walls=walls):
+            p1, p99 = np.percentile(pts @ u, (1, 99))  # both order statistics from one partition
+            b0, b1 = int(np.floor((p1 - lo) / BIN_M)), int(np.ceil((p99 - lo) / BIN_M))
             bins[max(b0, 0):max(b1 + 1, 0)] = False
     return float(bins.sum()) * BIN_M
 
 
-def _longest_run(panels: list[np.ndarray]) -> float:
+def _longest_run(panels: list[np.ndarray], walls: dict | None = None) -> float:
     """The longest stretch (metres) of curtain panels seen meeting each other along one wall."""
     best, used = 0.0, [False] * len(panels)
     for k, pts in enumerate(panels):
         if used[k]:
             continue
-        u, n = _direction(pts)
-        off = float(pts.mean(axis=0) @ n)
+        u, n, mean = _wall_of(pts, walls)
+        off = float(mean @ n)
         group = [pts] + [panels[m] for m in range(k + 1, len(panels))
-                         if not used[m] and _same_wall(u, n, off, panels[m], 0.1)]
+                         if not used[m] and _same_wall(u, n, off, panels[m], 0.1, walls)]
         for m in range(k + 1, len(panels)):
             if any(panels[m] is g for g in group):
                 used[m] = True
-        spans = sorted((float(np.percentile(q @ u, 1)), float(np.percentile(q @ u, 99))) for q in group)
+        spans = sorted(tuple(np.percentile(q @ u, (1, 99)).tolist()) for q in group)
         run_lo, run_hi = spans[0]
         for lo, hi in spans[1:]:
             if lo - run_hi > MEET_GAP_M:
