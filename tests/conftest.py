@@ -23,17 +23,25 @@ def fresh_world():
 
 @pytest.fixture(scope="session")
 def explored():
-    """The default cafe explored once from the door: (memory, exploration report, score). ~45 s."""
+    """The default cafe explored once from the door: (memory, exploration report, score). ~45 s.
+
+    The memory also fills the exploration cache (`meia.eval.gym_env.cached_memory`, seed 0), when it is
+    empty, so that the benchmark runs of later tests load it instead of exploring the same cafe again."""
     from meia.control.explore import Explorer
     from meia.eval.memory_eval import score_memory
     from meia.perception.memory import MultimodalMemory
     from meia.sim.world import CafeWorld
+
+    from meia.eval import gym_env
 
     w = CafeWorld(seed=0)
     memory = MultimodalMemory()
     report = Explorer(w.robot_io(), memory).run()
     score = score_memory(w, memory)
     w.close()
+    path, key = gym_env.cache_path(0)  # the same exploration the benchmarks' cache holds: fill it for them
+    if not (path / "key.json").is_file():
+        gym_env.store_memory(memory, path, key)
     return memory, report, score
 
 
