@@ -389,14 +389,15 @@ class EnvironmentalImageMemory:
         if key not in self._pix_cache:
             jj, ii = np.mgrid[0:depth.shape[0]:s, 0:depth.shape[1]:s]
             rays = np.stack([(ii - K.cx) / K.fx, (jj - K.cy) / K.fy, np.ones(ii.shape)], axis=-1)  # Eq. 1 per unit depth
-            self._pix_cache[key] = (ii, jj, rays)
-        ii, jj, rays = self._pix_cache[key]
+            # per sampled pixel: its ray and its index in the full-size image (for the colour)
+            self._pix_cache[key] = (rays.reshape(-1, 3), (jj * depth.shape[1] + ii).reshape(-1))
+        rays, pixel = self._pix_cache[key]
         d = depth[::s, ::s]
         ok = valid_depth_mask(d, self.max_depth)
         if self.edge_ratio > 0:
             ok &= ~depth_edges(d, self.edge_ratio)
-        i, j = ii[ok], jj[ok]
-        pts = (rays[ok] * d[ok].astype(np.float64)[:, None]) @ M[:3, :3].T + M[:3, 3]
+        at = np.flatnonzero(ok)
+        pts = (rays[at] * d.reshape(-1)[at].astype(np.float64)[:, None]) @ M[:3, :3].T + M[:3, 3]
         x0, y0 = self.origin
         x1, y1 = x0 + self.shape[1] * self.resolution, y0 + self.shape[0] * self.resolution
         px, py, pz = pts[:, 0], pts[:, 1], pts[:, 2]
@@ -404,7 +405,7 @@ class EnvironmentalImageMemory:
         if self.self_radius > 0:
             base = np.asarray(obs.robot_T, dtype=float).reshape(3)
             keep &= (px - base[0]) ** 2 + (py - base[1]) ** 2 > self.self_radius ** 2
-        colors = rgb[j[keep], i[keep], :3].astype(np.float64) / 255.0
+        colors = rgb.reshape(-1, rgb.shape[2])[pixel[at[keep]], :3].astype(np.float64) / 255.0
         return pts[keep], colors
 
     def update(self, obs: Observation) -> int:
@@ -591,6 +592,12 @@ class EnvironmentalImageMemory:
             self._keys, self._xyz, self._rgb, self._n = (
                 np.concatenate([a, np.zeros((cap - len(a),) + a.shape[1:], a.dtype)])
                 for a in (self._keys, self._xyz, self._rgb, self._n))
+        if len(take) == len(fresh):  # every voxel has a slot (the cloud is not full)
+            self._keys[slots[take]] = keys[take]  # the others hold their key already
+            self._xyz[slots] += xyz
+            self._rgb[slots] += rgb
+            self._n[slots] += cnt
+            return
         ok = slots >= 0
         s = slots[ok]
         self._keys[s] = keys[ok]
