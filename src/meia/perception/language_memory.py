@@ -97,6 +97,43 @@ def _label(labeler, oid: int):
     return str(name), str(category)
 
 
+def _nearest_valid(pv: np.ndarray, vsizes: np.ndarray, centres: np.ndarray, W: int, seg: np.ndarray,
+                   valid: np.ndarray, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For each object ``k`` (its valid pixels ``pv``, linear indices ascending, ``vsizes[k]`` of them,
+    objects one after the other), the valid pixel nearest ``centres[k]`` (the first of equals in
+    row-major order, as ``np.argmin`` over all of them): its index into ``pv`` and its ``(i, j)``.
+
+    Only the rows that can hold it are searched: when the pixel under the rounded centre is a
+    valid pixel of the object, its squared distance ``D`` bounds the minimum, and every pixel more
+    than ``sqrt(D) + 1`` rows away is strictly farther (so neither the minimum nor the first of
+    equals changes). Objects without that pixel are searched whole. The same squared distances as
+    over all pixels, on a few rows of each object instead of all of them.
+    """
+    G = len(vsizes)
+    H = len(seg) // W
+    vstart = np.concatenate([[0], np.cumsum(vsizes)[:-1]]).astype(np.int64)
+    a, b = vstart.copy(), vstart + vsizes
+    ci, cj = centres[:, 0], centres[:, 1]
+    ri, rj = np.rint(ci), np.rint(cj)
+    inside = (ri >= 0) & (ri < W) & (rj >= 0) & (rj < H)
+    q = (np.clip(rj, 0, H - 1) * W + np.clip(ri, 0, W - 1)).astype(np.int64)
+    own = inside & (seg[q] == ids) & valid[q]
+    for k in np.flatnonzero(own).tolist():
+        r = float(np.sqrt((ri[k] - ci[k]) ** 2 + (rj[k] - cj[k]) ** 2))
+        lo, hi = int(np.floor(cj[k] - r)) - 1, int(np.ceil(cj[k] + r)) + 1
+        a[k], b[k] = vstart[k] + pv[a[k]:b[k]].searchsorted([lo * W, (hi + 1) * W])
+    lens = b - a
+    idx = np.repeat(a - (np.cumsum(lens) - lens), lens) + np.arange(int(lens.sum()))
+    p = pv[idx]
+    vi, vj = (p % W).astype(float), (p // W).astype(float)
+    g = np.repeat(np.arange(G), lens)
+    d2 = (vi - ci[g]) ** 2 + (vj - cj[g]) ** 2
+    mins = np.minimum.reduceat(d2, np.concatenate([[0], np.cumsum(lens)[:-1]]))
+    at = np.flatnonzero(d2 == mins[g])
+    fb = at[np.concatenate([[True], g[at[1:]] != g[at[:-1]]])]
+    return idx[fb], vi[fb], vj[fb]
+
+
 class EnvironmentalLanguageMemory:
     """Object names, categories and world coordinates, updated from segmented RGB-D views.
 
@@ -297,14 +334,8 @@ class EnvironmentalLanguageMemory:
             pix = np.stack([lin % W, lin // W], axis=1)
             centres = np.array(self._centres(np.split(pix, np.cumsum(sizes)[:-1])))
         # the valid pixel nearest the centre (the first of equals, as np.argmin)
-        vi, vj = (pv % W).astype(float), (pv // W).astype(float)
-        gv = np.repeat(np.arange(G), vsizes)
-        d2 = (vi - centres[gv, 0]) ** 2 + (vj - centres[gv, 1]) ** 2
-        vstart = np.concatenate([[0], np.cumsum(vsizes)[:-1]])
-        mins = np.minimum.reduceat(d2, vstart)
-        at = np.flatnonzero(d2 == mins[gv])
-        first = at[np.concatenate([[True], gv[at[1:]] != gv[at[:-1]]])]
-        ni, nj = vi[first], vj[first]
+        first, ni, nj = _nearest_valid(pv, vsizes, centres, W, seg.reshape(-1), valid.reshape(-1),
+                                       np.asarray(oids))
         on = (np.abs(ni - centres[:, 0]) <= 0.5) & (np.abs(nj - centres[:, 1]) <= 0.5)
         i = np.where(on, centres[:, 0], ni)
         j = np.where(on, centres[:, 1], nj)
