@@ -512,11 +512,14 @@ class EnvironmentalImageMemory:
         if not sub.any():
             return
         if len(view_obstacles):
-            seen = np.zeros(self.shape, dtype=bool)
-            seen.reshape(-1)[view_obstacles] = True
+            # the cells this view saw obstacles in, within the window (a mask of the window only)
+            vr, vc = np.divmod(view_obstacles, self.shape[1])
+            win = (vr >= r0) & (vr < r1) & (vc >= c0) & (vc < c1)
+            seen = np.zeros((r1 - r0, c1 - c0), dtype=bool)
+            seen[vr[win] - r0, vc[win] - c0] = True
             from scipy import ndimage
 
-            near = ndimage.binary_dilation(seen[r0:r1, c0:c1], structure=np.ones((3, 3), bool))
+            near = ndimage.binary_dilation(seen, structure=np.ones((3, 3), bool))
             sub &= ~near
         rows, cols = np.nonzero(sub)
         if len(rows) == 0:
