@@ -123,27 +123,30 @@ class SurfaceVoxels:
         if len(uk) == 0:
             return
         self._box = None
-        # the voxel set is kept sorted by key: known voxels add in place, new ones are inserted
+        # the voxel set is kept sorted by key: known voxels add in place, new ones are inserted. Rows
+        # move as one 32-byte item each (`_rows`: a row gather / scatter is one copy per row, not a
+        # strided loop per element); the additions are the same float additions.
         pos = self._k.searchsorted(uk)
         known = self._k[pos] == uk  # the sentinel answers for keys past the last one
         nf = len(uk) - int(np.count_nonzero(known))
+        dv, rv = _rows(self._d), _rows(np.ascontiguousarray(rows, dtype=float))
         if nf == 0:
-            self._d[pos] += rows
+            dv[pos] = _plus(dv[pos], rv)
         else:
             if nf < len(uk):
                 p = pos[known]
-                self._d[p] += rows[known]
+                dv[p] = _plus(dv[p], rv[known])
             fresh = ~known
-            n = len(self._d)
-            m = n + nf
+            m = len(self._d) + nf
             slot = pos[fresh] + np.arange(nf)  # where the new voxels go in the merged, sorted arrays
             old = np.ones(m + 1, dtype=bool)
             old[slot] = False
             keys, d = np.empty(m + 1, dtype=np.int64), np.empty((m, 4))
             keys[old] = self._k
             keys[slot] = uk[fresh]
-            d[old[:m]] = self._d
-            d[slot] = rows[fresh]
+            nv = _rows(d)
+            nv[old[:m]] = dv
+            nv[slot] = rv[fresh]
             self._k, self._d = keys, d
         while len(self._d) > self.max_voxels:
             self.voxel *= 2.0
@@ -198,6 +201,19 @@ class SurfaceVoxels:
             if np.count_nonzero(c <= m) < need_below or np.count_nonzero(c >= m) < need_above:
                 return False
         return True
+
+
+_ROW = np.dtype((np.void, 32))  # one (sum x, sum y, sum z, count) row of float64
+
+
+def _rows(d: np.ndarray) -> np.ndarray:
+    """A C-contiguous ``(K, 4)`` float64 array seen as ``(K,)`` 32-byte items (the same memory)."""
+    return d.view(_ROW).reshape(-1)
+
+
+def _plus(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row items ``a + b`` (element by element, as float64)."""
+    return _rows(a.view(np.float64).reshape(-1, 4) + b.view(np.float64).reshape(-1, 4))
 
 
 def _quantiles(c: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
