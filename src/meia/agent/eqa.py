@@ -52,10 +52,9 @@ import numpy as np
 from meia.agent.roles import Role, RoleError, _document
 from meia.control.explore import Explorer
 from meia.control.navigation import Navigator
-from meia.control.perceive import object_points
 from meia.errors import BadInput
 from meia.models.base import one_line
-from meia.perception.transforms import valid_depth_mask
+from meia.perception.transforms import pixel_to_world, valid_depth_mask
 
 KINDS = ("same_table_item", "same_table", "closer", "exists", "affordance")
 ABLATIONS = ("full", "no_mem", "no_elm", "no_eim")
@@ -312,22 +311,36 @@ class EqaAgent:
 
     # ------------------------------------------------------------------ looking
     def _note(self, obs) -> None:
+        """Add the head image's objects to the notes: each one's mean world point, weighted by its pixels.
+
+        One projection of every valid pixel of the kept objects, grouped by id in image order (the same
+        points, in the same order, as `object_points` gives one object at a time)."""
         if obs.segmentation is None:
             return
         seg = np.asarray(obs.segmentation)
-        valid = valid_depth_mask(obs.depth, 8.0)
-        ids, counts = np.unique(seg[valid], return_counts=True)
-        for oid, cnt in zip(ids.tolist(), counts.tolist()):
+        j, i = np.nonzero(valid_depth_mask(obs.depth, 8.0))
+        ids, inverse, counts = np.unique(seg[j, i], return_inverse=True, return_counts=True)
+        kept = {}
+        for k, (oid, cnt) in enumerate(zip(ids.tolist(), counts.tolist())):
             if cnt < NOTE_MIN_PIXELS:
                 continue
             lab = self.robot.label(int(oid))
-            if lab is None or lab[1] in NOTE_SKIP:
-                continue
-            pts = object_points(obs, int(oid), NOTE_MIN_PIXELS)
-            if pts is None or not np.all(np.isfinite(pts)):
+            if lab is not None and lab[1] not in NOTE_SKIP:
+                kept[k] = (lab, cnt)
+        if not kept:
+            return
+        sel = np.isin(inverse, list(kept))
+        order = np.argsort(inverse[sel], kind="stable")
+        js, is_ = j[sel][order], i[sel][order]
+        pts = pixel_to_world(is_.astype(float), js.astype(float), obs.depth[js, is_].astype(float), obs)
+        start = 0
+        for k in sorted(kept):
+            lab, cnt = kept[k]
+            own, start = pts[start:start + cnt], start + cnt
+            if not np.all(np.isfinite(own)):
                 continue
             n = self.notes.setdefault(lab[0], {"category": lab[1], "sum": np.zeros(3), "w": 0.0, "best_px": 0})
-            n["sum"] += pts.mean(axis=0) * cnt
+            n["sum"] += own.mean(axis=0) * cnt
             n["w"] += cnt
             n["best_px"] = max(n["best_px"], cnt)
 
