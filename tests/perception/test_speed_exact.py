@@ -61,3 +61,24 @@ def test_nearest_valid_pixel_matches_the_search_over_all_pixels():
         q = (np.rint(cen[:, 1]) * W + np.rint(cen[:, 0])).astype(int)
         shortcut += int(np.sum((seg[q] == np.array(ids)) & valid[q]))
     assert checked > 300 and 0 < shortcut < checked  # both ways (rows searched, whole object) were taken
+
+
+def test_row_gathers_and_adds_are_numpys():
+    from meia.perception.rows import add_rows, take_rows
+
+    rng = np.random.default_rng(2)
+    for n in (0, 1, 5, 1000):
+        for c in (2, 3, 4):
+            for dt in (np.float64, np.uint8, np.int64):
+                a = (rng.normal(size=(n, c)) * 100).astype(dt)
+                mask = rng.random(n) > 0.5
+                idx = rng.integers(0, n, 7) if n else np.zeros(0, dtype=np.int64)
+                for got, want in ((take_rows(a, mask), a[mask]), (take_rows(a, idx), a[idx])):
+                    assert got.dtype == want.dtype and np.array_equal(got, want)
+                if dt == np.float64 and n:
+                    u = np.unique(idx)
+                    add = rng.normal(size=(len(u), c))
+                    want = a.copy()
+                    want[u] += add
+                    add_rows(a, u, add)
+                    assert np.array_equal(a.view(np.int64), want.view(np.int64))  # the same bits

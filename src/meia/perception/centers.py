@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from meia.errors import BadInput
+from meia.perception.rows import take_rows
 from meia.sim.types import NO_OBJECT
 
 DEFAULT_ZETA = 20.0
@@ -266,7 +267,7 @@ def two_means_concat(X: np.ndarray, sizes: np.ndarray, random_state: int = 0, ma
     seg = np.repeat(np.arange(G), sizes)
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     mean = _segment_sum(X, seg, G) / sizes[:, None]
-    X = X - mean[seg]
+    X = X - take_rows(mean, seg)
     var = _segment_sum(X * X, seg, G) / sizes[:, None] - (_segment_sum(X, seg, G) / sizes[:, None]) ** 2
     tol_abs = np.mean(var, axis=1) * tol
     u = _draws(random_state)
@@ -275,7 +276,7 @@ def two_means_concat(X: np.ndarray, sizes: np.ndarray, random_state: int = 0, ma
     first = starts + cdf_pos
     sq = np.einsum("ij,ij->i", X, X)
     xf = X[first]
-    d0 = np.maximum(sq - 2.0 * np.einsum("ij,ij->i", X, xf[seg]) + sq[first][seg], 0.0)
+    d0 = np.maximum(sq - 2.0 * np.einsum("ij,ij->i", X, take_rows(xf, seg)) + sq[first][seg], 0.0)
     pot = np.bincount(seg, weights=d0, minlength=G)
     cum = np.cumsum(d0)
     base = np.concatenate([[0.0], cum])[starts]  # cumulative sum before each set
@@ -288,7 +289,7 @@ def two_means_concat(X: np.ndarray, sizes: np.ndarray, random_state: int = 0, ma
     pots = []
     for cidx in cands:
         xc = X[cidx]
-        dc = np.maximum(sq - 2.0 * np.einsum("ij,ij->i", X, xc[seg]) + sq[cidx][seg], 0.0)
+        dc = np.maximum(sq - 2.0 * np.einsum("ij,ij->i", X, take_rows(xc, seg)) + sq[cidx][seg], 0.0)
         pots.append(np.bincount(seg, weights=np.minimum(d0, dc), minlength=G))
     second = np.where(pots[1] < pots[0], cands[1], cands[0])
     centers = np.stack([X[first], X[second]], axis=1)  # (G, 2, 2)
@@ -373,7 +374,7 @@ def kmeans_centers_concat(pixels: np.ndarray, sizes, zeta: float = DEFAULT_ZETA,
         raise BadInput(f"pixels must be (N, 2) with sets of at least one pixel, got shape {C.shape}, sizes sum "
                        f"{int(sizes.sum())}")
     if max_points is not None and np.any(sizes > max_points):
-        C = C[strided_take(sizes, int(max_points))]
+        C = take_rows(C, strided_take(sizes, int(max_points)))
         sizes = np.minimum(sizes, int(max_points))
     starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
     same = np.all(np.minimum.reduceat(C, starts, axis=0) == np.maximum.reduceat(C, starts, axis=0), axis=1)
@@ -381,7 +382,7 @@ def kmeans_centers_concat(pixels: np.ndarray, sizes, zeta: float = DEFAULT_ZETA,
     todo = ~same
     if todo.any():
         rows = np.repeat(todo, sizes)
-        centers = two_means_concat(C[rows], sizes[todo], random_state)
+        centers = two_means_concat(take_rows(C, rows), sizes[todo], random_state)
         d = np.sqrt(np.sum((centers[:, 0] - centers[:, 1]) ** 2, axis=1))
         out[todo] = np.where((d > zeta)[:, None], centers[:, 0], (centers[:, 0] + centers[:, 1]) / 2.0)
     return out

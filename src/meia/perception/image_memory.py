@@ -43,6 +43,7 @@ from pathlib import Path
 import numpy as np
 
 from meia.errors import BadInput
+from meia.perception.rows import add_rows, take_rows
 from meia.perception.floor_plan import UNSEEN_COLOR, draw_labels, visible_floor_cells
 from meia.perception.transforms import camera_to_world_matrix, valid_depth_mask
 from meia.sim.types import Observation
@@ -374,7 +375,7 @@ class EnvironmentalImageMemory:
         self._confirmed[keys[kept]] = True
         self.outliers_removed += int(n_new - len(kept))
         keep = keep_voxel[inv]
-        return pts[keep], colors[keep]
+        return take_rows(pts, keep), take_rows(colors, keep)
 
     def _frame_points(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """Steps 1-2: the view's world points (edge pixels dropped, cropped to the map) and colours (0..1)."""
@@ -397,7 +398,7 @@ class EnvironmentalImageMemory:
         if self.edge_ratio > 0:
             ok &= ~depth_edges(d, self.edge_ratio)
         at = np.flatnonzero(ok)
-        pts = (rays[at] * d.reshape(-1)[at].astype(np.float64)[:, None]) @ M[:3, :3].T + M[:3, 3]
+        pts = (take_rows(rays, at) * d.reshape(-1)[at].astype(np.float64)[:, None]) @ M[:3, :3].T + M[:3, 3]
         x0, y0 = self.origin
         x1, y1 = x0 + self.shape[1] * self.resolution, y0 + self.shape[0] * self.resolution
         px, py, pz = pts[:, 0], pts[:, 1], pts[:, 2]
@@ -405,8 +406,8 @@ class EnvironmentalImageMemory:
         if self.self_radius > 0:
             base = np.asarray(obs.robot_T, dtype=float).reshape(3)
             keep &= (px - base[0]) ** 2 + (py - base[1]) ** 2 > self.self_radius ** 2
-        colors = rgb.reshape(-1, rgb.shape[2])[pixel[at[keep]], :3].astype(np.float64) / 255.0
-        return pts[keep], colors
+        colors = take_rows(rgb.reshape(-1, rgb.shape[2]), pixel[at[keep]])[:, :3].astype(np.float64) / 255.0
+        return take_rows(pts, keep), colors
 
     def update(self, obs: Observation) -> int:
         """Fuse one RGB-D view into the map; returns the number of points fused."""
@@ -423,7 +424,7 @@ class EnvironmentalImageMemory:
 
     def _fuse_floor(self, obs: Observation, pts: np.ndarray) -> None:
         """Floor evidence: every cell of the view's floor window whose floor the image shows."""
-        floor = pts[pts[:, 2] < self.obstacle_band[0]]
+        floor = take_rows(pts, pts[:, 2] < self.obstacle_band[0])
         if len(floor) == 0:
             return
         rows, cols = self.world_to_cell(floor[:, :2])
@@ -445,11 +446,11 @@ class EnvironmentalImageMemory:
         """Obstacle evidence and the top-down colour from the view's filtered points."""
         rows, cs = self.world_to_cell(pts[:, :2])
         ok = self.in_grid(rows, cs)
-        pts, cols, lin = pts[ok], cols[ok], rows[ok] * self.shape[1] + cs[ok]
+        pts, cols, lin = take_rows(pts, ok), take_rows(cols, ok), rows[ok] * self.shape[1] + cs[ok]
         z = pts[:, 2]
         hi = self.obstacle_band[1]
         plan = z <= hi
-        self._merge_top(lin[plan], z[plan], np.clip(np.rint(cols[plan] * 255.0), 0, 255).astype(np.uint8))
+        self._merge_top(lin[plan], z[plan], np.clip(np.rint(take_rows(cols, plan) * 255.0), 0, 255).astype(np.uint8))
 
     def _fuse_obstacles(self, pts: np.ndarray) -> np.ndarray:
         """Obstacle evidence: outlier-free points (before down-sampling) inside the obstacle band.
@@ -463,7 +464,7 @@ class EnvironmentalImageMemory:
         if len(pts) == 0:
             return np.zeros(0, dtype=np.int64)
         lo, hi = self.obstacle_band
-        xy = pts[(pts[:, 2] >= lo) & (pts[:, 2] <= hi), :2]
+        xy = take_rows(pts, (pts[:, 2] >= lo) & (pts[:, 2] <= hi))[:, :2]
         f = (xy - np.asarray(self.origin)) / self.resolution
         cell = np.floor(f).astype(np.int64)
         cols, rows = [cell[:, 0]], [cell[:, 1]]
@@ -561,7 +562,7 @@ class EnvironmentalImageMemory:
         up = z > h[lin]
         if not up.any():
             return
-        lin, z, rgb = lin[up], z[up], rgb[up]
+        lin, z, rgb = lin[up], z[up], take_rows(rgb, up)
         np.maximum.at(h, lin, z)
         top = z == h[lin]  # the sample that set its cell's new height (ties: any of them)
         c[lin[top]] = rgb[top]
@@ -597,8 +598,8 @@ class EnvironmentalImageMemory:
                 for a in (self._keys, self._xyz, self._rgb, self._n))
         if len(take) == len(fresh):  # every voxel has a slot (the cloud is not full)
             self._keys[slots[take]] = keys[take]  # the others hold their key already
-            self._xyz[slots] += xyz
-            self._rgb[slots] += rgb
+            add_rows(self._xyz, slots, xyz)
+            add_rows(self._rgb, slots, rgb)
             self._n[slots] += cnt
             return
         ok = slots >= 0

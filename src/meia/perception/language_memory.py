@@ -28,6 +28,7 @@ from meia.errors import BadInput
 from meia.perception.centers import (
     DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, kmeans_centers_concat, strided_take,
 )
+from meia.perception.rows import take_rows
 from meia.perception.surface import SurfaceVoxels, keys_for
 from meia.perception.transforms import (
     camera_to_world_matrix, pixel_to_camera, valid_depth_mask,
@@ -309,7 +310,7 @@ class EnvironmentalLanguageMemory:
             self._rays = (key, np.stack([(ii - K.cx) / K.fx, (jj - K.cy) / K.fy, np.ones((H, W))],
                                         axis=-1).reshape(-1, 3))
         dflat = depth.reshape(-1)
-        P = (self._rays[1][sub] * dflat[sub][:, None]) @ M[:3, :3].T + M[:3, 3]
+        P = (take_rows(self._rays[1], sub) * dflat[sub][:, None]) @ M[:3, :3].T + M[:3, 3]
         gs = np.repeat(np.arange(len(oids)), ssizes)
         finite = np.bincount(gs, weights=(~np.isfinite(P).all(axis=1)).astype(float), minlength=len(oids)) == 0
         if not finite.all():  # drop the objects with a non-finite point (and redo the grouping's arrays)
@@ -426,7 +427,7 @@ class EnvironmentalLanguageMemory:
         first = np.flatnonzero(np.concatenate([[True], (gs[1:] != gs[:-1]) | (ks[1:] != ks[:-1])]))
         uk, ug = ks[first], gs[first]
         rows = np.empty((len(first), 4))  # per voxel: the sums of its points and their count
-        rows[:, :3] = np.add.reduceat(P[order], first, axis=0)
+        rows[:, :3] = np.add.reduceat(take_rows(P, order), first, axis=0)
         rows[:, 3] = np.diff(np.append(first, len(P)))
         bounds = np.searchsorted(ug, np.arange(G + 1)).tolist()
         for k, ((oid, lab, paper, _), (surf, old)) in enumerate(zip(ready, sets)):
@@ -458,7 +459,7 @@ class EnvironmentalLanguageMemory:
             hi[k] = centre[:2] + size[:2] / 2 + self.moved_threshold
         # only the points of the objects still in question (the shortcut settled the others)
         idx = np.concatenate([np.arange(starts[k], starts[k + 1]) for k in known])
-        xy, gk = P[idx, :2], g[idx]
+        xy, gk = take_rows(P, idx)[:, :2], g[idx]
         inside = np.all((xy >= lo[gk]) & (xy <= hi[gk]), axis=1)
         hits = np.bincount(gk[inside], minlength=G)
         moved[known] = hits[known] == 0
