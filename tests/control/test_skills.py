@@ -104,6 +104,31 @@ def test_mop_removes_the_spill(cafe):
     assert w.held is None
 
 
+def test_a_floor_mess_the_robot_stands_over_is_not_called_gone(cafe):
+    """After a mop pass the robot may stand over the spill, which its cameras then cannot see: not seeing it
+    there says nothing (bench_skills, seed 1, table_9: the spill was called removed and stayed). The check
+    after a pass steps back and looks again; a spill that really went is called gone."""
+    from meia.control.skills import VIEW_BACK_M
+
+    w, sr = cafe({"spills_near": ["table_8"]})
+    run(sr, ("move_to", {"target": "mop_station"}), ("take_mop", {}), ("move_to", {"target": "table_8"}))
+    spill = next(n for n in w.objects if n.startswith("spill_"))
+    (lo, hi) = w.aabb(spill)
+    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], 8), np.linspace(lo[1], hi[1], 8))
+    pts = np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, hi[2])], axis=1)  # what a view had seen of it
+    c = pts.mean(axis=0)
+    w.robot.set_base_pose(float(c[0]), float(c[1]), -math.pi / 2)  # right over it
+    assert sr._seen_at(spill, pts) == {}  # from here no look shows it: the old check called it gone
+    still, gone = sr._after_pass(spill, pts)
+    assert not gone and still is not None, "a spill under the robot was called gone"
+    x, y, _ = w.robot.pose
+    assert math.hypot(x - c[0], y - c[1]) >= VIEW_BACK_M - 0.05  # it stepped back to see it
+    w.remove_object(spill)
+    w.robot.set_base_pose(float(c[0]), float(c[1]), -math.pi / 2)
+    still, gone = sr._after_pass(spill, pts)
+    assert gone and still is None
+
+
 def test_a_mess_hidden_behind_seated_guests_is_found_by_walking_round_the_table(cafe):
     """Garbage on the far side of table_1, two guests seated at it: from where the robot first stands the table
     and the guests hide it (before, it looked from one more spot, saw nothing and called the floor clean)."""

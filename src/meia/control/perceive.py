@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from meia.perception.transforms import pixel_to_world, valid_depth_mask
+from meia.perception.transforms import pixel_to_world, valid_depth_mask, world_to_pixel
 
 HEAD_PITCHES = (0.25, 0.55, 0.0, 0.85)
 """Neck pitches (radians, down is positive) tried in turn when looking for something."""
@@ -37,6 +37,28 @@ def object_points(obs, object_id: int, min_pixels: int = 6) -> np.ndarray | None
         return None
     j, i = np.nonzero(mask)
     return pixel_to_world(i.astype(float), j.astype(float), obs.depth[j, i].astype(float), obs)
+
+
+def in_view_share(obs, points, tol: float = 0.05, most: int = 200) -> float:
+    """The share of the world `points` that `obs` would show if they were there: in front of the camera,
+    inside the image, and not hidden behind something nearer (the depth seen at their pixel is no more
+    than `tol` metres short of theirs). A place the image cannot show says nothing about what is there."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(pts) == 0:
+        return 0.0
+    if len(pts) > most:
+        pts = pts[np.linspace(0, len(pts) - 1, most).astype(int)]
+    i, j, d = world_to_pixel(pts, obs)
+    h, w = np.asarray(obs.depth).shape[:2]
+    with np.errstate(invalid="ignore"):
+        ii, jj = np.round(i), np.round(j)
+        inside = np.isfinite(ii) & np.isfinite(jj) & (d > 0) & (ii >= 0) & (ii < w) & (jj >= 0) & (jj < h)
+    if not inside.any():
+        return 0.0
+    seen = np.asarray(obs.depth, dtype=float)[jj[inside].astype(int), ii[inside].astype(int)]
+    with np.errstate(invalid="ignore"):
+        shown = np.isfinite(seen) & (seen > 0) & (seen >= d[inside] - tol)
+    return float(shown.sum()) / len(pts)
 
 
 def locate(robot, memory, name: str, pitches=HEAD_PITCHES, yaws=(0.0, 0.5, -0.5), min_pixels: int = 6):

@@ -21,7 +21,8 @@ from meia.common.ac_display import AC_BUTTON_NAMES
 from meia.common.geometry import bearing
 from meia.control.explore import look
 from meia.control.navigation import Navigator
-from meia.control.perceive import HEAD_PITCHES, head_look, labels_in_view, locate, object_points, seen_with_prefix, visible_names
+from meia.control.perceive import (HEAD_PITCHES, head_look, in_view_share, labels_in_view, locate, object_points,
+                                   seen_with_prefix, visible_names)
 
 AT_DISTANCE = 1.0
 """A skill that needs the robot "at" X accepts it within this many metres of X's footprint."""
@@ -73,6 +74,10 @@ HEAD_HEIGHT_M = 1.45
 """The head camera's height above the floor, near enough to aim the head at something."""
 CLEAN_PASSES = 3
 """Cleaning passes per mess (each from another standing spot) before the skill gives up."""
+GONE_SHARE, VIEW_BACK_M = 0.5, 0.9
+"""A mess not seen after a pass is gone only if this share of its last points was in view, not hidden behind
+something nearer (the robot may stand over a floor mess, or hold the tool in front of it); else the skill
+steps back to stand at least this far from it and looks again."""
 TOWEL_SPACING = 0.04
 MOP_SPACING = 0.08
 """Stroke spacing (metres) of the towel and the mop: narrower than the tool, so that the strokes overlap."""
@@ -422,7 +427,7 @@ class SkillRunner:
         if not near:  # looked from round the table and saw no mess: it is clean already (the report was wrong)
             return SkillResult(skill, True, "", {"removed": [], "note": f"no mess seen at {target}",
                                                  "looked_from": len(looked)})
-        removed, left = [], []
+        removed, left, unsure = [], [], []
         for name, pts in near.items():
             gone, spots = False, []
             for attempt in range(CLEAN_PASSES):  # further passes from other standing spots
@@ -438,16 +443,38 @@ class SkillRunner:
                 spots.append(self.robot.pose[:2])
                 self._strokes(self._mess_extent(name, pts), grip.arm, spacing)
                 self._rest()
-                seen = self._seen_at(name, pts)
-                if name not in seen:  # looked where it was and it is gone: memory forgets it
+                still, gone = self._after_pass(name, pts)
+                if gone:  # its place was in view and it is not there: memory forgets it
                     self.memory.language.forget(name)
-                    gone = True
                     break
-                pts = seen[name]
-            (removed if gone else left).append(name)
-        if left:
-            return SkillResult(skill, False, f"still seen at {target} after cleaning: {', '.join(left)}", {"removed": removed})
+                if still is None:  # its place could not be seen: nothing to tell
+                    break
+                pts = still
+            (removed if gone else unsure if still is None else left).append(name)
+        if left or unsure:
+            why = ([f"still seen at {target} after cleaning: {', '.join(left)}"] if left else []) + (
+                [f"cannot see whether {', '.join(unsure)} is gone (its place is out of view)"] if unsure else [])
+            return SkillResult(skill, False, "; ".join(why), {"removed": removed})
         return SkillResult(skill, True, "", {"removed": removed})
+
+    def _after_pass(self, name: str, pts: np.ndarray) -> tuple[np.ndarray | None, bool]:
+        """Look where `name` was after a cleaning pass: ``(its points, False)`` while it is seen, ``(None, True)``
+        when its place was in view (`GONE_SHARE` of its last points, not hidden) and it was not, ``(None, False)``
+        when its place could not be seen, from here nor after stepping back (the robot may stand over it)."""
+        c = pts.mean(axis=0)
+        for step_back in (False, True):
+            if step_back and not self.nav.move_to(name, reach=VIEW_BACK_M + 0.5, footprint=footprint(pts),
+                                                  avoid=(float(c[0]), float(c[1]), VIEW_BACK_M)).ok:
+                break
+            share = 0.0
+            for obs in self._looks_toward(c):
+                found = seen_with_prefix(self.robot, obs, (name,))
+                if name in found:
+                    return found[name], False
+                share = max(share, in_view_share(obs, pts))
+            if share >= GONE_SHARE:
+                return None, True
+        return None, False
 
     def _seen_at(self, name: str, pts: np.ndarray) -> dict:
         """Look where `name` was seen (the head aimed at it, three pitches round it): ``{name: points}`` if it
