@@ -13,6 +13,9 @@ times and each update is timed. Reported (medians over frames, all measured in t
 * ``update_over_render``: median over frames of (update time / render time of that frame), and the
   ratio of the medians; the aim is at most 0.25;
 * ``update_ms_at_20`` / ``update_ms_at_200`` and their ratio (windows of 20 observations, aim <= 1.5);
+* ``cpu``: the same ratios with process CPU time (``time.process_time``) for both the render and the
+  update: on a machine shared with other jobs, wall times stretch unevenly (the renderer and NumPy
+  wait for the cores differently), CPU times much less so;
 * ``first_read_ms``: the first query of the replayed language memory (it brings the surface boxes
   of the objects changed since the last read up to date, work an update leaves to the next read);
 * the replayed memory's score against the true layout (position errors, ours and the paper's
@@ -39,11 +42,13 @@ class RecordingRobot:
         self._robot = robot
         self.frames: list = []
         self.render_ms: list[float] = []
+        self.render_cpu_ms: list[float] = []
 
     def observe(self, camera="head", width=320, height=240):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         obs = self._robot.observe(camera, width, height)
         self.render_ms.append((time.perf_counter() - t) * 1000.0)
+        self.render_cpu_ms.append((time.process_time() - c) * 1000.0)
         self.frames.append(obs)
         return obs
 
@@ -85,6 +90,7 @@ def main(argv=None) -> dict:
     labels = {k: v for k, v in labels.items() if v is not None}
 
     per_frame = [[] for _ in frames]
+    per_frame_cpu = [[] for _ in frames]
     parts = {k: [[] for _ in frames] for k in ("image", "language", "devices")}
     memory = None
     profiler = None
@@ -99,9 +105,10 @@ def main(argv=None) -> dict:
         if profiler is not None:
             profiler.enable()
         for k, o in enumerate(frames):
-            t = time.perf_counter()
+            t, c = time.perf_counter(), time.process_time()
             memory.update(o, labels)
             per_frame[k].append((time.perf_counter() - t) * 1000.0)
+            per_frame_cpu[k].append((time.process_time() - c) * 1000.0)
             for name in parts:
                 if hasattr(memory, "update_parts_ms"):  # older versions of MEM did not split the time
                     parts[name][k].append(memory.update_parts_ms[name][-1])
@@ -114,6 +121,9 @@ def main(argv=None) -> dict:
     first_read_ms = (time.perf_counter() - t) * 1000.0
     update_ms = [statistics.median(v) for v in per_frame]
     ratios = [u / r for u, r in zip(update_ms, render_ms)]
+    update_cpu = [statistics.median(v) for v in per_frame_cpu]
+    render_cpu = rec.render_cpu_ms
+    ratios_cpu = [u / r for u, r in zip(update_cpu, render_cpu)]
     score = score_memory(world, memory)
     world.close()
 
@@ -143,6 +153,13 @@ def main(argv=None) -> dict:
         "update_over_render_of_medians": round(statistics.median(update_ms) / statistics.median(render_ms), 3),
         "update_over_render_by_camera": {c: round(u / r, 3) for (c, u), r in
                                          zip(by_camera(update_ms).items(), by_camera(render_ms).values())},
+        "cpu": {
+            "render_ms_by_camera": by_camera(render_cpu),
+            "update_ms_by_camera": by_camera(update_cpu),
+            "update_over_render_median": round(statistics.median(ratios_cpu), 3),
+            "update_over_render_by_camera": by_camera(ratios_cpu),
+            "ratio_200_over_20": round(window_median(update_cpu, 200) / window_median(update_cpu, 20), 3),
+        },
         "update_ms_at_20": round(at20, 2),
         "update_ms_at_200": round(at200, 2),
         "ratio_200_over_20": round(at200 / at20, 3),
