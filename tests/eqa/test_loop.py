@@ -239,3 +239,19 @@ def test_meia_ask_json(capsys):
     assert out["answer"] == "sponge" and out["model"] == "builtin"
     assert out["ec"] >= 1 and out["upc"] == 0 and out["pl_cm"] > 50
     assert len(out["positions"]) == out["ec"] - out["upc"] + 1 and out["decisions"][-1]["kind"] == "answer"
+
+
+def test_a_question_the_reasoner_cannot_read_is_scored_wrong_and_the_scene_goes_on(world0, data):
+    """Multi-round: an unreadable question used to raise and end the whole scene (its later questions lost);
+    now it is a wrong answer marked not understood, and ACC counts it while EC/UPC/PL cover the questions read."""
+    _at_door(world0)
+    q0, q1 = [q for q in data["questions"] if q["scene"] == data["scenes"][0]["id"]][:2]
+    qs = [{**q0, "question": "Tell me a story about this place."}, {**q1, "question": "What's the weather like?"}]
+    rows = eval_eqa.run_questions(world0, qs, mode="multi")
+    assert [r["qid"] for r in rows] == [q0["id"], q1["id"]]
+    assert all(not r["understood"] and not r["correct"] and "cannot understand" in r["error"] for r in rows)
+    read = {**rows[0], "qid": "x", "understood": True, "correct": True, "error": None, "ec": 4, "upc": 1,
+            "pl_cm": 300.0, "seconds": 10.0, "update_seconds": 2.0}
+    m = eval_eqa.metrics(rows + [read])
+    assert m["n"] == 3 and m["not_understood"] == 2 and m["acc"] == round(1 / 3, 4)
+    assert (m["ec"], m["upc"], m["pl_cm"], m["seconds"]) == (4.0, 1.0, 300.0, 10.0)

@@ -164,11 +164,19 @@ def run_questions(world, questions: list[dict], mode: str = "single", ablation: 
             agent.reset()
         t0 = time.perf_counter()
         before = agent.update_seconds()
-        res = agent.ask(q["question"])
+        row = {"qid": q["id"], "type": q["type"], "template": q["template"], "question": q["question"],
+               "gold": q["answer"]}
+        try:
+            res = agent.ask(q["question"])
+        except BadInput as exc:  # a question the reasoner cannot read: answered wrong, the scene goes on
+            rows.append({**row, "answer": None, "correct": False, "understood": False, "error": str(exc),
+                         "ec": 0, "upc": 0, "pl_cm": 0.0, "forced": False,
+                         "seconds": round(time.perf_counter() - t0, 2), "update_seconds": 0.0, "notes_only": 0,
+                         "positions": [], "parsed": None, "decisions": []})
+            continue
         secs = time.perf_counter() - t0
         upd = agent.update_seconds() - before
-        rows.append({"qid": q["id"], "type": q["type"], "template": q["template"], "question": q["question"],
-                     "gold": q["answer"], "answer": res["answer"], "correct": correct(res["answer"], q["answer"]),
+        rows.append({**row, "answer": res["answer"], "correct": correct(res["answer"], q["answer"]), "understood": True,
                      "ec": res["ec"], "upc": res["upc"], "pl_cm": res["pl_cm"], "forced": res["forced"],
                      "seconds": round(secs, 2), "update_seconds": round(upd, 2),
                      "notes_only": res["notes_only"],
@@ -194,15 +202,19 @@ def episode(ep: dict, config: dict) -> dict:
 
 # ---------------------------------------------------------------- metrics and tables
 def metrics(rows: list[dict]) -> dict:
+    """ACC over every question asked (one the reasoner could not read counts as wrong); EC, UPC, PL and
+    seconds over the questions it read and explored for; `not_understood` counts the others."""
     n = len(rows)
+    read = [r for r in rows if r.get("understood", True)]
+    m = len(read)
 
     def mean(key):
-        return round(sum(float(r[key]) for r in rows) / n, 4) if n else 0.0
+        return round(sum(float(r[key]) for r in read) / m, 4) if m else 0.0
 
     return {"acc": round(sum(r["correct"] for r in rows) / n, 4) if n else 0.0, "ec": mean("ec"), "upc": mean("upc"),
-            "pl_cm": round(sum(r["pl_cm"] for r in rows) / n, 1) if n else 0.0, "n": n,
-            "seconds": mean("seconds"), "update_share": round(sum(r["update_seconds"] for r in rows)
-                                                               / max(sum(r["seconds"] for r in rows), 1e-9), 3)}
+            "pl_cm": round(sum(r["pl_cm"] for r in read) / m, 1) if m else 0.0, "n": n, "not_understood": n - m,
+            "seconds": mean("seconds"), "update_share": round(sum(r["update_seconds"] for r in read)
+                                                               / max(sum(r["seconds"] for r in read), 1e-9), 3)}
 
 
 def _with_types(rows: list[dict]) -> dict:
@@ -241,10 +253,10 @@ def summary(records) -> dict:
 def table(s: dict) -> str:
     """The paper's two EQA tables (single/multi round; ablation accuracy per type)."""
     lines = [f"eqa-v1, model: {s.get('model')}", "",
-             "| | ACC | EC | UPC | PL (cm) | n | s/question |", "|---|---|---|---|---|---|---|"]
+             "| | ACC | EC | UPC | PL (cm) | n | not understood | s/question |", "|---|---|---|---|---|---|---|---|"]
     for mode, m in s["results"].items():
         lines.append(f"| {mode}-round | {100 * m['acc']:.1f}% | {m['ec']:.2f} | {m['upc']:.2f} | {m['pl_cm']:.1f} | "
-                     f"{m['n']} | {m['seconds']:.1f} |")
+                     f"{m['n']} | {m.get('not_understood', 0)} | {m['seconds']:.1f} |")
     for mode, m in s["results"].items():
         lines += ["", f"{mode}-round by type:", "| type | ACC | EC | UPC | PL (cm) | n |", "|---|---|---|---|---|---|"]
         for t, v in m["by_type"].items():
