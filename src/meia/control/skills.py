@@ -74,10 +74,12 @@ HEAD_HEIGHT_M = 1.45
 """The head camera's height above the floor, near enough to aim the head at something."""
 CLEAN_PASSES = 3
 """Cleaning passes per mess (each from another standing spot) before the skill gives up."""
-GONE_SHARE, VIEW_BACK_M = 0.5, 0.9
+GONE_SHARE, VIEW_BACK_M = 0.25, 0.9
 """A mess not seen after a pass is gone only if this share of its last points was in view, not hidden behind
-something nearer (the robot may stand over a floor mess, or hold the tool in front of it); else the skill
-steps back to stand at least this far from it and looks again."""
+something nearer (the robot may stand over a floor mess); else the skill steps back to stand at least this far
+from it and looks again. A mess is one thing to the head segmentation, so any of its place seen without it
+shows it gone; a quarter leaves room for the held towel, which hides ~60 % of a table-top mess's place from
+the stance after a pass."""
 TOWEL_SPACING = 0.04
 MOP_SPACING = 0.08
 """Stroke spacing (metres) of the towel and the mop: narrower than the tool, so that the strokes overlap."""
