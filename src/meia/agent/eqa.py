@@ -42,6 +42,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import unicodedata
 from collections import Counter
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -108,14 +109,19 @@ def _name_patterns() -> list[tuple[re.Pattern, str]]:
 def find_categories(text: str) -> list[str]:
     """Categories named in `text`, in order of appearance (longest names win overlaps)."""
     low = " ".join(re.sub(r"[^a-z0-9 ]", " ", text.lower().replace("_", " ")).split())
-    taken = np.zeros(len(low) + 1, dtype=bool)
+    return [c for _, _, c in _scan(_name_patterns(), low)]
+
+
+def _scan(patterns, text: str) -> list[tuple[int, int, str]]:
+    """``(start, end, category)`` of the patterns' matches in order; earlier (longer) patterns win overlaps."""
+    taken = np.zeros(len(text) + 1, dtype=bool)
     found = []
-    for pat, cat in _name_patterns():
-        for m in pat.finditer(low):
+    for pat, cat in patterns:
+        for m in pat.finditer(text):
             if not taken[m.start():m.end()].any():
                 taken[m.start():m.end()] = True
-                found.append((m.start(), cat))
-    return [c for _, c in sorted(found)]
+                found.append((m.start(), m.end(), cat))
+    return sorted(found)
 
 
 def category_of_answer(text: str) -> str | None:
@@ -135,30 +141,256 @@ class Question:
         return {"kind": self.kind, "objects": self.objects, "use": self.use}
 
 
-_USE = re.compile(r"\b(?:use|used|using)\b(?: it| them| something| anything)?\s+(?:to|for)\s+(.+?)\s*[?.!]*$")
+# ---------------------------------------------------------------- reading a question in natural wording
+# The built-in reasoner reads a question by word classes, not by the template's exact words: the things it names
+# (the category's words or an everyday alias from `meia/data/eqa_lexicon.json`, found in order), cue words of each
+# kind (a comparison of distances, sharing a table, a use, existence, a wh-question) and, for `closer`, the roles of
+# the three things from where they stand around the comparative, "than", "or" and "is".
+
+
+@lru_cache(maxsize=1)
+def lexicon() -> dict[str, tuple[str, ...]]:
+    """Category -> everyday aliases (``eqa_lexicon.json``, version 1)."""
+    data = json.loads((files("meia.data") / "eqa_lexicon.json").read_text(encoding="utf-8"))
+    if data.get("version") != 1:
+        raise BadInput(f"eqa_lexicon.json has version {data.get('version')!r}; this meia reads version 1")
+    cats = set(vocabulary())
+    return {c: tuple(a for a in data["aliases"].get(c, ()) if a) for c in sorted(cats)}
+
+
+@lru_cache(maxsize=1)
+def _object_patterns() -> list[tuple[re.Pattern, str]]:
+    names = []
+    for cat, aliases in lexicon().items():
+        for w in {words(cat), *aliases}:
+            names.append((w, cat))
+    pats = []
+    for w, cat in sorted(names, key=lambda x: (-len(x[0]), x[0])):
+        pats.append((re.compile(rf"\b(?:{re.escape(w)}|{re.escape(_plural(w))})\b"), cat))
+    return pats
+
+
+_CONTRACTIONS = [(r"\b(what|where|there|here|that|it|who|which|how|this)'s\b", r"\1 is"),
+                 (r"\b(what|where|there|that|who|which|they|we|you)'re\b", r"\1 are"),
+                 (r"\bcan't\b", "can not"), (r"\bwon't\b", "will not"), (r"n't\b", " not"),
+                 (r"\b(i|we|you|they|what|that|there|who)'ve\b", r"\1 have"),
+                 (r"\b(i|we|you|they|it|that|there|who|he|she)'d\b", r"\1 would"),
+                 (r"\b(i|we|you|they|it|that|there|who)'ll\b", r"\1 will"), (r"\bi'm\b", "i am")]
+
+
+def _lower(text: str) -> str:
+    """Lower case, plain ASCII letters and quotes, pronoun contractions spelt out, one space."""
+    t = re.sub(r"[\u2018\u2019\u02bc]", "'", text)                     # curly apostrophes before the accents go
+    t = unicodedata.normalize("NFKD", t).encode("ascii", "ignore").decode("ascii") if not t.isascii() else t
+    t = t.lower().replace("`", "'")
+    for pat, rep in _CONTRACTIONS:
+        t = re.sub(pat, rep, t)
+    return " ".join(t.split())
+
+
+def _plain(low: str) -> str:
+    """`_lower` text with possessives dropped and punctuation as spaces (for names and cue words)."""
+    t = re.sub(r"(\w)'s\b", r"\1", low)
+    t = re.sub(r"(\w)s'(\s|$)", r"\1s\2", t)
+    t = re.sub(r"[^a-z0-9 ]", " ", t.replace("_", " "))
+    return " ".join(t.split())
+
+
+def find_objects(plain: str) -> list[tuple[int, int, str]]:
+    """``(start, end, category)`` of every thing named in `plain` text, in order (aliases too; longest first)."""
+    return _scan(_object_patterns(), plain)
+
+
+def _distinct(spans) -> list[str]:
+    out = []
+    for _, _, c in spans:
+        if c not in out:
+            out.append(c)
+    return out
+
+
+_NEAR = r"closer|nearer|closest|nearest|less far|shorter distance|smaller distance|less distance|shorter way"
+_FAR = (r"farther|further|furthest|farthest|more distant|more far|longer distance|greater distance|bigger distance"
+        r"|larger distance|longer way|less close|less near")
+_COMPARE = re.compile(rf"\b(?:{_NEAR}|{_FAR}|(?:shorter|smaller|less|lower|longer|greater|bigger|larger|more)\b(?= than))\b")
+_FAR_RE = re.compile(rf"\b(?:{_FAR}|(?:longer|greater|bigger|larger|more)\b(?= than))\b")
+_SAME = re.compile(r"\b(?:same table|one table|single table|a table|its table|their table|the table|shares?|sharing|shared"
+                   r"|together|next to|beside|besides|alongside|by|near|close to|nearby|neighbou?r\w*|adjacent"
+                   r"|at (?:the )?same|on (?:the )?same|tables?|sit(?:s|ting)? with|stands? with|lies with|with it|accompan\w*|paired"
+                   r"|company)\b")
+_WH = re.compile(r"\b(?:what|which|whats|name|identify|tell me)\b")
+_EXIST = re.compile(r"\b(?:is there|are there|there is|there are|is there any|any|anywhere|somewhere|exists?|existing"
+                    r"|present|contains?|have|has|got|find|found|see|seen|spot|spotted|stock|keep|kept|own|available"
+                    r"|located|lying around|here|in (?:the|this) (?:cafe|room|place|restaurant|coffee shop)|around)\b")
+_INDEF = (r"(?:anything|something|any thing|some thing|any item|an item|an object|any object|a thing|a tool|any tool"
+          r"|a device|any device|an implement|stuff|whatever)")
+_LOC = (r"(?:\s+(?:here|there|around|about|nearby|available|at hand|in here|around here|lying around|to hand"
+        r"|(?:in|inside|at) (?:the|this|our) (?:cafe|room|place|restaurant|coffee shop)|on (?:the|any|a|these) tables?"
+        r"|in the building))*")
+_SUBJECT = r"(?:(?:i|we|you|one|someone|somebody|they|he|she|a guest|the kids|the children|my kids|my friends?)\s+)"
+_MODAL = r"(?:can|could|might|may|would|will|shall|should|am able to|be able to)"
+_USE_AFTER = [
+    re.compile(rf"\b{_INDEF}{_LOC}\s+(?:(?:that|which)\s+)?(?:{_MODAL}\s+)?(?:let|lets|help|helps|allow|allows|enable"
+               rf"|enables|do|does)\s+(?:me|us|you|one|someone|them)\s+(?:to\s+)?(.+)$"),
+    re.compile(rf"\b{_INDEF}{_LOC}\s+(?:(?:that|which|(?:with|in|on|by) which)\s+)?{_SUBJECT}{_MODAL}\s+(?:use\s+|make use of\s+|employ\s+)?"
+               rf"(?:(?:to|for|in order to)\s+)?(.+)$"),
+    re.compile(rf"\b{_INDEF}{_LOC}\s+(?:(?:that|which)\s+)?(?:(?:{_MODAL}\s+)?(?:be|is|are)\s+)?(?:good|useful|suitable"
+               rf"|meant|made|used|handy|helpful|fit|intended|designed)?\s*(?:to|for|in order to)\s+"
+               rf"(?:(?:me|us|you|someone|them) to\s+)?(?:help(?:ing)?\s+(?:me|us|you)\s+)?(?:to\s+)?(.+)$"),
+    re.compile(rf"\b{_INDEF}{_LOC}\s+(?:(?:that|which)\s+)?(?:serves?|works?|does)\s+(?:to|for)\s+(.+)$"),
+]
+_USE_BEFORE = [
+    re.compile(rf"\bwhat(?:\s+(?:thing|item|object|tool))?{_LOC}\s+(?:can|could|should|would|might|may)\s+"
+               rf"(?:i|we|one|you|someone)\s+(?:use|take|grab){_LOC}\s+(?:to|for|in order to)\s+(.+)$"),
+    re.compile(rf"\bwhat(?:\s+(?:thing|item|object|tool))?{_LOC}\s+(?:can|could|would|might|will)\s+(?:help|let|allow)"
+               r"\s+(?:me|us|someone|one)\s+(?:to\s+)?(.+)$"),
+    re.compile(r"\b(?:can|could|may|might|would|will)\s+(?:i|we|one|you|someone)\s+(?:be able to\s+)?(.+?)\s+"
+               rf"(?:with|using|by means of)\s+{_INDEF}\b"),
+    re.compile(r"\bis there (?:any|a|some) (?:way|means) (?:to|for|that i can|i can|i could|we can|we could)\s+(.+)$"),
+    re.compile(rf"\b(?:use|used|using)\b(?: it| them| something| anything)?{_LOC}\s+(?:to|for)\s+(.+)$"),
+]
+_NEED = re.compile(r"\b(?:i|we) (?:need|want|would like|wish|am trying|are trying|have|hope|am going|are going|plan) to\s+"
+                   r"(.+?)(?:\s*[.;,!?]|$)")
+_USE_TAIL = re.compile(r"(?:\s+(?:with|in|into|on|onto|from|by|using|for|through|it|them|one|please|here|there|now|today"
+                       r"|around|nearby|in here|in the cafe|in this cafe|at all|by any chance|if possible))+$")
+
+
+def _use_clause(low: str) -> str | None:
+    """The use a question asks about ("Is there anything I could weigh the flour with?" -> "weigh the flour")."""
+    body = low.strip()
+    need = _NEED.search(body)
+    if need and re.search(rf"\b{_INDEF}\b|\bwhat (?:can|could|should) (?:i|we) use\b", body[need.end():]):
+        use = _USE_TAIL.sub("", " " + need.group(1).strip(" ,.")).strip()
+        if use:
+            return use, need.start(1)
+    for pat in _USE_AFTER + _USE_BEFORE:
+        m = pat.search(body)
+        if m:
+            use = m.group(1)
+            use = re.split(r"\s*[?!;]|\.(?:\s|$)", use)[0]
+            use = re.split(r",\s*(?:please|thanks|thank you|if\b|or\b|anywhere|here|in the)", use)[0]
+            use = _USE_TAIL.sub("", " " + use.strip(" ,.")).strip()
+            use = re.sub(r"^(?:to|for|in order to)\s+", "", use)
+            if use and not re.match(r"^(?:like|such as|similar to|else|on|in|at|by|next|beside|near)\b", use):
+                if re.search(r"\b(?:it|them|this|that|these|those)\b", use):   # "food in my teeth; ... pick it out"
+                    cut = max(body.rfind(c, 0, m.start()) for c in ";.?!:")
+                    context = body[:cut].strip(" ;.?!:,") if cut > 0 else ""
+                    if context:
+                        use = f"{context}; {use}"
+                return use, m.start(1)
+    return None
+
+
+def _closer_roles(plain: str, spans) -> list[str] | None:
+    """``[reference, compared, other]`` (the template's order: is `reference` closer to `compared` than to `other`)
+    from where the three things stand around the comparative; None when the question does not settle it."""
+    cats = _distinct(spans)[:3]
+    comp = _COMPARE.search(plain)
+    far = bool(_FAR_RE.search(plain))
+    counts = Counter(c for _, _, c in spans if c in cats)
+    twice = [c for c in cats if counts[c] >= 2]
+    if len(twice) == 1:                       # "is the distance from X to Y shorter than from X to Z"
+        ref = twice[0]
+        rest = [c for c in cats if c != ref]
+        roles = [ref, *rest]
+    else:
+        first = {}
+        for s, e, c in spans:
+            first.setdefault(c, (s, e))
+        order = sorted(cats, key=lambda c: first[c][0])
+        cpos = comp.start()
+        before = [c for c in order if first[c][0] < cpos]
+        after = [c for c in order if first[c][0] > cpos]
+        than = re.search(r"\bthan\b", plain[cpos:])
+        than_at = cpos + than.start() if than else None
+        compared = re.search(r"\b(?:compared (?:with|to)|as opposed to|in comparison (?:with|to)|relative to|versus|vs)\s",
+                             plain)
+        if compared is not None and compared.start() > cpos and than_at is None:
+            than_at = compared.start()
+            compared = None
+        if compared is not None:
+            cpos2 = compared.end()
+            other = next((c for c in order if first[c][0] >= cpos2), None)
+            rest = [c for c in order if c != other]
+            if other is None or len(rest) != 2:
+                return None
+            if rest[0] in after:              # "... compared with Z, closer to X: Y?"
+                roles = [rest[0], rest[1], other]
+            else:                             # "compared with Z, is Y closer to X?": Y against Z, seen from X
+                roles = [rest[1], rest[0], other]
+        elif than_at is not None:
+            post = [c for c in order if first[c][0] > than_at]
+            pre = [c for c in order if first[c][0] < than_at]
+            if len(pre) == 1 and len(post) == 2 and re.search(r"\b(?:to|from)\s+(?:the\s+)?$",
+                                                              plain[:first[post[1]][0]]):
+                return _far([post[1], pre[0], post[0]], far)   # "is Y closer than Z to X"
+            if len(post) != 1 or len(pre) != 2:
+                return None
+            z = post[0]
+            z_end = first[z][1]
+            subject_is = re.match(r"\s+(?:is|are|does|do|was|were|stands?|sits?|lies)\b", plain[z_end:])
+            if subject_is and len(before) == 1:   # "is Y closer to X than Z is": Y and Z compared, seen from X
+                roles = [pre[1], pre[0], z]
+            else:                                  # "is X closer to Y than (to) Z", "distance from X to Y ... than to Z"
+                roles = [pre[0], pre[1], z]
+        elif len(before) == 2 and len(after) == 1:   # "is Y or Z closer to X", "of Y and Z, which is nearer to X"
+            roles = [after[0], before[0], before[1]]
+        elif len(before) == 1 and len(after) == 2:
+            if re.search(r"\bor\s+(?:is|are|does|do|would|will)\s+(?:the\s+)?$", plain[:first[after[1]][0]]):
+                roles = [after[0], before[0], after[1]]     # "is Y closer to X, or is the Z"
+            else:                                           # "is X closer to Y or to Z"
+                roles = [before[0], after[0], after[1]]
+        elif len(before) == 0 and len(after) == 3:   # "which is closer to X: Y or Z"
+            roles = [after[0], after[1], after[2]]
+        else:
+            return None
+    return _far(roles, far)
+
+
+def _far(roles: list[str], far: bool) -> list[str]:
+    """A "farther" question asks the template's question with the two compared things swapped."""
+    return [roles[0], roles[2], roles[1]] if far else roles
+
+
+def _not_understood(text: str, why: str = "") -> BadInput:
+    return BadInput(f"cannot understand the question {one_line(text, 120)!r}{why}: the built-in reasoner answers the "
+                    "five eqa templates (same table item, same table, closer, exists, affordance)")
 
 
 def parse_question(text: str) -> Question:
-    """The template and the named categories of a question (`BadInput` when it is none of the five kinds)."""
+    """The kind, the named things (categories, in the template's order) and the use of a question in any wording.
+
+    Raises `BadInput` (one line) when the question is none of the five kinds, or a comparison of distances whose
+    roles the wording does not settle."""
     if not isinstance(text, str) or not text.strip():
         raise BadInput("the question is empty")
-    low = " ".join(text.lower().split())
-    cats = find_categories(low)
-    same = re.search(r"\bsame table\b|\bshares? (?:a|the|one) table\b|\bon one table\b|\btogether on\b"
-                     r"|\b(?:on|at) the table with\b", low)
-    if same and re.search(r"\b(what|which)\b", low) and len(cats) >= 1:
+    low = _lower(text)
+    plain = _plain(low)
+    spans = find_objects(plain)
+    cats = _distinct(spans)
+    if _COMPARE.search(plain) and len(cats) >= 3:
+        roles = _closer_roles(plain, spans)
+        if roles is None:
+            raise _not_understood(text, " (which of the three things is compared with which is ambiguous)")
+        return Question(text, "closer", roles)
+    found = _use_clause(low)
+    if found is not None:
+        use, at = found
+        outside = [c for s, e, c in find_objects(_plain(low[:at]))]
+        if not outside or re.search(rf"\b{_INDEF}\b", low[:at]):
+            return Question(text, "affordance", [], " ".join(use.split()))
+    if re.search(r"\b(?:different|separate|other|two) tables\b|\bapart\b", plain) and len(cats) >= 2 and \
+            not re.search(r"\bsame\b", plain):
+        raise _not_understood(text, " (whether things stand on different tables is the same-table question turned "
+                                    "round, which this reasoner does not answer)")
+    if cats and (_WH.search(plain) or re.search(rf"\b{_INDEF}\b", plain[:spans[0][0]])) and _SAME.search(plain) \
+            and not _COMPARE.search(plain):
         return Question(text, "same_table_item", cats[:1])
-    if same and len(cats) >= 2:
+    if len(cats) >= 2 and _SAME.search(plain):
         return Question(text, "same_table", cats[:2])
-    if re.search(r"\b(closer|nearer)\b", low) and len(cats) >= 3:
-        return Question(text, "closer", cats[:3])
-    m = _USE.search(low)
-    if m and re.search(r"\b(anything|something|any ?thing)\b", low):
-        return Question(text, "affordance", [], " ".join(m.group(1).split()))
-    if re.search(r"\b(is there|are there|any|anywhere|exist|exists|have|has|find|see)\b", low) and len(cats) >= 1:
+    if cats and _EXIST.search(plain) and not _WH.search(plain) and not re.search(r"\b(?:who|whose|why|when|how)\b", plain):
         return Question(text, "exists", cats[:1])
-    raise BadInput(f"cannot understand the question {one_line(text, 120)!r}: the built-in reasoner answers the five "
-                   "eqa templates (same table item, same table, closer, exists, affordance)")
+    raise _not_understood(text)
 
 
 _USE_VECTORS: dict = {}
@@ -168,7 +400,7 @@ def use_row(use: str) -> dict | None:
     """The use-table row of the asked use: exact words, else the MiniLM-nearest row (cosine >= 0.55)."""
     key = " ".join(use.lower().split())
     for r in uses():
-        if r["use"] == key:
+        if r["use"].lower() == key:
             return r
     from meia.agent.nlu import _encode, load_model
 
