@@ -34,6 +34,7 @@ KIND_CASES = [
     ("I'm looking for a stapler. Is there one?", "exists", ["stapler"]),
     ("Might there be batteries somewhere?", "exists", ["batteries"]),
     ("Is there anything like a torch here?", "exists", ["flashlight"]),
+    ("Is the cafe equipped with a comb?", "exists", ["comb"]),
 ]
 
 # (question, [reference, compared, other]): "is reference closer to compared than to other"
@@ -67,6 +68,9 @@ USE_CASES = [
     ("I need to sew on a button. Is there anything that could help?", "sew on a button"),
     ("My hair is a mess; is there anything I could tidy it with?", "tidy my hair"),
     ("Is there anything around that lets me tune in to a radio station?", "tune in to a station"),
+    ("If I wanted to check the date, is there anything in the cafe I could use?", "check today's date"),
+    ("Is anything here usable to pop the cap off a soda?", "pop the cap off a soda bottle"),
+    ("What in the cafe could I use for flipping pancakes?", "flip pancakes"),
 ]
 
 NOT_A_KIND = ["What colour is the teapot?", "Where is the radio?", "Tell me a joke.", "How many chairs are there?",

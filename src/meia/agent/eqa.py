@@ -220,7 +220,8 @@ _SAME = re.compile(r"\b(?:same table|one table|single table|a table|its table|th
                    r"|company)\b")
 _WH = re.compile(r"\b(?:what|which|whats|name|identify|tell me)\b")
 _EXIST = re.compile(r"\b(?:is there|are there|there is|there are|is there any|any|anywhere|somewhere|exists?|existing"
-                    r"|present|contains?|have|has|got|find|found|see|seen|spot|spotted|stock|keep|kept|own|available"
+                    r"|present|contains?|have|has|got|find|found|see|seen|spot|spotted|stocks?|keep|kept|own|available|equipped"
+                    r"|offers?|provides?|sells?|appears?"
                     r"|located|lying around|here|in (?:the|this) (?:cafe|room|place|restaurant|coffee shop)|around)\b")
 _INDEF = (r"(?:anything|something|any thing|some thing|any item|an item|an object|any object|a thing|a tool|any tool"
           r"|a device|any device|an implement|stuff|whatever)")
@@ -235,7 +236,7 @@ _USE_AFTER = [
     re.compile(rf"\b{_INDEF}{_LOC}\s+(?:(?:that|which|(?:with|in|on|by) which)\s+)?{_SUBJECT}{_MODAL}\s+(?:use\s+|make use of\s+|employ\s+)?"
                rf"(?:(?:to|for|in order to)\s+)?(.+)$"),
     re.compile(rf"\b{_INDEF}{_LOC}\s+(?:(?:that|which)\s+)?(?:(?:{_MODAL}\s+)?(?:be|is|are)\s+)?(?:good|useful|suitable"
-               rf"|meant|made|used|handy|helpful|fit|intended|designed)?\s*(?:to|for|in order to)\s+"
+               rf"|meant|made|used|usable|useable|handy|helpful|fit|intended|designed)?\s*(?:to|for|in order to)\s+"
                rf"(?:(?:me|us|you|someone|them) to\s+)?(?:help(?:ing)?\s+(?:me|us|you)\s+)?(?:to\s+)?(.+)$"),
     re.compile(rf"\b{_INDEF}{_LOC}\s+(?:(?:that|which)\s+)?(?:serves?|works?|does)\s+(?:to|for)\s+(.+)$"),
 ]
@@ -249,7 +250,8 @@ _USE_BEFORE = [
     re.compile(r"\bis there (?:any|a|some) (?:way|means) (?:to|for|that i can|i can|i could|we can|we could)\s+(.+)$"),
     re.compile(rf"\b(?:use|used|using)\b(?: it| them| something| anything)?{_LOC}\s+(?:to|for)\s+(.+)$"),
 ]
-_NEED = re.compile(r"\b(?:i|we) (?:need|want|would like|wish|am trying|are trying|have|hope|am going|are going|plan) to\s+"
+_NEED = re.compile(r"\b(?:i|we) (?:need|want|wanted|needed|would like|wish|am trying|are trying|have|hope|am going|are going"
+                   r"|plan|were) to\s+"
                    r"(.+?)(?:\s*[.;,!?]|$)")
 _USE_TAIL = re.compile(r"(?:\s+(?:with|in|into|on|onto|from|by|using|for|through|it|them|one|please|here|there|now|today"
                        r"|around|nearby|in here|in the cafe|in this cafe|at all|by any chance|if possible))+$")
@@ -271,7 +273,8 @@ def _use_clause(low: str) -> str | None:
             use = re.split(r",\s*(?:please|thanks|thank you|if\b|or\b|anywhere|here|in the)", use)[0]
             use = _USE_TAIL.sub("", " " + use.strip(" ,.")).strip()
             use = re.sub(r"^(?:to|for|in order to)\s+", "", use)
-            if use and not re.match(r"^(?:like|such as|similar to|else|on|in|at|by|next|beside|near)\b", use):
+            if use and use not in ("use", "use it", "use them") and \
+                    not re.match(r"^(?:like|such as|similar to|else|on|in|at|by|next|beside|near)\b", use):
                 if re.search(r"\b(?:it|them|this|that|these|those)\b", use):   # "food in my teeth; ... pick it out"
                     cut = max(body.rfind(c, 0, m.start()) for c in ";.?!:")
                     context = body[:cut].strip(" ;.?!:,") if cut > 0 else ""
