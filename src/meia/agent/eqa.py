@@ -257,8 +257,9 @@ _USE_TAIL = re.compile(r"(?:\s+(?:with|in|into|on|onto|from|by|using|for|through
                        r"|around|nearby|in here|in the cafe|in this cafe|at all|by any chance|if possible))+$")
 
 
-def _use_clause(low: str) -> str | None:
-    """The use a question asks about ("Is there anything I could weigh the flour with?" -> "weigh the flour")."""
+def _use_clause(low: str) -> tuple[str, int] | None:
+    """The use a question asks about and where it starts in `low` ("Is there anything I could weigh the flour
+    with?" -> ("weigh the flour", 26))."""
     body = low.strip()
     need = _NEED.search(body)
     if need and re.search(rf"\b{_INDEF}\b|\bwhat (?:can|could|should) (?:i|we) use\b", body[need.end():]):
