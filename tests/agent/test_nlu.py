@@ -49,7 +49,8 @@ def _served(u: Understanding, item: str, table: str) -> int:
 # ---------------------------------------------------------------- the case files
 
 
-@pytest.mark.parametrize("name, minimum", [("instructions.jsonl", 44), ("heldout.jsonl", 30)])
+@pytest.mark.parametrize("name, minimum", [("instructions.jsonl", 44), ("heldout.jsonl", 30), ("heldout-v3.jsonl", 40),
+                                           ("planning-v1.jsonl", 40)])
 def test_case_files_follow_design_format_and_are_plannable(name, minimum):
     cases = _cases(name)
     assert len(cases) >= minimum
@@ -118,7 +119,7 @@ def test_lexicon_file_is_versioned_and_loaded():
 def test_prototypes_are_not_copied_from_the_cases():
     """Held out means held out: no prototype shares a word 5-gram with, or equals a clause of, any case instruction."""
     grams, clauses = {}, {}
-    for name in ("instructions.jsonl", "heldout.jsonl"):
+    for name in ("instructions.jsonl", "heldout.jsonl", "heldout-v2.jsonl", "heldout-v3.jsonl", "planning-v1.jsonl"):
         for c in _cases(name):
             for g in _grams(c["instruction"]):
                 grams.setdefault(g, c["id"])
@@ -446,3 +447,52 @@ def test_indirect_requests_still_reach_their_intent():
                        ("I can't make out the words on the page.", {"predicate": "lights", "state": "on"}),
                        ("Something wet is on the floor.", {"predicate": "floor_clean", "target": "table_3"})]:
         assert understand(text, HERE).goals == [goal], text
+
+
+# ---------------------------------------------------------------- corrections, other people, places said once
+# Sentences of our own (none from a case file); HERE is table_3.
+
+@pytest.mark.parametrize("text, want", [
+    ("A mocha and a scone - no wait, make it a muffin instead of the scone.", ["served:coffee@3", "served:bread@3"]),
+    ("Three espressos for us, actually make that two.", ["served:coffee@3"] * 2),
+    ("Could we get five lattes? Actually, one of them should be a milk instead.",
+     ["served:coffee@3"] * 4 + ["served:milk@3"]),
+    ("An americano - actually no, a flat white - and some toast, please.", ["served:coffee@3", "served:bread@3"]),
+    ("A water for table 8, actually make it a milk.", ["served:milk@8"]),
+    ("Two waters, and actually could you also bring a roll?", ["served:water@3"] * 2 + ["served:bread@3"]),
+    ("Could you turn up - no, just switch on - the lights?", ["lights:on"]),
+    ("A latte please, and make it a bit warmer in here.", ["served:coffee@3", "ac:warmer"]),  # no correction
+])
+def test_corrections_replace_what_they_correct(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    ("My brother is sitting at table 9. Please take him an espresso. A bun for me.",
+     ["served:coffee@9", "served:bread@3"]),
+    ("Our colleagues at table 6 would like a water and a croissant, and I'd like a cappuccino.",
+     ["served:water@6", "served:bread@6", "served:coffee@3"]),
+    ("Can we have a milk and a latte delivered to table 10?", ["served:milk@10", "served:coffee@10"]),
+])
+def test_other_people_and_their_tables(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    ("Please mop by table 4, a customer dropped their juice on the ground there.", ["floor_clean:4"]),
+    ("There's litter under table 2 and another under table 11.", ["floor_clean:2", "floor_clean:11"]),
+    ("Chair broken? No. Floor also wet, beside the table.", ["floor_clean:3"]),
+    ("I tipped my cup over, it's all over the table top. Could you wipe it?", ["table_clean:3"]),
+    ("Mop beside table 7, and wipe ours as well, there's syrup on the top.", ["floor_clean:7", "table_clean:3"]),
+])
+def test_where_a_mess_is_said_once(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    ("How come the lamps are off? It's hard to read.", ["lights:on"]),
+    ("Keep the blinds open please, but the heating could go up a bit.", ["ac:warmer"]),
+    ("Switch the lights off; the curtains can stay open.", ["lights:off"]),
+])
+def test_states_to_keep_and_complaints_as_questions(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace

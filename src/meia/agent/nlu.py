@@ -106,7 +106,8 @@ _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.ite
                       r"(?!\s+(?:" + _alt(LEXICON["not_item_after"]) + r")\b)")
 _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
-_NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the)\s+(?:[\w']+\s+)?$")
+_NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of)\s+"
+                               r"(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
 _SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:great|good|lovely|delicious|cold))\b")
 _MESS = re.compile(r"\b(?:" + _alt(LEXICON["mess_words"]) + r")\b")
@@ -114,11 +115,31 @@ _NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t
                   r"\s+(?:turn|switch|touch|close|open|shut|clean|wipe|mop|bring|get|make|change|adjust|need|want|bother|worry"
                   r"|dim|put|straighten|fix|serve|do)\b|no need\b|never ?mind\b|not necessary\b|forget about\b"
                   r"|leave (?:the )?[\w ]{1,20}? (?:alone|as (?:it is|they are))\b|(?:not|n't) (?:too|that|so|very|really)\b)")
+_CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|wait|no wait|oh wait|actually|actually no|no actually"
+                              r"|scratch that|on second thoughts?|or rather|i mean|hang on|sorry no|no sorry|correction)")
+"""A clause that only says the next one corrects what came before ("a bagel - no wait, make that a roll")."""
+_CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|wait|no wait|actually|actually no|no actually|scratch that"
+                       r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to)\b(?!.*\b(?:also|too|as well"
+                       r"|another|more|extra)\b)|\binstead\b|\brather than\b|\bin place of\b")
+"""A clause that corrects the order before it ("make that three", "actually, a mocha", "a water instead")."""
+_SWAP = re.compile(r"\b(" + _NUM + r")\s+of\s+(?:them|those|these|the\s+\w+)\s+(?:can|could|should|will|may|might|to)?\s*"
+                   r"(?:be|as|for)?\b")
+"""'one of them can be a water instead': that many of the last order become the new item."""
 _DISTRIB = re.compile(r"\b(?:each|all round|everyone|everybody|all of us|for the table)\b")
 _GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)\s+(?:a\s+(?:party|group|table)\s+of\s+)?("
                     + _TNUM + r")\b|\b(?:party|group) of (" + _TNUM + r")\b")
 _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b")
-_SELF = re.compile(r"\b(?:here|me|us|my|our|mine|this table)\b")
+_PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
+           r"|partner|kids?|children|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
+           r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys)")
+_SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:take|have|get|grab|like|love|want)\b")
+"""The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
+_SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
+_OTHERS = re.compile(r"\b(?:her|him|them|she|he|they)\b|\b(?:my|our)\s+(?:\w+\s+)?" + _PERSON + r"\b")
+"""Someone other than the speaker ("send her a latte", "my mates want ..."): where a clause says they sit, their table."""
+_PERSON_AT = re.compile(r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\s+(?:\w+\s+)?" + _PERSON
+                        + r"\s+(?:is|are|'s|'re))\s+(?:(?:already|just|sitting|sat|seated|over|waiting|there|now)\s+)*"
+                        r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there|too))*$")
 _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like|we'?d like|i want|we want|bring (?:me|us)"
                   r"|get (?:me|us)|i'?ll have|i'?d love|we'?d love)\s+(.+?)(?:\s+(?:please|for|to|thanks)\b|$)")
 _POLITE = re.compile(r"\b(?:" + _alt(LEXICON["polite_words"]) + r")\b")
@@ -241,6 +262,8 @@ def _items(t: str) -> list[tuple[str, int]]:
 def _switch(t: str, noun: str) -> str | None:
     """``on``/``off`` when the clause switches the device `noun` (or says it is not running), else None."""
     verb = r"\b(?:turn|switch|flick|flip|put|shut|kill|get|start|have|leave|keep)\w*\s+(?:[\w']+\s+){0,3}?"
+    if re.search(rf"\b(?:why|how come)\b.*\b(?:{noun})\s+(?:(?:all|still)\s+)?(?:off|out)\b", t):
+        return "on"  # "why are the lights off?": a complaint that they are
     if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:{noun})"
                  rf"|\bstop\w*\s+(?:the\s+)?(?:{noun})\b", t) or (
             re.search(rf"\b(?:{noun})\s+out\b", t) and not re.search(r"\b(?:sort|figur|check|work|find)\w*\b", t)):
@@ -456,8 +479,21 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
         a["group"] = int(n) if n.isdigit() else _W.index(n)
     if _NEG.search(plain):
         return a | {"source": "negated"}
+    bare = _POLITE.sub("", plain).strip(" ,'")
+    if a["refs"] and _PERSON_AT.match(bare):
+        return a | {"source": "person place", "person_at": True}  # "she's already at table 2": where they sit
+    a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) else "yes" if _CORRECTS.search(bare) else None
+    if a["correction"] == "mark":
+        return a | {"source": "correction"}
+    if re.search(rf"\b(?:leave|keep)\s+(?:the\s+|my\s+|our\s+)?(?:{_LAMP}|{_CURTAIN}|aircon|heating)\s+(?:\w+\s+)?"
+                 rf"(?:open|closed|shut|on|off|up|down|as\b)|\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:can|should|may|could)\s+"
+                 rf"stay\b", plain):
+        return a | {"source": "statement"}  # "leave the curtains open though": no change asked
+    if not a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|right|just|over|down|somewhere|all)\s+)*"
+                                      rf"(?:{_NEAR})\s+(?:the|my|our|this)\s+table", bare):
+        return a | {"source": "place"}  # "..., under the table": where the previous mess is, at the speaker's table
     a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence)
-    a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|here)\b", plain))
+    a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|table\s*tops?|tops?|surface|here|ours|mine)\b", plain))
     if not a["devices"] and not a["clean"] and re.search(
             rf"\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:is|are|'s|'re)\s+(?:\w+\s+)?(?:on|open|up|back|running|working)\b", plain):
         return a | {"source": "statement"}  # "the lights are on but ...": how things are, no request
@@ -514,13 +550,44 @@ _JOINED = re.compile(r"(tblref\d+)\s*(?:\band\b|&|\bor\b|,(?=\s*tblref\d+\s*(?:,
 _ELABORATION = re.compile(r"(?:it'?s|it is|it was|it looks|it feels|they'?re|they are|that'?s|that is|it'?s got|it has)\b")
 
 
+_BARE_DEVICE = re.compile(r"(?:the\s+|those\s+|these\s+)?(?:aircon|heating|heater|lights?|lighting|lamps?|curtains?|blinds?"
+                          r"|drapes?|shades?)(?:\s+(?:please|too|as well|for me|for us))?")
+
+
+def _pieces(sentence: str) -> list[str]:
+    """The clauses of a sentence. A one-word piece before "also" stays with what follows ("floor also dirty"); a
+    device alone after a clause with a verb and no device is that verb's object ("dim, no, just turn off, the lights")."""
+    parts = re.split(f"({_CLAUSES.pattern})", sentence)
+    out: list[str] = []
+    glue = False
+    for k in range(0, len(parts), 2):
+        piece = parts[k].strip(" ,'\"")
+        sep = parts[k - 1].strip() if k else ""
+        if glue and out:
+            out[-1] = f"{out[-1]} {piece}".strip()
+            glue = False
+            continue
+        if piece and k + 1 < len(parts) and parts[k + 1].strip() == "also" and len(piece.split()) == 1:
+            out.append(piece)
+            glue = True
+            continue
+        if out and sep != "and" and _BARE_DEVICE.fullmatch(piece):
+            host = next((j for j in range(len(out) - 1, -1, -1) if _PRONOUN_VERB.search(out[j])
+                         and not _DEVICE_WORD.search(out[j])), None)
+            if host is not None and all(_CORRECTION_MARK.fullmatch(out[j]) or not out[j] for j in range(host + 1, len(out))):
+                out[host] = f"{out[host]} {piece}"
+                continue
+        out.append(piece)
+    return out
+
+
 def _split(t: str, names: list[str]) -> list[dict]:
     """Sentences, then clauses; two tables joined by "and" stay in one clause ("wipe table 3 and table 5")."""
     clauses, device = [], None
     t = _JOINED.sub(r"\1 & ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
-        for piece in (p.strip(" ,'\"") for p in _CLAUSES.split(sentence)):
+        for piece in _pieces(sentence):
             if device and _PRONOUN_VERB.search(piece):
                 piece = re.sub(r"\b(?:it|them)\b", device, piece)  # "the AC is blasting, turn it off"
             found = _DEVICE_WORD.findall(piece)
@@ -532,7 +599,13 @@ def _split(t: str, names: list[str]) -> list[dict]:
                 subject = re.match(r"(?:i'?m|i am|it'?s|it is|we'?re|we are)\b", clauses[-1]["text"])
                 piece = f"{subject.group(0)} {piece}" if subject else piece  # "i'm parched and hungry"
             if piece:
-                clauses.append(dict(_analyse(piece, names, cold), sentence=si))
+                a = dict(_analyse(piece, names, cold), sentence=si)
+                if a.get("correction") and re.search(r"\b(?:also|too|as well|another|more|extra)\b", sentence) and not re.search(
+                        r"\binstead\b|\brather than\b|\bin place of\b", piece):
+                    a["correction"] = None  # "actually, could you also bring a roll": one more, not instead
+                    if a["source"] == "correction":
+                        a["source"] = "none"
+                clauses.append(a)
     return clauses
 
 
@@ -554,6 +627,41 @@ def _keep_devices(devices: list[tuple[int, str, str, int]]) -> set[int]:
             have.append(value)
             keep.add(pos)
     return keep
+
+
+def _count(text: str) -> int | None:
+    m = re.search(rf"\b({_TNUM})\b", text)  # a number said, not "a"
+    return None if not m else int(m.group(1)) if m.group(1).isdigit() else _W.index(m.group(1))
+
+
+def _correct(a: dict, before: list[dict]) -> None:
+    """Apply a correction clause to the latest order of this or the previous sentence: "make that three" sets its
+    count, "one of them can be a water instead" turns that many into the new item, "actually, a mocha" or "a roll
+    instead of the bagel" replaces it (the named one, else the last)."""
+    prev = next((b for b in reversed(before) if b["items"] and b["sentence"] >= a["sentence"] - 1), None)
+    if prev is None:
+        return
+    named = bool(_ITEM_RE.search(a["text"]))
+    swap = _SWAP.search(a["text"])
+    if a["items"] and named and swap:
+        k, (item, n) = _count(swap.group(0)) or 1, prev["items"][-1]
+        if n > k:
+            prev["items"][-1] = (item, n - k)
+            a["items"], a["mult"] = [(a["items"][0][0], k)], None
+        a["source"] = "correction"
+    elif a["items"] and named:
+        old = re.search(r"\b(?:instead of|rather than|in place of)\s+(.*)", a["text"])
+        old_item = next((m.lastgroup for m in _ITEM_RE.finditer(old.group(1))), None) if old else None
+        idx = next((k for k in range(len(prev["items"]) - 1, -1, -1) if prev["items"][k][0] == old_item),
+                   len(prev["items"]) - 1)
+        del prev["items"][idx]
+        if not a["refs"] and not a["self"]:
+            a["refs"], a["self"] = list(prev["refs"]), prev["self"]
+        a["source"] = "correction"
+    elif not named and not a["devices"] and not a["clean"] and _count(a["text"]) is not None:  # "make that three"
+        prev["items"][-1] = (prev["items"][-1][0], _count(a["text"]))
+        prev["mult"] = None
+        a.update(items=[], devices=[], clean=[], source="correction")
 
 
 def understand(text: str, context: dict | None = None, tables: list[str] | None = None) -> Understanding:
@@ -587,11 +695,34 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         last = next((b["items"] for b in reversed(clauses[:i]) if b["items"]), [])
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
+        if prev and prev["clean"] and not a["items"] and re.match(
+                rf"(?:and\s+)?(?:another|one more)(?:\s+one)?\s+(?:{_NEAR})\s+table\b", a["text"]):
+            a.update(clean=list(prev["clean"]), source="carry")  # "a mess under table 5 and another under table 6"
+    person = None
+    for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
+        if i and clauses[i - 1]["sentence"] == a["sentence"] and _SPEAKER.search(a["text"]) and not a["refs"]:
+            a["self"] = True  # "my mates at table 11 want two waters, and I'll take a milk"
+        if a.get("person_at"):
+            person = a["refs"][0]
+        elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
+            a["refs"], a["self"] = [person], False
+        if a["clean"] and not a["refs"] and re.search(r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)", a["text"]):
+            there = next((b for b in reversed(clauses[:i]) if b["refs"] and b["clean"]
+                          and a["sentence"] - b["sentence"] <= 1), None)
+            if there:  # "mop under table 7? Someone spilt their soup on the floor there."
+                a["refs"], a["self"] = list(there["refs"]), False
+    for i, a in enumerate(clauses):
+        if i and clauses[i - 1].get("correction") == "mark" and a["source"] != "correction":
+            a["correction"] = "yes"
+        if a.get("correction") == "yes":
+            _correct(a, clauses[:i])
     for i, a in enumerate(clauses):  # "please clean my table, it's sticky": the second clause says why, no new goal
         prev = clauses[i - 1] if i else None
         if not (prev and prev["sentence"] == a["sentence"] and not a["refs"] and _ELABORATION.match(a["text"])):
             continue
-        if a["clean"] and prev["clean"]:
+        if a["clean"] and prev["clean"] and a.get("placed") and not prev.get("placed") and not prev["refs"]:
+            prev.update(clean=[], source="placed by the next clause")  # "I knocked my glass over, it's all over the top"
+        elif a["clean"] and prev["clean"]:
             a.update(clean=[], source="elaboration")
         elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"]
                                              or prev["source"] == "negated"):  # "don't turn the heat up, it's warm"
