@@ -46,12 +46,16 @@ def test_summary_shape_and_table():
     assert set(out) == {"benchmark", "cases", "model", "methods", "faults", "per_case"}
     assert out["faults"] == {"fired": {}, "failures": [], "lost": []}  # no --faults: nothing fired, nothing lost
     assert out["benchmark"] == "planning-v1" and out["cases"] == "planning-v1" and out["model"] == "builtin"
-    assert set(out["methods"]["meia"]) == {"short", "long", "all", "errors"}
+    assert set(out["methods"]["meia"]) == {"short", "long", "all", "errors", "model"}
+    assert out["methods"]["meia"]["model"] == "builtin"
     assert set(out["methods"]["meia"]["short"]) == {"esr_a", "esr_b", "ssl", "n"}
     assert out["per_case"][1]["internal_error"] == "RuntimeError: boom"
     text = table(out)
-    assert "| meia | 100.0 | 100.0 | 100.0 | 1 |" in text and "paper: MEIA (GPT-4) | 95.0 | 97.5 | 97.0" in text
+    assert "| meia (builtin) | 100.0 | 100.0 | 100.0 | 1 |" in text and "paper: MEIA (GPT-4) | 95.0 | 97.5 | 97.0" in text
     json.dumps(out)
+    lp = dict(rec, method="language-planner-retrieval", model=None)
+    only = planning_summary([{"id": "language-planner-retrieval/p-s01", "result": lp}])
+    assert only["model"].startswith("none") and only["methods"]["language-planner-retrieval"]["model"].startswith("none")
 
 
 def test_bar_plot_is_a_png(tmp_path):

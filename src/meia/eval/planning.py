@@ -126,9 +126,13 @@ def _block(rows: list[dict]) -> dict:
             "ssl": round(sum(r["ssl"] for r in rows) / n, 4) if n else 0.0, "n": n}
 
 
+NO_MODEL = "none (no chat model: MiniLM retrieval only)"
+"""What the summary says produced a method's rows when it called no chat model (``language-planner-retrieval``)."""
+
+
 def summarise(records: Sequence[Mapping], cases: str = "planning-v1", model: str | None = None,
               methods: Sequence[str] | None = None) -> dict:
-    """``{"benchmark", "cases", "model", "methods": {m: {"short", "long", "all", "errors"}}, "per_case"}``.
+    """``{"benchmark", "cases", "model", "methods": {m: {"short", "long", "all", "errors", "model"}}, "per_case"}``.
 
     `records` are the runner's; an episode that raised is left out of the rates and listed in ``per_case``
     with its error.
@@ -150,8 +154,9 @@ def summarise(records: Sequence[Mapping], cases: str = "planning-v1", model: str
         entry = {k: _block([r for r in rows if r["kind"] == k]) for k in KINDS}
         entry["all"] = _block(rows)
         entry["errors"] = {k: sum(k in r["errors"] for r in rows) for k in ERROR_KINDS}
+        entry["model"] = next((r["model"] for r in rows if r.get("model")), NO_MODEL)
         out_methods[m] = entry
-    return {"benchmark": "planning-v1", "cases": cases, "model": model, "methods": out_methods,
+    return {"benchmark": "planning-v1", "cases": cases, "model": model or NO_MODEL, "methods": out_methods,
             "faults": fault_report([r for r in per_case if "internal_error" not in r]), "per_case": per_case}
 
 
@@ -188,7 +193,8 @@ def table(summary: Mapping) -> str:
         for k in KINDS:
             b = e[k]
             cells += [f"{100 * b['esr_a']:.1f}", f"{100 * b['esr_b']:.1f}", f"{100 * b['ssl']:.1f}", str(b["n"])]
-        lines.append(f"| {m} | " + " | ".join(cells) + " |")
+        name = m if e.get("model", NO_MODEL) == NO_MODEL else f"{m} ({e['model']})"
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     for m, (s, lo) in ((m, (v["short"], v["long"])) for m, v in PAPER.items()):
         lines.append(f"| paper: {m} | {s[0]:.1f} | {s[1]:.1f} | {s[2]:.1f} | 20 | {lo[0]:.1f} | {lo[1]:.1f} | "
                      f"{lo[2]:.1f} | 20 |")
