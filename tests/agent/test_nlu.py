@@ -496,3 +496,26 @@ def test_where_a_mess_is_said_once(text, want):
 ])
 def test_states_to_keep_and_complaints_as_questions(text, want):
     assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    ("Could I get a macchiato and a scone. Erm, ah sorry, just the one scone.", ["served:coffee@3", "served:bread@3"]),
+    ("A large mocha and a bagel... well, just a small roll then.", ["served:coffee@3", "served:bread@3"]),
+    ("An espresso, a water... oh wait, forget the espresso, just the water.", ["served:water@3"]),
+    ("i'll have a cappucino and an expresso pls", ["served:coffee@3"] * 2),  # common misspellings
+    ("A splash of milk in a glass for my daughter please.", ["served:milk@3"]),
+    ("My grandson spilled his milk on the floor, can you mop it and bring him a new one?", ["floor_clean:3", "served:milk@3"]),
+    ("A water for me, ice cold if you can.", ["served:water@3"]),
+    ("We are a family of three. A latte each.", ["served:coffee@3"] * 3),
+    ("one flat white, two americanos. all to table 9 thx", ["served:coffee@9"] * 3),
+    ("Two lattes to table 4, my parents are seated over there, and a bun for me.", ["served:coffee@4"] * 2 + ["served:bread@3"]),
+    ("My husband wants a croissant, and table 6 needs a water.", ["served:bread@3", "served:water@6"]),
+    ("there's cola all over our table", ["table_clean:3"]),
+    ("table 7s chairs are all over the place", ["chairs_straight:7"]),
+    ("The floor under table 2 is wet and the same under table 9, somebody could slip.", ["floor_clean:2", "floor_clean:9"]),
+    ("Please don't touch the blinds, I love the light.", []),
+    ("the lamps, off, too glaring", ["lights:off"]),
+    ("its dark in this corner", ["lights:on"]),
+])
+def test_real_speech(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -36,6 +36,15 @@ Across clauses: a complaint gives way to a command answering the same need ("ope
 curtains only; "it's stuffy, start the aircon" -> on; "it's cold, turn the AC off" -> off), else per device the latest
 statement wins; a clause that only says why ("please clean my table, it's sticky") adds no goal; a mess named with no
 place ("I spilled my water") takes the place of a neighbouring clause's mess; "it"/"them" after a device are that device.
+Corrections change the order before them instead of adding to it: "make that three" sets its count, "actually (no), a
+mocha" and "a roll instead of the bagel" replace it, "one of them can be a water instead" turns that many into water,
+"skip the coffee" / "forget the espresso" take it back (a marker clause - "no wait", "actually", "ah sorry", "well" -
+makes the next clause a correction; "actually, could you also ..." is one more, not a correction). Other people: "my
+sister is at table 2" says where she sits and "send her a latte" goes there; "my wife wants a mocha" with no table is
+at the speaker's table; "..., and I'll take a milk" after an order for another table is the speaker's. A place said
+once holds for "there" and for "another / the same under table 6"; "bring him a fresh one" is one more of the item
+last named; "a milk, cold if poss" is about the milk; a complaint after a statement or a cleaning request in the same
+sentence ("leave the curtains, I like the view"; "the floor is wet, someone could fall") is its reason.
 
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
@@ -115,19 +124,26 @@ _NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t
                   r"\s+(?:turn|switch|touch|close|open|shut|clean|wipe|mop|bring|get|make|change|adjust|need|want|bother|worry"
                   r"|dim|put|straighten|fix|serve|do)\b|no need\b|never ?mind\b|not necessary\b|forget about\b"
                   r"|leave (?:the )?[\w ]{1,20}? (?:alone|as (?:it is|they are))\b|(?:not|n't) (?:too|that|so|very|really)\b)")
-_CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|wait|no wait|oh wait|actually|actually no|no actually"
+_MEASURE = re.compile(r"\b(?:drop|drops|splash|dash|drip)\s+of\b")
+"""'a drop of milk in a glass' is an amount, not a mess."""
+_CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|wait|no wait|oh wait|actually|actually no|no actually"
+                              r"|well|well actually|well no|(?:oh|ah|um|erm)\s+sorry"
                               r"|scratch that|on second thoughts?|or rather|i mean|hang on|sorry no|no sorry|correction)")
 """A clause that only says the next one corrects what came before ("a bagel - no wait, make that a roll")."""
 _CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|wait|no wait|actually|actually no|no actually|scratch that"
                        r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to)\b(?!.*\b(?:also|too|as well"
                        r"|another|more|extra)\b)|\binstead\b|\brather than\b|\bin place of\b")
 """A clause that corrects the order before it ("make that three", "actually, a mocha", "a water instead")."""
+_CANCEL = re.compile(r"\b(?:skip|forget|cancel|scratch|leave out|hold off on|won'?t have|won'?t need)\s+(?:about\s+)?"
+                     r"((?:the|that|my|our|those)\s+[\w ]{1,30})")
+"""Taking back an order said before ("actually, I'll skip the coffee today"): that item leaves the latest order."""
 _SWAP = re.compile(r"\b(" + _NUM + r")\s+of\s+(?:them|those|these|the\s+\w+)\s+(?:can|could|should|will|may|might|to)?\s*"
                    r"(?:be|as|for)?\b")
 """'one of them can be a water instead': that many of the last order become the new item."""
 _DISTRIB = re.compile(r"\b(?:each|all round|everyone|everybody|all of us|for the table)\b")
-_GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)\s+(?:a\s+(?:party|group|table)\s+of\s+)?("
-                    + _TNUM + r")\b|\b(?:party|group) of (" + _TNUM + r")\b")
+_GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)\s+(?:a\s+(?:party|group|table|family)\s+of\s+)?("
+                    + _TNUM + r")\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
+                    + r")(?:\s+of\s+(?:us|them))?\s*$")
 _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b")
 _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
            r"|partner|kids?|children|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
@@ -137,9 +153,13 @@ _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:take|have|get|gr
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
 _OTHERS = re.compile(r"\b(?:her|him|them|she|he|they)\b|\b(?:my|our)\s+(?:\w+\s+)?" + _PERSON + r"\b")
 """Someone other than the speaker ("send her a latte", "my mates want ..."): where a clause says they sit, their table."""
-_PERSON_AT = re.compile(r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\s+(?:\w+\s+)?" + _PERSON
-                        + r"\s+(?:is|are|'s|'re))\s+(?:(?:already|just|sitting|sat|seated|over|waiting|there|now)\s+)*"
-                        r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there|too))*$")
+_PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\s+(?:\w+\s+)?" + _PERSON
+              + r"\s*(?:is|are|'s|'re)|(?:that'?s|that is|those are|these are)\s+(?:my|our)\s+(?:\w+\s+)?" + _PERSON
+              + r")\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now)\s+)*")
+_PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there"
+                        r"|too))*$")
+_PERSON_THERE = re.compile(_PERSON_IS + r"(?:over\s+)?there$")
+"""Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there"): no goal."""
 _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like|we'?d like|i want|we want|bring (?:me|us)"
                   r"|get (?:me|us)|i'?ll have|i'?d love|we'?d love)\s+(.+?)(?:\s+(?:please|for|to|thanks)\b|$)")
 _POLITE = re.compile(r"\b(?:" + _alt(LEXICON["polite_words"]) + r")\b")
@@ -327,7 +347,7 @@ def _lights(t: str) -> tuple[str, int] | None:
         return "off", 1
     if re.search(r"\b(?:brighten\w*|brighter)\b", t) and not re.search(rf"\b(?:{_CURTAIN})\b", t):
         return "on", 2
-    if re.search(rf"\b{_DEG}\s+(?:dark|dim|gloomy)\b|\b(?:dark|dim|gloomy) in here\b|\bgloomy\b|\bit'?s dim\b"
+    if re.search(rf"\b{_DEG}\s+(?:dark|dim|gloomy)\b|\b(?:dark|dim|gloomy) in here\b|\bgloomy\b|\bit'?s (?:dim|dark)\b"
                  r"|\b(?:can'?t|cannot|can hardly|can barely|hard to|struggling to)\s+(?:see|read|make out)\b", t):
         return "on", 1
     return None
@@ -415,7 +435,8 @@ def _cleaning(t: str) -> list[str]:
     near, top, subject = _table_places(t)
     if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t):
         out.append("chairs_straight")
-    mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b", t)
+    mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b", t) or (
+        re.search(r"\b(?:all over|everywhere)\b", t) and (_ITEM_RE.search(t) or _OFF_MENU.search(t)))
     things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
     floor_hit = (re.search(r"\b(?:puddle|mop\w*|sweep\w*|hoover\w*|vacuum\w*)\b", t)
                  or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b|\b(?:on|onto|all over|across|over) (?:the )?(?:{_FLOOR})\b", t))
@@ -459,6 +480,7 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
 
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
+    t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?)\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
                r"|boss|boyfriend|girlfriend))\b|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
@@ -471,22 +493,25 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     plain = re.sub(r"\s+", " ", re.sub(r"tblunk (.*?) tblunk", r"\1", re.sub(r"tblref\d+", "table", c))).strip()
     plain = re.sub(r"\btable '", "table'", plain)  # "table 4's floor"
     a = {"text": plain, "refs": [names[int(i)] for i in re.findall(r"tblref(\d+)", c)], "unk": unk and unk.group(1),
-         "self": bool(_SELF.search(plain)), "items": [], "clean": [], "devices": [], "source": "none", "bare": False,
+         "self": bool(_SELF.search(plain) or (_OTHERS.search(plain) and re.search(r"\b(?:my|our)\b", plain)
+                                              and "tblref" not in c)), "items": [], "clean": [], "devices": [], "source": "none", "bare": False,
          "group": None, "unknown": None}
     group = _GROUP.search(plain)
     if group:
         n = next(g for g in group.groups() if g)
         a["group"] = int(n) if n.isdigit() else _W.index(n)
+    a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
     if _NEG.search(plain):
         return a | {"source": "negated"}
     bare = _POLITE.sub("", plain).strip(" ,'")
     if a["refs"] and _PERSON_AT.match(bare):
         return a | {"source": "person place", "person_at": True}  # "she's already at table 2": where they sit
-    a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) else "yes" if _CORRECTS.search(bare) else None
+    if _PERSON_THERE.match(bare):
+        return a | {"source": "person place"}
+    a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) or _CORRECTION_MARK.fullmatch(plain) else "yes" if _CORRECTS.search(bare) else None
     if a["correction"] == "mark":
         return a | {"source": "correction"}
-    if re.search(rf"\b(?:leave|keep)\s+(?:the\s+|my\s+|our\s+)?(?:{_LAMP}|{_CURTAIN}|aircon|heating)\s+(?:\w+\s+)?"
-                 rf"(?:open|closed|shut|on|off|up|down|as\b)|\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:can|should|may|could)\s+"
+    if re.search(rf"\b(?:leave|keep)\s+(?:the\s+|my\s+|our\s+)?(?:{_LAMP}|{_CURTAIN}|aircon|heating)\b|\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:can|should|may|could)\s+"
                  rf"stay\b", plain):
         return a | {"source": "statement"}  # "leave the curtains open though": no change asked
     if not a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|right|just|over|down|somewhere|all)\s+)*"
@@ -503,7 +528,9 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
         return a | {"source": "statement"}  # "the lights are fine but ..."
     if not a["devices"] and not a["clean"] and _vague(plain):  # a wish with no direction is reported, not guessed
         return a | {"source": "vague", "unknown": f"{plain} (which way?)"}
-    a["items"] = [] if a["clean"] or _MESS.search(plain) else _items(plain)
+    a["items"] = [] if a["clean"] or _MESS.search(_MEASURE.sub(" ", plain)) else _items(plain)
+    if a["cancel"]:  # "forget the espresso" orders no espresso and corrects nothing else
+        a["items"], a["correction"] = [x for x in a["items"] if x[0] != a["cancel"]], None
     carry = _CARRY.search(plain)
     if a["clean"] or a["devices"] or a["items"]:
         a["source"] = "lexicon"
@@ -513,7 +540,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
         n = carry.group(1) or "1"
         a["source"], a["carry"] = "carry", int(n) if n.isdigit() else _NUMS[n]
     elif a["refs"] and not re.sub(r"\b(?:table|here|we'?re|we are|i'?m|i am|at|sitting|sat|this is|is|on|we|i|are|am"
-                                  r"|the)\b", "", _POLITE.sub("", plain)).strip(" ,'"):
+                                  r"|the|all|everything|it all|them all|to|for|thx|ta|pls)\b", "", _POLITE.sub("", plain)).strip(" ,'"):
         a["bare"], a["source"] = True, "table"
     elif a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|it was|right|just|over|down|somewhere|all)\s+)*"
                                     rf"(?:{_NEAR})\s+table(?:\s*&\s*table)*", _POLITE.sub("", plain).strip(" ,'")):
@@ -571,6 +598,9 @@ def _pieces(sentence: str) -> list[str]:
             out.append(piece)
             glue = True
             continue
+        if out and re.fullmatch(r"(?:on|off|open|closed|shut)(?:\s+please)?", piece) and _BARE_DEVICE.fullmatch(out[-1]):
+            out[-1] = f"{out[-1]} {piece}"  # "and the lights, on"
+            continue
         if out and sep != "and" and _BARE_DEVICE.fullmatch(piece):
             host = next((j for j in range(len(out) - 1, -1, -1) if _PRONOUN_VERB.search(out[j])
                          and not _DEVICE_WORD.search(out[j])), None)
@@ -589,7 +619,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         for piece in _pieces(sentence):
             if device and _PRONOUN_VERB.search(piece):
-                piece = re.sub(r"\b(?:it|them)\b", device, piece)  # "the AC is blasting, turn it off"
+                piece = re.sub(r"\b(?:it|them|em)\b|'em\b", device, piece)  # "the AC is blasting, turn it off"
             found = _DEVICE_WORD.findall(piece)
             if not found and re.search(rf"\b(?:{_CHAIR}|{_FLOOR}|tblref\d+|table)\b", piece):
                 device = None  # "the chairs are out of place, put them back": "them" is not a device
@@ -696,8 +726,26 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
         if prev and prev["clean"] and not a["items"] and re.match(
-                rf"(?:and\s+)?(?:another|one more)(?:\s+one)?\s+(?:{_NEAR})\s+table\b", a["text"]):
+                rf"(?:and\s+)?(?:another|one more|the same|same|more|some more)(?:\s+one)?\s+(?:(?:here|again|too)\s+)?"
+                rf"(?:{_NEAR})\s+table\b", a["text"]):
             a.update(clean=list(prev["clean"]), source="carry")  # "a mess under table 5 and another under table 6"
+        if prev and prev["items"] and re.fullmatch(r"(?:and\s+)?(?:(?:nice|really|very|extra|ice|piping)\s+(?:and\s+)?)?(?:cold|hot"
+                                                   r"|warm|iced|chilled|warmed|heated|steaming)(?:\s+(?:please|if poss\w*"
+                                                   r"|if you can|thanks|ta|pls|if you could))*", a["text"]):
+            a.update(devices=[], clean=[], source="item detail")  # "a glass of milk, cold if poss"
+        if not a["items"] and not a["clean"] and re.search(
+                r"\b(?:a\s+(?:fresh|new|clean|replacement)\s+one|another\s+one|a\s+(?:refill|replacement))\b", a["text"]):
+            said = [m.lastgroup for b in clauses[max(0, i - 4):i] for m in _ITEM_RE.finditer(b["text"])]
+            if said:  # "he tipped his water over ... bring him a fresh one"
+                a.update(items=[(said[-1], 1)], source="carry", mult=None)
+        if a["items"] and a.get("correction") != "yes" and re.match(r"(?:and\s+)?(?:just|only)\s+the\s+(?!one\b)", a["text"]) and all(
+                any(x[0] == it for b in clauses[:i] for x in b["items"]) for it, _ in a["items"]):
+            a.update(items=[], source="restated")  # "forget the espresso, just the water": the water said before
+        if a.get("cancel"):  # "a cappuccino and... actually no, I'll skip the coffee"
+            had = next((b for b in reversed(clauses[:i]) if any(it == a["cancel"] for it, _ in b["items"])
+                        and a["sentence"] - b["sentence"] <= 1), None)
+            if had:
+                had["items"] = [x for x in had["items"] if x[0] != a["cancel"]]
     person = None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
         if i and clauses[i - 1]["sentence"] == a["sentence"] and _SPEAKER.search(a["text"]) and not a["refs"]:
@@ -727,6 +775,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"]
                                              or prev["source"] == "negated"):  # "don't turn the heat up, it's warm"
             a.update(clean=[], items=[], devices=[], source="elaboration")
+    for i, a in enumerate(clauses):  # "the floor by 5 is wet, someone's going to fall"; "leave the curtains, I like the view"
+        prev = clauses[i - 1] if i else None
+        if prev and prev["sentence"] == a["sentence"] and not a["refs"] and a["source"] == "embedding" and (
+                (a["clean"] and prev["clean"] and not a.get("placed") and not a["self"])
+                or prev["source"] in ("statement", "negated")):
+            a.update(clean=[], items=[], devices=[], source="reason")
     for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
         if a["clean"] and not a.get("placed") and not a["refs"] and "chairs_straight" not in a["clean"]:
             near = [b for b in clauses if b is not a and abs(b["sentence"] - a["sentence"]) <= 1 and b["clean"]
