@@ -30,6 +30,7 @@ from pathlib import Path
 from meia.control.executor import Executor
 from meia.control.skills import AT_DISTANCE, PRODUCERS, TOOLS
 from meia.eval.planning import explored_memory
+from meia.eval.gym_env import ensure_cached
 from meia.eval.runner import run_episodes
 from meia.eval.scoring import grade, world_state
 from meia.sim.world import CafeWorld
@@ -144,7 +145,7 @@ def episodes_for(seeds, tables, skills) -> list[dict]:
     """Every case of every seed; stations first, then each table's cases seed by seed."""
     eps = []
     for seed in seeds:
-        explored_memory(seed)  # explored (or loaded) once here, before any worker asks for it
+        ensure_cached(seed)  # explored once here if the cache lacks it, before any worker asks for it; never loaded here
         world = CafeWorld(seed)
         with world:
             names = tables or world.table_names()

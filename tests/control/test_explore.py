@@ -132,6 +132,11 @@ def test_gym_memory_cache_is_built_once_and_reused(tmp_path, monkeypatch):
         raise AssertionError("explored although the memory was cached")
 
     monkeypatch.setattr(Explorer, "run", no_exploring)
+    from meia.perception.memory import MultimodalMemory
+
+    with monkeypatch.context() as m:  # a parent filling the cache for its workers neither explores nor loads
+        m.setattr(MultimodalMemory, "load", classmethod(lambda cls, *a, **k: no_exploring()))
+        assert gym_env.ensure_cached(0, max_viewpoints=0) == (path, True)
     back, path2, hit = gym_env.cached_memory(0, max_viewpoints=0)
     assert hit and path2 == path and back.object_table() == mem.object_table()
     env = gym_env.CafeEnv(world_seed=0, explore_viewpoints=0)  # loads, never explores

@@ -147,6 +147,23 @@ def cached_memory(world_seed: int = 0, max_viewpoints: int = 40, directory=None,
     return memory, path, False
 
 
+def ensure_cached(world_seed: int = 0, max_viewpoints: int = 40, directory=None, progress=None) -> tuple[Path, bool]:
+    """Make sure the cache holds the explored memory of `world_seed`, without loading it when it does.
+
+    For a parent process that fills the cache before its workers load it (``benchmarks/bench_skills.py``).
+    Returns ``(path, hit)``; on a miss (no entry, another key) the cafe is explored and stored, as
+    `cached_memory` does. An entry whose key matches counts as a hit unread; if its memory file turns out
+    unreadable, `cached_memory` explores again when it is loaded."""
+    path, key = cache_path(world_seed, max_viewpoints, directory)
+    try:
+        if json.loads((path / "key.json").read_text()) == key:
+            return path, True
+    except (OSError, ValueError):
+        pass
+    _, path, hit = cached_memory(world_seed, max_viewpoints, directory, progress)
+    return path, hit
+
+
 def action_table(tables) -> list[dict]:
     """Every skill call an agent may choose, in a fixed order: generated from the skill registry."""
     from meia.control.registry import action_table as from_registry
