@@ -11,7 +11,9 @@ import pytest
 
 from meia.agent.roles import RoleError
 from meia.agent.seating import look_around, mem_tables
-from meia.agent.spatial import answer_question, direction_words, find_target, question_kind, target_by_use
+from meia.agent.spatial import (
+    SPATIAL_USES, SYNONYMS, answer_question, direction_words, find_target, question_kind, target_by_use,
+)
 from meia.errors import BadInput
 from meia.perception.guests import GuestSightings
 from meia.sim import guests as G
@@ -38,6 +40,84 @@ def test_targets_by_name_synonym_and_use():
     assert target_by_use("where can I throw this away?", things)[0] == "trash_bin"
     assert target_by_use("I need to blow my nose", things)[0] == "tissue_box"  # the thing for it beats napkins
     assert target_by_use("Where can I charge my phone?", things)[0] == "phone_charger"
+
+
+CAFE = sorted(set(SYNONYMS) | {"door", "bar", "trash_bin"})
+
+
+def read(text):
+    kind = question_kind(text)[0]
+    if kind == "free_window_table":
+        return kind, None
+    return kind, find_target(text, CAFE) or target_by_use(text, CAFE)[0]
+
+
+# New wording, ours, one group a phenomenon (none is a guest phrasing or a dev-set question).
+NEW_WORDING = {
+    "word classes of names (synonyms, plurals, several words in the plural)": [
+        ("Sorry, where are the gents?", "where", "toilet"), ("Which way to the power points?", "direction", "phone_charger"),
+        ("How far off is the wastebasket?", "how_far", "trash_bin"), ("Where's the till?", "where", "bar"),
+        ("Got any kleenex?", "where", "tissue_box"), ("Where are the aircon controls?", "where", "ac_panel"),
+        ("Is there a couch around?", "where", "sofa"), ("Where are the croissants kept?", "where", "bread_cabinet")],
+    "what the guest wants to do (the role's own word classes of uses)": [
+        ("My mobile is nearly dead, help?", "where", "phone_charger"), ("Where do I chuck this wrapper?", "where", "trash_bin"),
+        ("I want to step outside for a smoke, which way?", "direction", "door"),
+        ("Where do I go to wash my hands?", "where", "toilet"), ("Where do I pay?", "where", "bar"),
+        ("It's freezing, where can I warm the room up?", "where", "ac_panel"),
+        ("Where do I turn the lamps on?", "where", "light_switch"), ("Fancy a round of poker, anything?", "where", "playing_cards"),
+        ("Got anything to read?", "where", "newspaper"), ("The kids are bored, anything to keep them busy?", "where", "board_game"),
+        ("I keep sneezing, anything I could use?", "where", "tissue_box"), ("Where might I unwind for a bit?", "where", "sofa")],
+    "what the guest wants to do, by meaning (MiniLM, no cue word)": [
+        ("Is there somewhere I can wipe my eyes?", "where", "tissue_box"),
+        ("Where could I get my laptop powered up?", "where", "phone_charger")],
+    "misspellings and text-speak": [
+        ("Where's the tiolet?", "where", "toilet"), ("is there a chager anywhere", "where", "phone_charger"),
+        ("hw far is the bathrom", "how_far", "toilet"), ("where r the toilets", "where", "toilet"),
+        ("Am I heading the right way for the door?", "direction", "door")],  # 'heading' is a word, not 'heating'
+    "the thing asked about, not a reference point or a modifier": [
+        ("Which way's the bin from the door?", "direction", "trash_bin"),
+        ("Is there a charger near the sofa?", "where", "phone_charger"),
+        ("No bar stool for me, is there somewhere comfy?", "where", "sofa"),
+        ("We would like a game of whist; any cards about?", "where", "playing_cards")],
+    "how far: nearness of a named thing, walks and treks": [
+        ("Are the loos nearby?", "how_far", "toilet"), ("Is the lav a long trek from here?", "how_far", "toilet"),
+        ("Is the bar just round the corner?", "how_far", "bar"), ("How many paces to the toilets?", "how_far", "toilet"),
+        ("Is there a toilet nearby?", "where", "toilet")],  # asking whether one exists is a 'where'
+    "which way: routes, sides, being led": [
+        ("Can you take me to the toilet?", "direction", "toilet"), ("What side of the cafe is the bar on?", "direction", "bar"),
+        ("Should I turn left or right for the loo?", "direction", "toilet"),
+        ("How do we get out of here?", "direction", "door")],
+    "a free window table: a seat word near a window word, or a seat, a window and 'free' anywhere": [
+        ("Can we grab a table by the window?", "free_window_table", None), ("Any window seats going?", "free_window_table", None),
+        ("Could we have a table with a view?", "free_window_table", None),
+        ("Two of us. Could we get one by the glass if it's empty?", "free_window_table", None),
+        ("Where's the window?", "where", "window")],
+}
+
+
+@pytest.mark.parametrize("text, kind, target", [c for cases in NEW_WORDING.values() for c in cases],
+                         ids=[f"{g.split()[0]}-{i}" for g, cases in NEW_WORDING.items() for i, _ in enumerate(cases)])
+def test_new_wording(text, kind, target):
+    assert read(text) == (kind, target)
+
+
+def test_a_window_without_a_seat_is_no_table_question():
+    assert question_kind("Is the window open?")[0] != "free_window_table"
+    assert question_kind("Which side of the room are the windows on?")[0] == "direction"
+
+
+def test_use_phrases_are_ours():
+    """The role's use phrases (matched by meaning) share no 4-word run with a held-out guest phrasing (booleans only:
+    a failure prints no held-out words)."""
+    from meia.data.guests import load_profiles, norm_text
+
+    def grams(text, n=4):
+        w = norm_text(text).split()
+        return {tuple(w[i:i + n]) for i in range(len(w) - n + 1)}
+
+    held = set().union(*(grams(t) for t in load_profiles().all_phrasings("heldout")))
+    shared = [p for ps in SPATIAL_USES.values() for p in ps if grams(p) & held]
+    assert not shared, f"ours sharing a 4-word run with a held-out phrasing: {shared}"
 
 
 def test_direction_convention():
