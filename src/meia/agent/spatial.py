@@ -197,16 +197,19 @@ _KIND_PATTERNS = (
                                      rf"|.*\b{_WINDOW}\b.*\b{_FREE}\b)")),
     ("how_far", re.compile(r"\bhow far\b|\bfar\b|\bdistance\b|\blong way\b|\bhow long\b|\bhow close\b|\bhow near\b"
                            r"|\b(?:a|long|short|quick|little|big|much of a|bit of a) (?:walk|trek|hike|stroll|schlep|"
-                           r"journey|trip|way)\b|\btrek\b|\bhike\b|\bschlep\b|\bmiles\b|\bmetres?\b|\bmeters?\b"
+                           r"journey|trip)\b|\b(?:fair|good|some|little) way\b|\bway (?:off|away)\b"
+                           r"|\bfurther\b|\bfarther\b|\btrek\b|\bhike\b|\bschlep\b|\bmiles\b|\bmetres?\b|\bmeters?\b"
                            r"|\bsteps? (?:away|from)\b|\bhow many (?:steps|paces|minutes|metres|meters)\b"
                            rf"|\b(?:is|are)\s+(?:it|they|that|those|the(?:\s+[a-z']+){{1,3}}?)\s+(?:very |quite |pretty "
                            rf"|really |fairly |anywhere )?{_NEAR}\b|\b(?:it|they)(?:'s| is| are)? {_NEAR}\b\W*$"
                            rf"|\bwithin (?:reach|walking distance)\b|\b(?:round|around) the corner\b")),
     ("direction", re.compile(r"\bwhich way\b|\bwhat way\b|\bdirections?\b|\bhow (?:do|can|would|should|will|could|d) "
                              r"(?:i|we|you|one) (?:get|reach|go|walk|find (?:my|our) way|make (?:my|our) way)\b"
-                             r"|\bhow to (?:get|reach|go)\b|\bpoint (?:me|us)\b|\b(?:which|what) (?:side|end|corner|part)\b"
+                             r"|\bhow to (?:get|reach|go)\b|\b(?:point|direct) (?:me|us)\b"
+                             r"|\b(?:which|what) (?:side|end|corner|part)\b"
                              r"|\bleft or right\b|\bright or left\b|\bturn (?:left|right)\b|\btowards?\b|\bheading\b"
-                             r"|\bhead (?:to|for|towards|over)\b|\broute\b|\b(?:lead|take|show|bring|walk|guide) (?:me|us) (?:to|the way|there|over)\b"
+                             r"|\bhead (?:to|for|towards|over)\b|\broute\b"
+                             r"|\b(?:lead|take|show|bring|walk|guide) (?:me|us) (?:to|the way|there|over)\b"
                              r"|\bthe right way\b|\bthis way\b|\bthat way\b|\bup there\b|\bdown there\b|\bover there\b"
                              r"|\bwhich (?:door|corridor|hallway)\b")),
     ("where", re.compile(r"\bwhere\b|\bwhere's\b|\bwhereabouts\b|\bis there\b|\bare there\b|\bthere's\b|\bfind\b"
@@ -323,7 +326,7 @@ STATION_USES = (
     (re.compile(r"\b(?:leave|leaving|go out|get out|head out|step out|pop out|outside|fresh air|smoke|smoking|"
                 r"cigarette|fag|vape|go home|the street|car park|parking)\b"), "door"),
     (re.compile(r"\b(?:pee|wee|piss|poo|relieve|wash (?:my|our|your|his|her|their|the) (?:\w+ )?hands|wash up|"
-                r"freshen up|powder (?:my|her) nose|spend a penny|nappy|diaper|baby chang\w*|call of nature|"
+                r"freshen up|powder (?:my|her) nose|spend a penny|nappy|diaper|baby chang\w*|needs? chang\w*|call of nature|"
                 r"use the facilities|need to go|bursting|take a leak)\b"), "toilet"),
     (re.compile(r"\b(?:charge|charging|recharge|plug (?:in|it|my|this)|battery|batteries|juice)\b"
                 r"|\b(?:phone|mobile|laptop|tablet|cell)(?:'s)?\b.*\b(?:dead|dying|died|flat|low|out of)\b"), "phone_charger"),
@@ -341,7 +344,7 @@ STATION_USES = (
     (re.compile(r"\b(?:eat|snack|hungry|peckish|a bite|food|sweet treat|treat|baked|bakes|cakes?|pastr\w*|bread|"
                 r"croissants?|muffins?|scones?|buns?|cookies?|biscuits?|sandwich\w*|toast)\b"), "bread_cabinet"),
     (re.compile(r"\b(?:comfy|comfortable|cosy|cozy|relax|relaxing|lounge|lie down|put (?:my|our) feet up|sprawl|"
-                r"stretch out|nap|sink into|softer seat\w*|soft seat\w*|unwind|chill out|kick back|take it easy|"
+                r"stretch out|nap|sink into|comfier|comfiest|softer seat\w*|soft seat\w*|unwind|chill out|kick back|take it easy|"
                 r"rest (?:my|our) (?:legs|feet))\b"), "sofa"),
     (re.compile(r"\b(?:cards?|poker|rummy|snap|solitaire|patience|bridge|blackjack|whist)\b"), "playing_cards"),
     (re.compile(r"\b(?:play|game|games|bored|entertain\w*|amuse\w*|pass the time|keep (?:the )?(?:kids|children) busy)\b"),
@@ -352,10 +355,10 @@ STATION_USES = (
 """The spatial role's own use table: what the cafe's things are for, in word classes, tried in order before the
 sentence model (the use table ``affordances.json`` covers the addable things)."""
 SPATIAL_USES = {
-    "toilet": ["use the toilet", "wash my hands with soap", "go to the bathroom", "freshen up before dinner"],
+    "toilet": ["use the toilet", "wash my hands with soap", "relieve myself", "freshen up before dinner"],
     "trash_bin": ["throw away rubbish", "get rid of an empty cup", "put the trash somewhere"],
     "door": ["leave the cafe", "go outside", "get some fresh air outside"],
-    "bar": ["order a drink", "pay for our food", "ask the staff something"],
+    "bar": ["order a drink", "pay for our food", "ask the staff something", "get a glass of drinking water"],
     "phone_charger": ["charge a phone", "power up my laptop", "plug in a device that has run out"],
     "sofa": ["sit somewhere comfortable", "relax on something soft"],
     "light_switch": ["turn the lights on or off", "make the room brighter"],
@@ -712,5 +715,6 @@ def answer_question(model, memory, text: str, guest_xy, sightings=None, guest_ya
     return answer
 
 
-__all__ = ["KINDS", "SPATIAL_USES", "STATION_USES", "SYNONYMS", "SpatialAnswer", "SpatialRole", "answer_question", "direction_words", "find_target",
-           "object_rows", "question_kind", "spatial_from_payload", "table_of", "things_in"]
+__all__ = ["KINDS", "SPATIAL_USES", "STATION_USES", "SYNONYMS", "SpatialAnswer", "SpatialRole", "answer_question",
+           "direction_words", "find_target", "object_rows", "question_kind", "spatial_from_payload", "table_of",
+           "things_in"]
