@@ -79,9 +79,14 @@ NEW_WORDING = {
         ("Is there a charger near the sofa?", "where", "phone_charger"),
         ("No bar stool for me, is there somewhere comfy?", "where", "sofa"),
         ("We would like a game of whist; any cards about?", "where", "playing_cards")],
+    "the clause that asks decides (the others say what the guest did)": [
+        ("We just came in through the door, where's the loo?", "where", "toilet"),
+        ("It's so dark I can't read, where's somewhere I can relax?", "where", "sofa"),
+        ("My phone is flat, where can I go?", "where", "phone_charger")],
     "how far: nearness of a named thing, walks and treks": [
         ("Are the loos nearby?", "how_far", "toilet"), ("Is the lav a long trek from here?", "how_far", "toilet"),
         ("Is the bar just round the corner?", "how_far", "bar"), ("How many paces to the toilets?", "how_far", "toilet"),
+        ("Is the loo much further?", "how_far", "toilet"), ("Is there a way to charge my phone?", "where", "phone_charger"),
         ("Is there a toilet nearby?", "where", "toilet")],  # asking whether one exists is a 'where'
     "which way: routes, sides, being led": [
         ("Can you take me to the toilet?", "direction", "toilet"), ("What side of the cafe is the bar on?", "direction", "bar"),
@@ -96,7 +101,7 @@ NEW_WORDING = {
 
 
 @pytest.mark.parametrize("text, kind, target", [c for cases in NEW_WORDING.values() for c in cases],
-                         ids=[f"{g.split()[0]}-{i}" for g, cases in NEW_WORDING.items() for i, _ in enumerate(cases)])
+                         ids=[f"group{k}-{i}" for k, cases in enumerate(NEW_WORDING.values()) for i, _ in enumerate(cases)])
 def test_new_wording(text, kind, target):
     assert read(text) == (kind, target)
 

@@ -285,11 +285,22 @@ def _forms(phrase: str) -> tuple[str, str]:
     return _FORMS[phrase]
 
 
+_ASKING = re.compile(r"\b(?:where|where's|whereabouts|which|what|how|is there|are there|there's|any|got any|you got|"
+                     r"have you|you have|need|far|close|near|nearby|way|(?:can|could|may) (?:i|we|you)|do you|find|"
+                     r"looking)\b")
+"""Words of the clause that asks (the other clauses say what the guest did or where they are)."""
+
+
+def _clauses(text: str) -> list[str]:
+    return [c for c in (_norm(c) for c in re.split(r"[,.;:!?]+|\b(?:but|and|so)\b", str(text).lower())) if c]
+
+
 def find_target(text: str, things: Sequence[str]) -> str | None:
     """The thing a question names: a name (or plural, or synonym, or the last word of a two-word name, "cards" for
-    playing cards) found in it; where names overlap the longest counts, else the first that is not a reference
-    point ("how far is the bin from the door"), else the first."""
-    low = f" {_norm(text)} "
+    playing cards) found in it; the first clause that asks ("we came in by the door, where's the loo?") decides
+    when it names one. Where names overlap the longest counts, else the first that is not a reference point ("how
+    far is the bin from the door") nor a generic word ("a game of cards"), else the first; a name that only
+    modifies the next word ("the door handle") names nothing."""
     names: list[tuple[str, str]] = []
     for thing in set(things) | set(SYNONYMS):
         if thing in _NOT_TARGETS:
@@ -300,15 +311,25 @@ def find_target(text: str, things: Sequence[str]) -> str | None:
         head = w.split()[-1]
         if " " in w and head not in GENERIC_HEADS and len(head) > 2:
             names += [(head, thing), (_plural(head), thing)]
+    names = sorted(set(names))
+    clauses = _clauses(text)
+    for clause in clauses:
+        if len(clauses) > 1 and _ASKING.search(clause):
+            found = _named(clause, names)
+            if found:
+                return found
+    return _named(_norm(text), names)
+
+
+def _named(words: str, names: Sequence[tuple[str, str]]) -> str | None:
+    low = f" {words} "
     hits = []
-    for phrase, thing in set(names):
+    for phrase, thing in names:
         k = low.find(f" {phrase} ")
         while k >= 0:
             hits.append((k + 1, k + 1 + len(phrase), thing))
             k = low.find(f" {phrase} ", k + 1)
     whole = [h for h in hits if not any(o[0] <= h[0] and h[1] <= o[1] and (o[1] - o[0]) > (h[1] - h[0]) for o in hits)]
-    if not whole:
-        return None
     whole = [h for h in whole if not _MODIFIED.search(low[h[1]:])]
     if not whole:
         return None
@@ -411,13 +432,15 @@ def _by_meaning(phrase: str, things: Sequence[str]) -> tuple[str | None, str]:
 
 def target_by_use(text: str, things: Sequence[str]) -> tuple[str | None, str]:
     """A thing for what the guest wants to do ("where can I charge my phone?"): the spatial role's word classes
-    (`STATION_USES`), else the use named ("... to <use>") or else the whole question, by meaning, against our use
+    (`STATION_USES`; the clause that asks first, "it's dark, where can I charge my phone?"), else the use named ("... to <use>") or else the whole question, by meaning, against our use
     phrases (`SPATIAL_USES`) and the use table."""
     low = _norm(text)
-    for pat, thing in STATION_USES:
-        m = pat.search(low)
-        if m:
-            return thing, f"'{m.group(0)}' is done at the {thing.replace('_', ' ')}"
+    clauses = _clauses(text)
+    for words in [c for c in clauses if len(clauses) > 1 and _ASKING.search(c)] + [low]:
+        for pat, thing in STATION_USES:
+            m = pat.search(words)
+            if m:
+                return thing, f"'{m.group(0)}' is done at the {thing.replace('_', ' ')}"
     m = _USE.search(low + " ?")
     try:
         if m:
