@@ -66,7 +66,8 @@ NEW_WORDING = {
         ("It's freezing, where can I warm the room up?", "where", "ac_panel"),
         ("Where do I turn the lamps on?", "where", "light_switch"), ("Fancy a round of poker, anything?", "where", "playing_cards"),
         ("Got anything to read?", "where", "newspaper"), ("The kids are bored, anything to keep them busy?", "where", "board_game"),
-        ("I keep sneezing, anything I could use?", "where", "tissue_box"), ("Where might I unwind for a bit?", "where", "sofa")],
+        ("I keep sneezing, anything I could use?", "where", "tissue_box"), ("Where might I unwind for a bit?", "where", "sofa"),
+        ("I'm on one percent, help!", "where", "phone_charger"), ("Is there a comfier seat than this?", "where", "sofa")],
     "what the guest wants to do, by meaning (MiniLM, no cue word)": [
         ("Is there somewhere I can wipe my eyes?", "where", "tissue_box"),
         ("Where could I get my laptop powered up?", "where", "phone_charger")],
@@ -91,11 +92,13 @@ NEW_WORDING = {
     "which way: routes, sides, being led": [
         ("Can you take me to the toilet?", "direction", "toilet"), ("What side of the cafe is the bar on?", "direction", "bar"),
         ("Should I turn left or right for the loo?", "direction", "toilet"),
-        ("How do we get out of here?", "direction", "door")],
+        ("How do we get out of here?", "direction", "door"), ("What's the quickest way out?", "direction", "door"),
+        ("Is the sofa on this side?", "direction", "sofa")],
     "a free window table: a seat word near a window word, or a seat, a window and 'free' anywhere": [
         ("Can we grab a table by the window?", "free_window_table", None), ("Any window seats going?", "free_window_table", None),
         ("Could we have a table with a view?", "free_window_table", None),
         ("Two of us. Could we get one by the glass if it's empty?", "free_window_table", None),
+        ("We fancy watching the world go by, any seat free?", "free_window_table", None),
         ("Where's the window?", "where", "window")],
 }
 

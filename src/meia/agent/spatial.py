@@ -100,7 +100,7 @@ SYNONYMS = {
                    "paper tissue", "facial tissue"),
     "hand_sanitizer": ("sanitiser", "sanitizer", "hand sanitiser", "hand gel", "sanitizing gel", "sanitising gel",
                        "alcohol gel", "antibacterial gel", "antibacterial", "anti bacterial", "hand rub", "alcohol rub",
-                       "disinfectant", "hand disinfectant", "purell"),
+                       "disinfectant", "hand disinfectant", "purell", "gel"),
     "playing_cards": ("deck of cards", "pack of cards", "deck", "card deck", "card game", "cards to play"),
 }
 """Words for things of the cafe that are not their name (ours, not the guests' phrasings): word classes of the
@@ -149,8 +149,8 @@ def _vocab() -> set:
         words = set()
         for thing, syn in SYNONYMS.items():
             for phrase in (thing.replace("_", " "), *syn):
-                for w in phrase.split():
-                    words |= {w, _plural(w)}
+                w = phrase.split()
+                words |= {*w, _plural(w[-1])}
         _VOCAB.update(w for w in words if len(w) >= 5 and "'" not in w)
     return _VOCAB
 
@@ -187,7 +187,8 @@ def _fuzzy(w: str) -> str:
 
 
 _FREE = r"(?:free|empty|available|open|vacant|unoccupied|untaken|not taken|nobody|no one|spare|going|clear)"
-_WINDOW = r"(?:windows?|a view|the view|views?|glass|looking out|look out|see out|see outside|look outside)"
+_WINDOW = (r"(?:windows?|a view|the view|views?|glass|looking out|look out|see out|see outside|look outside|"
+           r"world go(?:es)? by|people watch\w*)")
 _SEAT = r"(?:tables?|seats?|spots?|places?|booths?|sit|sitting|seated|seat us|somewhere|room for)"
 _NEAR = r"(?:near|nearby|close|close by|handy|within reach|within walking distance|round the corner|around the corner)"
 _KIND_PATTERNS = (
@@ -205,7 +206,8 @@ _KIND_PATTERNS = (
                            rf"|\bwithin (?:reach|walking distance)\b|\b(?:round|around) the corner\b")),
     ("direction", re.compile(r"\bwhich way\b|\bwhat way\b|\bdirections?\b|\bhow (?:do|can|would|should|will|could|d) "
                              r"(?:i|we|you|one) (?:get|reach|go|walk|find (?:my|our) way|make (?:my|our) way)\b"
-                             r"|\bhow to (?:get|reach|go)\b|\b(?:point|direct) (?:me|us)\b"
+                             r"|\bhow to (?:get|reach|go)\b|\b(?:point|direct) (?:me|us)\b|\b(?:quickest|fastest|best|shortest) way\b"
+                             r"|\b(?:this|that|the (?:left|right)) side\b|\bon the (?:left|right)\b"
                              r"|\b(?:which|what) (?:side|end|corner|part)\b"
                              r"|\bleft or right\b|\bright or left\b|\bturn (?:left|right)\b|\btowards?\b|\bheading\b"
                              r"|\bhead (?:to|for|towards|over)\b|\broute\b"
@@ -270,7 +272,7 @@ _MODIFIED = re.compile(r"^\s*(?:handles?|knobs?|frames?|sills?|ledges?|stools?|s
                        r"pieces?|rules?|boxes|covers?)\b")
 """Nouns after a name that make the name a modifier ("the door handle" is not the door)."""
 WEAK_NAMES = {"game", "games", "paper", "papers", "news", "plug", "plugs", "deck", "ladies", "cake", "bun", "buns",
-              "entry", "register"}
+              "entry", "register", "gel"}
 """Synonyms that name a thing only when nothing more particular is named ("a game of cards" asks for the cards)."""
 
 
@@ -340,7 +342,7 @@ def _named(words: str, names: Sequence[tuple[str, str]]) -> str | None:
 
 STATION_USES = (
     (re.compile(r"\b(?:order|pay|paying|buy|purchase|settle up|settle the|the bill|my bill|our bill|the tab|"
-                r"get served|be served)\b"), "bar"),
+                r"get served|be served|wifi|wi fi|password)\b"), "bar"),
     (re.compile(r"\bthrow\b.*\b(?:away|out)\b|\bdispose\b|\bget rid of\b|\blitter\b|\bchuck\b|\btoss\b"
                 r"|\bbin (?:this|it|these|that|those|my|our)\b|\bdump\b|\bwrappers?\b|\bleftovers\b"
                 r"|\bempty (?:cups?|bottles?|cans?|packets?)\b"), "trash_bin"),
@@ -350,7 +352,8 @@ STATION_USES = (
                 r"freshen up|powder (?:my|her) nose|spend a penny|nappy|diaper|baby chang\w*|needs? chang\w*|call of nature|"
                 r"use the facilities|need to go|bursting|take a leak)\b"), "toilet"),
     (re.compile(r"\b(?:charge|charging|recharge|plug (?:in|it|my|this)|battery|batteries|juice)\b"
-                r"|\b(?:phone|mobile|laptop|tablet|cell)(?:'s)?\b.*\b(?:dead|dying|died|flat|low|out of)\b"), "phone_charger"),
+                r"|\bper ?cent\b|\b(?:phone|mobile|laptop|tablet|cell)(?:'s)?\b.*\b(?:dead|dying|died|flat|low|out of)\b"),
+     "phone_charger"),
     (re.compile(r"\b(?:sanitis\w*|sanitiz\w*|disinfect\w*|clean (?:my|our|the) (?:\w+ )?hands|germs?|antibac\w*)\b"),
      "hand_sanitizer"),
     (re.compile(r"\b(?:blow (?:my|his|her|your|the \w+'s) nose|runny nose|sneez\w*|sniffl\w*|nose|tears|crying|"
@@ -370,7 +373,8 @@ STATION_USES = (
     (re.compile(r"\b(?:cards?|poker|rummy|snap|solitaire|patience|bridge|blackjack|whist)\b"), "playing_cards"),
     (re.compile(r"\b(?:play|game|games|bored|entertain\w*|amuse\w*|pass the time|keep (?:the )?(?:kids|children) busy)\b"),
      "board_game"),
-    (re.compile(r"\b(?:read|reading|headlines?|crossword|sudoku|sports? pages?|horoscopes?|current events)\b"),
+    (re.compile(r"\b(?:read|reading|headlines?|crossword|sudoku|sports? pages?|horoscopes?|current events|results|"
+                r"scores|weather forecast|what's on)\b"),
      "newspaper"),
 )
 """The spatial role's own use table: what the cafe's things are for, in word classes, tried in order before the
