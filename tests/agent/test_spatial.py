@@ -61,6 +61,7 @@ NEW_WORDING = {
         ("Is there a couch around?", "where", "sofa"), ("Where are the croissants kept?", "where", "bread_cabinet")],
     "what the guest wants to do (the role's own word classes of uses)": [
         ("My mobile is nearly dead, help?", "where", "phone_charger"), ("Where do I chuck this wrapper?", "where", "trash_bin"),
+        ("Where do I recycle this bottle?", "where", "trash_bin"),
         ("I want to step outside for a smoke, which way?", "direction", "door"),
         ("Where do I go to wash my hands?", "where", "toilet"), ("Where do I pay?", "where", "bar"),
         ("It's freezing, where can I warm the room up?", "where", "ac_panel"),

@@ -344,7 +344,7 @@ STATION_USES = (
     (re.compile(r"\b(?:order|pay|paying|buy|purchase|settle up|settle the|the bill|my bill|our bill|the tab|"
                 r"get served|be served|wifi|wi fi|password)\b"), "bar"),
     (re.compile(r"\bthrow\b.*\b(?:away|out)\b|\bdispose\b|\bget rid of\b|\blitter\b|\bchuck\b|\btoss\b"
-                r"|\bbin (?:this|it|these|that|those|my|our)\b|\bdump\b|\bwrappers?\b|\bleftovers\b"
+                r"|\bbin (?:this|it|these|that|those|my|our)\b|\bdump\b|\bwrappers?\b|\bleftovers\b|\brecycl\w*"
                 r"|\bempty (?:cups?|bottles?|cans?|packets?)\b"), "trash_bin"),
     (re.compile(r"\b(?:leave|leaving|go out|get out|head out|step out|pop out|outside|fresh air|smoke|smoking|"
                 r"cigarette|fag|vape|go home|the street|car park|parking)\b"), "door"),
