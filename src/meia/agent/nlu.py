@@ -151,7 +151,8 @@ _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:take|have|get|grab|like|love|want)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
-_OTHERS = re.compile(r"\b(?:her|him|them|she|he|they)\b|\b(?:my|our)\s+(?:\w+\s+)?" + _PERSON + r"\b")
+_MY_PERSON = r"\b(?:my|our)\s+(?:\w+\s+)?" + _PERSON + r"\b"
+_OTHERS = re.compile(r"\b(?:her|him|them|she|he|they)\b|" + _MY_PERSON)
 """Someone other than the speaker ("send her a latte", "my mates want ..."): where a clause says they sit, their table."""
 _PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\s+(?:\w+\s+)?" + _PERSON
               + r"\s*(?:is|are|'s|'re)|(?:that'?s|that is|those are|these are)\s+(?:my|our)\s+(?:\w+\s+)?" + _PERSON
@@ -264,6 +265,11 @@ def _classify(text: str) -> tuple[str | None, float]:
     return (intent if ok else None), scores[intent]
 
 
+def _number(word: str) -> int:
+    """A count or table number as said: digits, a number word ("four") or a quantity word ("a couple of")."""
+    return int(word) if word.isdigit() else _NUMS[word]
+
+
 def _items(t: str) -> list[tuple[str, int]]:
     out, start = [], 0
     for m in _ITEM_RE.finditer(t):
@@ -275,7 +281,7 @@ def _items(t: str) -> list[tuple[str, int]]:
         if item == "milk" and _WITH_BEFORE.search(before):  # "a latte with a splash of milk"
             continue
         n = _COUNT_BEFORE.match(before)
-        out.append((item, 1 if not n else int(n.group(1)) if n.group(1).isdigit() else _NUMS[n.group(1)]))
+        out.append((item, 1 if not n else _number(n.group(1))))
     return out
 
 
@@ -462,7 +468,7 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
         return f" tblref{len(names) - 1} "
 
     def spoken(m) -> str:
-        name = f"table_{int(m.group(1)) if m.group(1).isdigit() else _W.index(m.group(1))}"
+        name = f"table_{_number(m.group(1))}"
         if name not in tables:
             raise BadInput(f"unknown table {m.group(0).strip()!r} ({name}); tables: {', '.join(tables)}")
         return ref(name)
@@ -493,13 +499,12 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     plain = re.sub(r"\s+", " ", re.sub(r"tblunk (.*?) tblunk", r"\1", re.sub(r"tblref\d+", "table", c))).strip()
     plain = re.sub(r"\btable '", "table'", plain)  # "table 4's floor"
     a = {"text": plain, "refs": [names[int(i)] for i in re.findall(r"tblref(\d+)", c)], "unk": unk and unk.group(1),
-         "self": bool(_SELF.search(plain) or (_OTHERS.search(plain) and re.search(r"\b(?:my|our)\b", plain)
-                                              and "tblref" not in c)), "items": [], "clean": [], "devices": [], "source": "none", "bare": False,
+         "self": bool(_SELF.search(plain) or (re.search(_MY_PERSON, plain) and "tblref" not in c)), "items": [], "clean": [], "devices": [], "source": "none", "bare": False,
          "group": None, "unknown": None}
     group = _GROUP.search(plain)
     if group:
         n = next(g for g in group.groups() if g)
-        a["group"] = int(n) if n.isdigit() else _W.index(n)
+        a["group"] = _number(n)
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
     if _NEG.search(plain):
         return a | {"source": "negated"}
@@ -538,7 +543,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
         a["source"] = "not an order"  # "no milk", "the coffee here is great"
     elif carry:  # "... and one for my mate", "same again for table 6"
         n = carry.group(1) or "1"
-        a["source"], a["carry"] = "carry", int(n) if n.isdigit() else _NUMS[n]
+        a["source"], a["carry"] = "carry", _number(n)
     elif a["refs"] and not re.sub(r"\b(?:table|here|we'?re|we are|i'?m|i am|at|sitting|sat|this is|is|on|we|i|are|am"
                                   r"|the|all|everything|it all|them all|to|for|thx|ta|pls)\b", "", _POLITE.sub("", plain)).strip(" ,'"):
         a["bare"], a["source"] = True, "table"
@@ -661,7 +666,7 @@ def _keep_devices(devices: list[tuple[int, str, str, int]]) -> set[int]:
 
 def _count(text: str) -> int | None:
     m = re.search(rf"\b({_TNUM})\b", text)  # a number said, not "a"
-    return None if not m else int(m.group(1)) if m.group(1).isdigit() else _W.index(m.group(1))
+    return None if not m else _number(m.group(1))
 
 
 def _correct(a: dict, before: list[dict]) -> None:

@@ -113,6 +113,14 @@ def store_memory(memory, path: Path, key: dict) -> Path:
     return path
 
 
+def _key_matches(path: Path, key: dict) -> bool:
+    """Whether the cache entry at `path` was stored under `key` (an unreadable key file does not match)."""
+    try:
+        return json.loads((path / "key.json").read_text()) == key
+    except (OSError, ValueError):
+        return False
+
+
 def cached_memory(world_seed: int = 0, max_viewpoints: int = 40, directory=None, progress=None):
     """The memory of the cafe of `world_seed` explored from the door: loaded from the cache, or
     explored now and saved there.
@@ -131,10 +139,9 @@ def cached_memory(world_seed: int = 0, max_viewpoints: int = 40, directory=None,
     from meia.perception.memory import MultimodalMemory
 
     path, key = cache_path(world_seed, max_viewpoints, directory)
-    if (path / "key.json").is_file():
+    if _key_matches(path, key):
         try:
-            if json.loads((path / "key.json").read_text()) == key:
-                return MultimodalMemory.load(path), path, True
+            return MultimodalMemory.load(path), path, True
         except (BadInput, OSError, ValueError):
             pass
     from meia.control.explore import Explorer
@@ -155,11 +162,8 @@ def ensure_cached(world_seed: int = 0, max_viewpoints: int = 40, directory=None,
     `cached_memory` does. An entry whose key matches counts as a hit unread; if its memory file turns out
     unreadable, `cached_memory` explores again when it is loaded."""
     path, key = cache_path(world_seed, max_viewpoints, directory)
-    try:
-        if json.loads((path / "key.json").read_text()) == key:
-            return path, True
-    except (OSError, ValueError):
-        pass
+    if _key_matches(path, key):
+        return path, True
     _, path, hit = cached_memory(world_seed, max_viewpoints, directory, progress)
     return path, hit
 
