@@ -44,6 +44,8 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
+from rapidfuzz.distance import OSA  # Levenshtein with adjacent swaps (optimal string alignment), stopped at a cap
+
 from meia.agent.builtin import BuiltinModel
 from meia.agent.roles import RoleError, _document, _text, accepts_payload
 from meia.agent.eqa import _plural
@@ -126,21 +128,6 @@ def _norm(text: str) -> str:
     return " ".join(" ".join(out).split())
 
 
-def _edits(a: str, b: str, cap: int) -> int:
-    """Levenshtein distance with adjacent swaps, stopped above `cap`."""
-    prev2, prev = None, list(range(len(b) + 1))
-    for i, ca in enumerate(a, 1):
-        cur = [i] + [0] * len(b)
-        for j, cb in enumerate(b, 1):
-            cur[j] = min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (ca != cb))
-            if prev2 is not None and i > 1 and j > 1 and ca == b[j - 2] and a[i - 2] == cb:
-                cur[j] = min(cur[j], prev2[j - 2] + 1)
-        if min(cur) > cap:
-            return cap + 1
-        prev2, prev = prev, cur
-    return prev[-1]
-
-
 _VOCAB: set = set()
 
 
@@ -180,7 +167,7 @@ def _fuzzy(w: str) -> str:
         return w
     if w not in _FUZZ:
         cap = 2 if len(w) >= 8 else 1
-        best = min(((_edits(w, v, cap), v) for v in _vocab() if v[0] == w[0] and abs(len(v) - len(w)) <= cap),
+        best = min(((OSA.distance(w, v, score_cutoff=cap), v) for v in _vocab() if v[0] == w[0] and abs(len(v) - len(w)) <= cap),
                    default=(cap + 1, w))
         _FUZZ[w] = best[1] if best[0] <= cap else w
     return _FUZZ[w]
