@@ -208,13 +208,6 @@ def object_centers(
     return out
 
 
-def _segment_sum(values: np.ndarray, seg: np.ndarray, n: int) -> np.ndarray:
-    """Per-segment sums of ``values`` (1-D or ``(N, k)``) for segment ids ``seg`` in ``[0, n)``."""
-    if values.ndim == 1:
-        return np.bincount(seg, weights=values, minlength=n)
-    return np.stack([np.bincount(seg, weights=values[:, a], minlength=n) for a in range(values.shape[1])], axis=1)
-
-
 def strided_take(sizes: np.ndarray, most: int) -> np.ndarray:
     """Indices into concatenated groups of ``sizes`` that keep at most ``most`` of each group, evenly
     strided: exactly ``np.linspace(0, n - 1, most).astype(np.int64)`` within a group of ``n > most``,
@@ -256,80 +249,26 @@ def two_means_batch(groups: list, random_state: int = 0, max_iter: int = 300, to
 
 def two_means_concat(X: np.ndarray, sizes: np.ndarray, random_state: int = 0, max_iter: int = 300,
                      tol: float = 1e-4) -> np.ndarray:
-    """`two_means_batch` on sets already concatenated: ``X`` (N, 2), set ``k`` has ``sizes[k]`` rows."""
-    X = np.asarray(X, dtype=float)
+    """`two_means_batch` on sets already concatenated: ``X`` (N, 2), set ``k`` has ``sizes[k]`` rows.
+
+    Compiled (`meia.perception.kernels.two_means_sets`): per set, the centring, the seeding (its
+    candidates searched in the running sum of the squared distances over all sets, as the NumPy
+    batch's ``np.cumsum``) and the Lloyd iterations of `two_means`, with every sum taken in index
+    order as NumPy's ``bincount`` takes it: the same centres, bit for bit, as the NumPy batch this
+    replaced (checked on the 114 head views of a recorded exploration), ~15x faster.
+    """
+    from meia.perception.kernels import two_means_sets
+
+    X = np.ascontiguousarray(X, dtype=float)
     sizes = np.asarray(sizes, dtype=np.int64)
     G = len(sizes)
     if G == 0:
         return np.zeros((0, 2, 2))
     if np.any(sizes < 2):
         raise BadInput("two_means_batch needs at least two points per set")
-    seg = np.repeat(np.arange(G), sizes)
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    mean = _segment_sum(X, seg, G) / sizes[:, None]
-    X = X - take_rows(mean, seg)
-    var = _segment_sum(X * X, seg, G) / sizes[:, None] - (_segment_sum(X, seg, G) / sizes[:, None]) ** 2
-    tol_abs = np.mean(var, axis=1) * tol
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
     u = _draws(random_state)
-    # uniform weights: the first centre is where u0 falls in the cumulative 1/n steps
-    cdf_pos = np.minimum(np.floor(u[0] * sizes).astype(np.int64), sizes - 1)
-    first = starts + cdf_pos
-    sq = np.einsum("ij,ij->i", X, X)
-    xf = X[first]
-    d0 = np.maximum(sq - 2.0 * np.einsum("ij,ij->i", X, take_rows(xf, seg)) + sq[first][seg], 0.0)
-    pot = np.bincount(seg, weights=d0, minlength=G)
-    cum = np.cumsum(d0)
-    base = np.concatenate([[0.0], cum])[starts]  # cumulative sum before each set
-    cands = []
-    for r in u[1:3]:
-        target = base + r * pot
-        idx = np.searchsorted(cum, target)  # first index whose running sum reaches the target
-        cands.append(np.clip(idx, starts, starts + sizes - 1))
-    best = []
-    pots = []
-    for cidx in cands:
-        xc = X[cidx]
-        dc = np.maximum(sq - 2.0 * np.einsum("ij,ij->i", X, take_rows(xc, seg)) + sq[cidx][seg], 0.0)
-        pots.append(np.bincount(seg, weights=np.minimum(d0, dc), minlength=G))
-    second = np.where(pots[1] < pots[0], cands[1], cands[0])
-    centers = np.stack([X[first], X[second]], axis=1)  # (G, 2, 2)
-    total = _segment_sum(X, seg, G)
-    active = np.ones(G, dtype=bool)
-    have_old = np.zeros(G, dtype=bool)
-    # the working set: points of the sets still iterating (shrunk as sets converge)
-    sel = np.arange(len(X))
-    s, x0, x1 = seg, X[:, 0], X[:, 1]
-    labels_old = np.zeros(len(X), dtype=bool)
-    for _ in range(max_iter):
-        c2 = np.einsum("gkd,gkd->gk", centers, centers)
-        w = 2.0 * (centers[:, 0] - centers[:, 1])  # d_1 < d_0  <=>  x . 2 (c0 - c1) < |c0|^2 - |c1|^2
-        b = c2[:, 0] - c2[:, 1]
-        labels = x0 * w[s, 0] + x1 * w[s, 1] < b[s]
-        # sums over the points labelled 1 only (the same sums: the others added 0.0)
-        s_l = s[labels]
-        n1 = np.bincount(s_l, minlength=G).astype(float)
-        s1 = np.stack([np.bincount(s_l, weights=x0[labels], minlength=G),
-                       np.bincount(s_l, weights=x1[labels], minlength=G)], 1)
-        new = centers.copy()
-        has1 = active & (n1 > 0)
-        new[has1, 1] = s1[has1] / n1[has1, None]
-        has0 = has1 & (n1 < sizes)
-        new[has0, 0] = (total[has0] - s1[has0]) / (sizes[has0] - n1[has0])[:, None]
-        none1 = active & (n1 == 0)
-        new[none1, 0] = total[none1] / sizes[none1, None]
-        shift = np.sum((new - centers) ** 2, axis=(1, 2))
-        centers = np.where(active[:, None, None], new, centers)
-        changed = np.bincount(s[labels != labels_old], minlength=G) > 0
-        done = active & ((have_old & ~changed) | (shift <= tol_abs))
-        have_old |= active
-        active &= ~done
-        if not active.any():
-            break
-        if done.any():
-            keep = active[s]
-            sel, s, x0, x1, labels = sel[keep], s[keep], x0[keep], x1[keep], labels[keep]
-        labels_old = labels
-    return centers + mean[:, None, :]
+    return two_means_sets(X, starts, sizes, float(u[0]), float(u[1]), float(u[2]), int(max_iter), float(tol))
 
 
 def kmeans_centers_batch(pixel_sets: list, zeta: float = DEFAULT_ZETA, *, random_state: int = 0,
@@ -376,13 +315,9 @@ def kmeans_centers_concat(pixels: np.ndarray, sizes, zeta: float = DEFAULT_ZETA,
     if max_points is not None and np.any(sizes > max_points):
         C = take_rows(C, strided_take(sizes, int(max_points)))
         sizes = np.minimum(sizes, int(max_points))
-    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-    same = np.all(np.minimum.reduceat(C, starts, axis=0) == np.maximum.reduceat(C, starts, axis=0), axis=1)
-    out = C[starts].copy()  # a set of one distinct pixel: that pixel
-    todo = ~same
-    if todo.any():
-        rows = np.repeat(todo, sizes)
-        centers = two_means_concat(take_rows(C, rows), sizes[todo], random_state)
-        d = np.sqrt(np.sum((centers[:, 0] - centers[:, 1]) ** 2, axis=1))
-        out[todo] = np.where((d > zeta)[:, None], centers[:, 0], (centers[:, 0] + centers[:, 1]) / 2.0)
-    return out
+    from meia.perception.kernels import algorithm1_sets
+
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    u = _draws(random_state)
+    return algorithm1_sets(np.ascontiguousarray(C), starts, sizes, float(zeta), float(u[0]), float(u[1]),
+                           float(u[2]), 300, 1e-4)

@@ -43,9 +43,11 @@ from pathlib import Path
 import numpy as np
 
 from meia.errors import BadInput
+from meia.perception import kernels as _k
+from meia.perception.kernels import unique_inverse
 from meia.perception.rows import add_rows, take_rows
 from meia.perception.floor_plan import UNSEEN_COLOR, draw_labels, visible_floor_cells
-from meia.perception.transforms import camera_to_world_matrix, valid_depth_mask
+from meia.perception.transforms import camera_to_world_matrix
 from meia.sim.types import Observation
 
 FREE, OCCUPIED, UNKNOWN = 0, 1, -1
@@ -97,19 +99,6 @@ def depth_edges(depth: np.ndarray, ratio: float = 0.05) -> np.ndarray:
         out[:, 1:-1] |= z[:, :-2] + z[:, 2:] - 2.0 * c > ratio * c
     out &= z > 0
     return out
-
-
-def unique_inverse(keys: np.ndarray, table: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``np.unique(keys, return_inverse=True)`` for non-negative integer keys below ``len(table)``, through
-    ``table`` (int32, all zero, and left so): key -> slot + 1. One sort of the distinct keys (a few
-    hundred or thousand) instead of an argsort of all of them (a view's ~19,000 points)."""
-    at = np.arange(1, len(keys) + 1, dtype=np.int32)
-    table[keys] = at
-    uniq = np.sort(keys[table[keys] == at])  # one entry per distinct key (the last one written), sorted
-    table[uniq] = np.arange(1, len(uniq) + 1, dtype=np.int32)
-    inv = table[keys].astype(np.int64) - 1
-    table[uniq] = 0
-    return uniq, inv
 
 
 def remove_outliers(points: np.ndarray, nb_neighbors: int = 20, std_ratio: float = 2.0) -> np.ndarray:
@@ -222,6 +211,7 @@ class EnvironmentalImageMemory:
         self._cmax = np.array(self._cshape, dtype=np.int64) - 1
         self._pix_cache: dict = {}
         self._scratch = self._cscratch = None  # `unique_inverse`'s tables: voxel keys, coarse voxel keys
+        self._mark = None  # `kernels.obstacle_cells`' scratch, one flag a cell
         self._dense = np.zeros((0, 3))
         self.clear()
 
@@ -332,9 +322,9 @@ class EnvironmentalImageMemory:
             return empty
         keys, inv = self._unique_voxels(self._voxel_keys(pts))
         n = len(keys)
-        cnt = np.bincount(inv, minlength=n).astype(float)
-        cxyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
-        crgb = np.stack([np.bincount(inv, weights=colors[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
+        sums, cnt = _k.group_sums(inv, n, pts)
+        cxyz = _k.divide_rows(sums, cnt)
+        crgb = _k.divide_rows(_k.group_sums(inv, n, colors)[0], cnt)
         self._frame_keys = keys
         return cxyz, crgb
 
@@ -346,15 +336,14 @@ class EnvironmentalImageMemory:
         return unique_inverse(keys, self._scratch)
 
     def _coarse_keys(self, pts: np.ndarray) -> np.ndarray:
-        c, (nx, ny, nz) = self.outlier_voxel, self._cshape
-        k = np.floor((pts - self._corner) / c).astype(np.int64)
-        np.minimum(np.maximum(k, 0, out=k), self._cmax, out=k)
-        return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
+        nx, ny, _ = self._cshape
+        return _k.grid_keys(np.ascontiguousarray(pts, dtype=float), self._corner, self.outlier_voxel, nx, ny,
+                            self._cmax)
 
     def _filter_new(self, pts: np.ndarray, colors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Statistical outlier removal for the view's coarse voxels not confirmed before (see `frame_cloud`)."""
         ck = self._coarse_keys(pts)
-        if self._confirmed[ck].all():
+        if _k.all_set(self._confirmed, ck):
             return pts, colors  # every point lands where an earlier view confirmed the surface
         if self._cscratch is None:
             self._cscratch = np.zeros(len(self._confirmed), dtype=np.int32)
@@ -364,8 +353,8 @@ class EnvironmentalImageMemory:
         n = len(keys)
         if n <= self.nb_neighbors:
             return pts, colors
-        cnt = np.bincount(inv, minlength=n).astype(float)
-        cxyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1) / cnt[:, None]
+        sums, cnt = _k.group_sums(inv, n, pts)
+        cxyz = _k.divide_rows(sums, cnt)
         # judged among all the view's coarse voxels (the context), decided for the new ones only
         passed = np.zeros(n, dtype=bool)
         passed[remove_outliers(cxyz, self.nb_neighbors, self.std_ratio)] = True
@@ -374,8 +363,7 @@ class EnvironmentalImageMemory:
         keep_voxel[kept] = True
         self._confirmed[keys[kept]] = True
         self.outliers_removed += int(n_new - len(kept))
-        keep = keep_voxel[inv]
-        return take_rows(pts, keep), take_rows(colors, keep)
+        return _k.keep_groups(inv, keep_voxel, pts, colors)
 
     def _frame_points(self, obs: Observation) -> tuple[np.ndarray, np.ndarray]:
         """Steps 1-2: the view's world points (edge pixels dropped, cropped to the map) and colours (0..1)."""
@@ -393,21 +381,14 @@ class EnvironmentalImageMemory:
             # per sampled pixel: its ray and its index in the full-size image (for the colour)
             self._pix_cache[key] = (rays.reshape(-1, 3), (jj * depth.shape[1] + ii).reshape(-1))
         rays, pixel = self._pix_cache[key]
-        d = depth[::s, ::s]
-        ok = valid_depth_mask(d, self.max_depth)
-        if self.edge_ratio > 0:
-            ok &= ~depth_edges(d, self.edge_ratio)
-        at = np.flatnonzero(ok)
-        pts = (take_rows(rays, at) * d.reshape(-1)[at].astype(np.float64)[:, None]) @ M[:3, :3].T + M[:3, 3]
+        # the valid pixels off depth edges, times their rays (compiled); the pose's product in NumPy
+        at, A = _k.frame_pixels(depth[::s, ::s], rays, np.float32(self.max_depth), float(self.edge_ratio))
+        pts = A @ M[:3, :3].T + M[:3, 3]
         x0, y0 = self.origin
         x1, y1 = x0 + self.shape[1] * self.resolution, y0 + self.shape[0] * self.resolution
-        px, py, pz = pts[:, 0], pts[:, 1], pts[:, 2]
-        keep = (px >= x0) & (px < x1) & (py >= y0) & (py < y1) & (pz >= self.floor_min_z) & (pz <= self.cloud_max_z)
-        if self.self_radius > 0:
-            base = np.asarray(obs.robot_T, dtype=float).reshape(3)
-            keep &= (px - base[0]) ** 2 + (py - base[1]) ** 2 > self.self_radius ** 2
-        colors = take_rows(rgb.reshape(-1, rgb.shape[2]), pixel[at[keep]])[:, :3].astype(np.float64) / 255.0
-        return take_rows(pts, keep), colors
+        base = np.asarray(obs.robot_T, dtype=float).reshape(3)
+        return _k.crop_points(pts, at, pixel, rgb.reshape(-1, rgb.shape[2]), x0, x1, y0, y1, self.floor_min_z,
+                              self.cloud_max_z, float(base[0]), float(base[1]), float(self.self_radius))
 
     def update(self, obs: Observation) -> int:
         """Fuse one RGB-D view into the map; returns the number of points fused."""
@@ -443,14 +424,10 @@ class EnvironmentalImageMemory:
         self._merge_top(lin, z, rgb)
 
     def _fuse_points(self, pts: np.ndarray, cols: np.ndarray) -> None:
-        """Obstacle evidence and the top-down colour from the view's filtered points."""
-        rows, cs = self.world_to_cell(pts[:, :2])
-        ok = self.in_grid(rows, cs)
-        pts, cols, lin = take_rows(pts, ok), take_rows(cols, ok), rows[ok] * self.shape[1] + cs[ok]
-        z = pts[:, 2]
-        hi = self.obstacle_band[1]
-        plan = z <= hi
-        self._merge_top(lin[plan], z[plan], np.clip(np.rint(take_rows(cols, plan) * 255.0), 0, 255).astype(np.uint8))
+        """The top-down colour from the view's filtered points (those inside the grid, up to the top of the band)."""
+        lin, z, rgb = _k.plan_samples(pts, cols, self.origin[0], self.origin[1], self.resolution, self.shape[0],
+                                      self.shape[1], self.obstacle_band[1])
+        self._merge_top(lin, z, rgb)
 
     def _fuse_obstacles(self, pts: np.ndarray) -> np.ndarray:
         """Obstacle evidence: outlier-free points (before down-sampling) inside the obstacle band.
@@ -458,37 +435,18 @@ class EnvironmentalImageMemory:
         A point within ``edge_tol`` of a cell's edge counts in the cell across that edge too: a
         face that lies on a cell boundary (a wall, a table side aligned with the grid) touches both
         cells, and its points fall on either side of the boundary only by the depth's rounding.
+        Counted in one compiled pass (`kernels.obstacle_cells`).
 
-        Returns the linear indices of the cells this view put obstacle points in.
+        Returns the linear indices of the cells this view put obstacle points in (ascending).
         """
         if len(pts) == 0:
             return np.zeros(0, dtype=np.int64)
+        if self._mark is None:
+            self._mark = np.zeros(self.shape[0] * self.shape[1], dtype=bool)
         lo, hi = self.obstacle_band
-        xy = take_rows(pts, (pts[:, 2] >= lo) & (pts[:, 2] <= hi))[:, :2]
-        f = (xy - np.asarray(self.origin)) / self.resolution
-        cell = np.floor(f).astype(np.int64)
-        cols, rows = [cell[:, 0]], [cell[:, 1]]
-        if self.edge_tol > 0:
-            t = self.edge_tol / self.resolution
-            frac = f - cell
-            for axis in (0, 1):
-                for side, near in ((-1, frac[:, axis] < t), (1, frac[:, axis] > 1.0 - t)):
-                    if near.any():
-                        c, r = cell[near, 0], cell[near, 1]
-                        cols.append(c + side if axis == 0 else c)
-                        rows.append(r + side if axis == 1 else r)
-        rows, cs = np.concatenate(rows), np.concatenate(cols)
-        ok = self.in_grid(rows, cs)
-        lin = rows[ok] * self.shape[1] + cs[ok]
-        if len(lin) == 0:
-            return np.zeros(0, dtype=np.int64)
-        # np.unique's cells and counts without a sort: one bincount over the view's span of cells
-        lo = int(lin.min())
-        c = np.bincount(lin - lo)
-        nz = np.flatnonzero(c)
-        u = nz + lo
-        self.obstacle_hits.reshape(-1)[u] += c[nz].astype(np.int32)
-        return u
+        return _k.obstacle_cells(np.ascontiguousarray(pts, dtype=float), lo, hi, self.origin[0], self.origin[1],
+                                 self.resolution, self.edge_tol / self.resolution, self.shape[0], self.shape[1],
+                                 self.obstacle_hits.reshape(-1), self._mark)
 
     def _free_seen(self, obs: Observation, view_obstacles: np.ndarray) -> None:
         """Clear the obstacle evidence of cells this view sees empty (a moved chair's old place).
@@ -554,24 +512,15 @@ class EnvironmentalImageMemory:
             self.freed_cells += int(len(lin))
 
     def _merge_top(self, lin: np.ndarray, z: np.ndarray, rgb: np.ndarray) -> None:
-        """Keep, per cell, the height and colour of the highest sample seen so far."""
+        """Keep, per cell, the height and colour of the highest sample seen so far (`kernels.merge_top`)."""
         if len(lin) == 0:
             return
-        h, c = self.height.reshape(-1), self.color.reshape(-1, 3)
-        z = z.astype(h.dtype)
-        up = z > h[lin]
-        if not up.any():
-            return
-        lin, z, rgb = lin[up], z[up], take_rows(rgb, up)
-        np.maximum.at(h, lin, z)
-        top = z == h[lin]  # the sample that set its cell's new height (ties: any of them)
-        c[lin[top]] = rgb[top]
+        _k.merge_top(self.height.reshape(-1), self.color.reshape(-1, 3), np.ascontiguousarray(lin, dtype=np.int64),
+                     np.ascontiguousarray(z, dtype=float), np.ascontiguousarray(rgb, dtype=np.uint8))
 
     def _voxel_keys(self, pts: np.ndarray) -> np.ndarray:
-        v, (nx, ny, nz) = self.voxel_size, self._vshape
-        k = np.floor((pts - self._corner) / v).astype(np.int64)
-        np.minimum(np.maximum(k, 0, out=k), self._vmax, out=k)
-        return (k[:, 2] * ny + k[:, 1]) * nx + k[:, 0]
+        nx, ny, _ = self._vshape
+        return _k.grid_keys(np.ascontiguousarray(pts, dtype=float), self._corner, self.voxel_size, nx, ny, self._vmax)
 
     def _fuse_cloud(self, pts: np.ndarray, cols: np.ndarray, keys: np.ndarray | None = None) -> None:
         """Add points to the global voxel cloud; ``keys``: their voxel keys when known to be one point a voxel."""

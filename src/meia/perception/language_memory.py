@@ -26,10 +26,12 @@ import numpy as np
 
 from meia.errors import BadInput
 from meia.perception.centers import (
-    DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, kmeans_centers_concat, strided_take,
+    DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, kmeans_centers_concat,
 )
 from meia.perception.rows import take_rows
-from meia.perception.surface import SurfaceVoxels, keys_for
+from meia.perception.kernels import bin_groups, group_pixels, id_counts
+from meia.perception.kernels import strided_take as strided_take_k
+from meia.perception.surface import SurfaceVoxels
 from meia.perception.transforms import (
     camera_to_world_matrix, pixel_to_camera, valid_depth_mask,
 )
@@ -301,7 +303,7 @@ class EnvironmentalLanguageMemory:
         K = obs.intrinsics
         # the surface points: at most max_view_points of each object's valid pixels, evenly strided
         # (only those pixels are moved into the world: one transform per view, not one per object)
-        take = strided_take(vsizes, self.max_view_points)
+        take = strided_take_k(vsizes.astype(np.int64), self.max_view_points)
         sub = pv[take]
         ssizes = np.minimum(vsizes, self.max_view_points)
         key = (H, W, K.fx, K.fy, K.cx, K.cy)
@@ -327,7 +329,7 @@ class EnvironmentalLanguageMemory:
         # most kmeans_points of them, evenly strided: taken here, before the pixels become coordinates
         # (the same subset `kmeans_centers_concat` would take, so it takes none)
         if self.n_init == 1:
-            klin = lin[strided_take(sizes, self.kmeans_points)]
+            klin = lin[strided_take_k(sizes.astype(np.int64), self.kmeans_points)]
             centres = kmeans_centers_concat(np.stack([klin % W, klin // W], axis=1),
                                             np.minimum(sizes, self.kmeans_points), self.zeta,
                                             random_state=self.random_state, max_points=self.kmeans_points)
@@ -343,10 +345,12 @@ class EnvironmentalLanguageMemory:
         d = dflat[pv[first]].astype(float)
         paper = pixel_to_camera(i, j, d, K) @ M[:3, :3].T + M[:3, 3]
         ok = np.all(np.isfinite(paper), axis=1)
-        starts = np.concatenate([[0], np.cumsum(ssizes)[:-1]])
-        ready = [(oids[k], labs[k], paper[k], P[starts[k]:starts[k] + ssizes[k]]) for k in np.flatnonzero(ok)]
-        self._merge_all(ready, int(obs.frame))
-        return sorted(oid for oid, *_ in ready)
+        if not ok.all():
+            P = P[np.repeat(ok, ssizes)]
+            keep_o = np.flatnonzero(ok).tolist()
+            oids, labs, paper, ssizes = [oids[k] for k in keep_o], [labs[k] for k in keep_o], paper[ok], ssizes[ok]
+        self._merge_view(oids, labs, paper, P, ssizes, int(obs.frame))
+        return sorted(oids)
 
     def _view_groups(self, seg: np.ndarray, valid: np.ndarray, labeler):
         """The objects of one view worth an update, with their pixels grouped in one sort.
@@ -366,9 +370,7 @@ class EnvironmentalLanguageMemory:
             return None
         small = lo >= -1 and hi < 1 << 20  # segmentation ids: small non-negative integers (and -1)
         if small:
-            flat1 = flat + 1
-            total = np.bincount(flat1, minlength=hi + 2)[1:]
-            nvalid = np.bincount(flat1[vflat], minlength=hi + 2)[1:]
+            total, nvalid = id_counts(flat, vflat, hi)
             cand = np.flatnonzero((total >= self.min_pixels) & (nvalid >= self.min_pixels))
             offset = None
         else:  # arbitrary ids: the same through np.unique
@@ -387,56 +389,59 @@ class EnvironmentalLanguageMemory:
                 picked.append(c)
         if not oids:
             return None
-        ids = np.asarray(oids, dtype=flat.dtype)
-        if small:  # the pixels of the chosen ids through an id -> chosen table (np.isin's answer)
-            chosen = np.zeros(hi + 2, dtype=bool)
-            chosen[ids + 1] = True
-            lin = np.flatnonzero(chosen[flat1])
-        else:
-            lin = np.flatnonzero(np.isin(flat, ids))
-        pid = flat[lin]
-        order = np.argsort(pid.astype(np.int16) if len(ids) and ids.max() < 32767 and ids.min() >= 0 else pid,
-                           kind="stable")
-        lin = lin[order]
         sizes, vsizes = total[picked], nvalid[picked]  # every pixel of a chosen id is in `lin`
-        pv = lin[vflat[lin]]
+        if small:  # one compiled pass groups the chosen ids' pixels (a stable counting sort by id)
+            slot = np.full(hi + 2, -1, dtype=np.int64)
+            slot[np.asarray(oids, dtype=np.int64) + 1] = np.arange(len(oids))
+            lin, pv = group_pixels(flat, vflat, slot, sizes.astype(np.int64), vsizes.astype(np.int64))
+        else:
+            ids = np.asarray(oids, dtype=flat.dtype)
+            lin = np.flatnonzero(np.isin(flat, ids))
+            lin = lin[np.argsort(flat[lin], kind="stable")]
+            pv = lin[vflat[lin]]
         return oids, labs, lin, sizes, pv, vsizes
 
     def _merge_all(self, ready: list, frame: int) -> None:
-        """Merge every object of one view: the moved test and the binning of the surface points done
-        for all objects together (one sort), then each object's voxel set takes its part."""
+        """Merge ``(id, label, paper estimate, surface points)`` items of one view (`_merge_view`)."""
         if not ready:
             return
-        G = len(ready)
-        sizes = np.array([len(r[3]) for r in ready])
-        P = np.concatenate([r[3] for r in ready])
-        g = np.repeat(np.arange(G), sizes)
-        surfs = [self._surfaces.get(oid) for oid, *_ in ready]
-        moved = self._moved_all(surfs, P, g, G)
+        self._merge_view([r[0] for r in ready], [r[1] for r in ready], np.array([r[2] for r in ready]),
+                         np.concatenate([r[3] for r in ready]), np.array([len(r[3]) for r in ready]), frame)
+
+    def _merge_view(self, oids: list, labs: list, paper: np.ndarray, P: np.ndarray, sizes: np.ndarray,
+                    frame: int) -> None:
+        """Merge every object of one view (object ``k``: ``sizes[k]`` rows of ``P``, one after the other):
+        the moved test and the binning of the surface points done for all objects together, then each
+        object's voxel set takes its part."""
+        G = len(oids)
+        if G == 0:
+            return
+        P = np.ascontiguousarray(P, dtype=float)
+        sizes = np.asarray(sizes, dtype=np.int64)
+        starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        surfs = [self._surfaces.get(oid) for oid in oids]
+        moved = self._moved_all(surfs, P, starts, sizes)
         sets = []
-        for k, (oid, lab, paper, pts) in enumerate(ready):
+        for k, oid in enumerate(oids):
             surf, old = surfs[k], self._entries.get(oid)
             if moved[k]:
                 surf, old = None, None
             if surf is None:
                 surf = self._surfaces[oid] = SurfaceVoxels(self.voxel_size, self.max_voxels)
             sets.append((surf, old))
-        keys = keys_for(P, np.repeat([s.voxel for s, _ in sets], sizes))
-        order = np.lexsort((keys, g))
-        gs, ks = g[order], keys[order]
-        first = np.flatnonzero(np.concatenate([[True], (gs[1:] != gs[:-1]) | (ks[1:] != ks[:-1])]))
-        uk, ug = ks[first], gs[first]
-        rows = np.empty((len(first), 4))  # per voxel: the sums of its points and their count
-        rows[:, :3] = np.add.reduceat(take_rows(P, order), first, axis=0)
-        rows[:, 3] = np.diff(np.append(first, len(P)))
+        # every object's points binned at its set's voxel edge, in one compiled pass (the keys sorted
+        # within each object, the sums in `np.add.reduceat`'s order: `kernels.bin_groups`)
+        uk, ug, rows = bin_groups(P, starts, sizes, np.array([s.voxel for s, _ in sets]))
         bounds = np.searchsorted(ug, np.arange(G + 1)).tolist()
-        for k, ((oid, lab, paper, _), (surf, old)) in enumerate(zip(ready, sets)):
+        for k, (surf, old) in enumerate(sets):
             a, b = bounds[k], bounds[k + 1]
             surf.add_rows(uk[a:b], rows[a:b])
-            self._set_entry(oid, lab, paper, surf, old, frame)
+            self._set_entry(oids[k], labs[k], paper[k], surf, old, frame)
 
-    def _moved_all(self, surfs: list, P: np.ndarray, g: np.ndarray, G: int) -> np.ndarray:
-        """`_moved` for every object of a view at once (``P``: their points, ``g``: whose each is)."""
+    def _moved_all(self, surfs: list, P: np.ndarray, starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+        """`_moved` for every object of a view at once (``P``: their points, object ``k`` has ``sizes[k]``
+        rows from ``starts[k]``)."""
+        G = len(sizes)
         moved = np.zeros(G, dtype=bool)
         if self.moved_threshold is None:
             return moved
@@ -445,7 +450,7 @@ class EnvironmentalLanguageMemory:
             return moved
         lo = np.full((G, 2), np.inf)
         hi = np.full((G, 2), -np.inf)
-        starts = np.searchsorted(g, np.arange(G + 1))
+        starts = np.append(starts, starts[-1] + sizes[-1]).tolist()
         px, py = np.ascontiguousarray(P[:, 0]), np.ascontiguousarray(P[:, 1])
         # certainly not moved (a point near an earlier box centre that still lies inside the trimmed
         # extent): no box needed now, the next read computes it
@@ -453,6 +458,7 @@ class EnvironmentalLanguageMemory:
                                                               self.moved_threshold, self.trim)]
         if not known:
             return moved
+        g = np.repeat(np.arange(G), sizes)
         for k in known:
             centre, size = surfs[k].robust_box(self.trim)
             lo[k] = centre[:2] - size[:2] / 2 - self.moved_threshold

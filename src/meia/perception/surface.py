@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from meia.perception.kernels import merge_voxels, surely_near_counts
+
 _OFFSET = 1 << 20  # voxel indices in [-2^20, 2^20) per axis fit 21 bits each
 _MASK = (1 << 21) - 1
 _SENTINEL = np.iinfo(np.int64).max  # above every key (keys use 63 bits)
@@ -17,13 +19,6 @@ _SENTINEL = np.iinfo(np.int64).max  # above every key (keys use 63 bits)
 def _keys(points: np.ndarray, voxel: float) -> np.ndarray:
     """One int64 key per point: its voxel's (ix, iy, iz) packed into 63 bits."""
     idx = np.floor(points / voxel).astype(np.int64) + _OFFSET
-    idx = np.clip(idx, 0, _MASK)
-    return (idx[:, 0] << 42) | (idx[:, 1] << 21) | idx[:, 2]
-
-
-def keys_for(points: np.ndarray, voxel: np.ndarray) -> np.ndarray:
-    """`_keys` with one voxel edge per point (``voxel`` (N,)): the keys of several objects' points at once."""
-    idx = np.floor(points / voxel[:, None]).astype(np.int64) + _OFFSET
     idx = np.clip(idx, 0, _MASK)
     return (idx[:, 0] << 42) | (idx[:, 1] << 21) | idx[:, 2]
 
@@ -110,8 +105,8 @@ class SurfaceVoxels:
 
     def add_voxels(self, uk: np.ndarray, sums: np.ndarray, counts: np.ndarray) -> None:
         """Add points already binned at this set's voxel size: sorted unique keys ``uk`` (K,), the
-        sums (K, 3) and counts (K,) of their points (what `add` computes; `keys_for` gives the keys
-        of many objects' points at once)."""
+        sums (K, 3) and counts (K,) of their points (what `add` computes; `kernels.bin_groups` bins
+        many objects' points at once)."""
         if len(uk) == 0:
             return
         rows = np.empty((len(uk), 4))
@@ -123,31 +118,10 @@ class SurfaceVoxels:
         if len(uk) == 0:
             return
         self._box = None
-        # the voxel set is kept sorted by key: known voxels add in place, new ones are inserted. Rows
-        # move as one 32-byte item each (`_rows`: a row gather / scatter is one copy per row, not a
-        # strided loop per element); the additions are the same float additions.
-        pos = self._k.searchsorted(uk)
-        known = self._k[pos] == uk  # the sentinel answers for keys past the last one
-        nf = len(uk) - int(np.count_nonzero(known))
-        dv, rv = _rows(self._d), _rows(np.ascontiguousarray(rows, dtype=float))
-        if nf == 0:
-            dv[pos] = _plus(dv[pos], rv)
-        else:
-            if nf < len(uk):
-                p = pos[known]
-                dv[p] = _plus(dv[p], rv[known])
-            fresh = ~known
-            m = len(self._d) + nf
-            slot = pos[fresh] + np.arange(nf)  # where the new voxels go in the merged, sorted arrays
-            old = np.ones(m + 1, dtype=bool)
-            old[slot] = False
-            keys, d = np.empty(m + 1, dtype=np.int64), np.empty((m, 4))
-            keys[old] = self._k
-            keys[slot] = uk[fresh]
-            nv = _rows(d)
-            nv[old[:m]] = dv
-            nv[slot] = rv[fresh]
-            self._k, self._d = keys, d
+        # the voxel set is kept sorted by key: known voxels add in place, new ones are inserted
+        # (`kernels.merge_voxels`: one compiled walk; the additions are the same float additions)
+        self._k, self._d = merge_voxels(self._k, self._d, np.ascontiguousarray(uk, dtype=np.int64),
+                                        np.ascontiguousarray(rows, dtype=float))
         while len(self._d) > self.max_voxels:
             self.voxel *= 2.0
             self._set(*_merge(_keys(self.centroids(), self.voxel), self.sums, self.counts))
@@ -190,30 +164,13 @@ class SurfaceVoxels:
             return False
         m0, m1 = float(self._hint[0]), float(self._hint[1])
         r = margin - 1e-6
-        if not np.any((np.abs(x - m0) <= r) & (np.abs(y - m1) <= r)):
-            return False
         n = len(self._d)
         t = min(max(float(trim), 0.0), 0.49)
         need_below = int(np.floor(t * (n - 1))) + 2
         need_above = n - int(np.floor((1.0 - t) * (n - 1)))
-        for a, m in ((0, m0), (1, m1)):
-            c = self.sums[:, a] / self.counts  # the centroids' coordinate, as `centroids` computes it
-            if np.count_nonzero(c <= m) < need_below or np.count_nonzero(c >= m) < need_above:
-                return False
-        return True
-
-
-_ROW = np.dtype((np.void, 32))  # one (sum x, sum y, sum z, count) row of float64
-
-
-def _rows(d: np.ndarray) -> np.ndarray:
-    """A C-contiguous ``(K, 4)`` float64 array seen as ``(K,)`` 32-byte items (the same memory)."""
-    return d.view(_ROW).reshape(-1)
-
-
-def _plus(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row items ``a + b`` (element by element, as float64)."""
-    return _rows(a.view(np.float64).reshape(-1, 4) + b.view(np.float64).reshape(-1, 4))
+        # the centroids' coordinates as `centroids` computes them (sum / count), counted in one pass
+        return bool(surely_near_counts(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float),
+                                       m0, m1, r, self._d, need_below, need_above))
 
 
 def _quantiles(c: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,734 @@
+"""Compiled per-point loops of the perception (numba, `meia.perception._jit.njit`).
+
+Each kernel computes what the NumPy code it replaces computed, with the same float operations in
+the same order (NumPy's ``bincount`` / ``cumsum`` sums run in index order, and so do these loops),
+so the memory they build is the same bit for bit; `tests/perception/test_kernels.py` checks each one
+against the NumPy expression it replaces.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from meia.perception._jit import njit
+
+
+# --- Algorithm 1: two-cluster K-Means for all objects of a view ---------------------------------
+
+
+@njit
+def two_means_sets(X, starts, sizes, u0, u1, u2, max_iter, tol):
+    """`meia.perception.centers.two_means_concat` per set, in one compiled pass: ``(G, 2, 2)`` centres.
+
+    ``X`` (N, 2) float64, set ``g`` is ``X[starts[g]:starts[g] + sizes[g]]`` (sets one after the
+    other, each with at least two distinct points); ``u0, u1, u2``: the seeding draws. The same
+    steps as the NumPy batch: centring by the set's mean, greedy k-means++ seeding (the candidates
+    searched in the running sum of the squared distances over all sets, as ``np.cumsum`` gives it),
+    Lloyd iterations until the labels stop changing or the centre shift is at most ``tol`` x the
+    mean variance.
+    """
+    N = X.shape[0]
+    G = sizes.shape[0]
+    out = np.empty((G, 2, 2))
+    Xc = np.empty((N, 2))
+    sq = np.empty(N)
+    d0 = np.empty(N)
+    cum = np.empty(N)
+    mean = np.empty((G, 2))
+    tot = np.empty((G, 2))
+    tol_abs = np.empty(G)
+    firsts = np.empty(G, np.int64)
+    run = 0.0
+    for g in range(G):  # centring, the first centre, its squared distances, their running sum
+        a, n = starts[g], sizes[g]
+        s0 = 0.0
+        s1 = 0.0
+        for p in range(a, a + n):
+            s0 += X[p, 0]
+            s1 += X[p, 1]
+        m0, m1 = s0 / n, s1 / n
+        mean[g, 0], mean[g, 1] = m0, m1
+        q0 = 0.0
+        q1 = 0.0
+        t0 = 0.0
+        t1 = 0.0
+        for p in range(a, a + n):
+            x0 = X[p, 0] - m0
+            x1 = X[p, 1] - m1
+            Xc[p, 0], Xc[p, 1] = x0, x1
+            q0 += x0 * x0
+            q1 += x1 * x1
+            t0 += x0
+            t1 += x1
+            sq[p] = x0 * x0 + x1 * x1
+        tot[g, 0], tot[g, 1] = t0, t1
+        v0 = q0 / n - (t0 / n) ** 2
+        v1 = q1 / n - (t1 / n) ** 2
+        tol_abs[g] = (v0 + v1) / 2.0 * tol
+        f = np.int64(math.floor(u0 * n))
+        if f > n - 1:
+            f = n - 1
+        first = a + f
+        firsts[g] = first
+        f0, f1, sf = Xc[first, 0], Xc[first, 1], sq[first]
+        for p in range(a, a + n):
+            v = sq[p] - 2.0 * (Xc[p, 0] * f0 + Xc[p, 1] * f1) + sf
+            if v < 0.0:
+                v = 0.0
+            d0[p] = v
+            run += v
+            cum[p] = run
+    for g in range(G):
+        a, n = starts[g], sizes[g]
+        base = 0.0 if a == 0 else cum[a - 1]
+        pot = 0.0
+        for p in range(a, a + n):
+            pot += d0[p]
+        best = -1
+        best_pot = 0.0
+        for r in (u1, u2):
+            target = base + r * pot
+            c = a + n - 1
+            for p in range(a, a + n):  # the first index whose running sum reaches the target
+                if cum[p] >= target:
+                    c = p
+                    break
+            c0, c1, sc = Xc[c, 0], Xc[c, 1], sq[c]
+            cp = 0.0
+            for p in range(a, a + n):
+                v = sq[p] - 2.0 * (Xc[p, 0] * c0 + Xc[p, 1] * c1) + sc
+                if v < 0.0:
+                    v = 0.0
+                cp += d0[p] if d0[p] < v else v
+            if best < 0 or cp < best_pot:
+                best, best_pot = c, cp
+        first = firsts[g]
+        a00, a01 = Xc[first, 0], Xc[first, 1]
+        a10, a11 = Xc[best, 0], Xc[best, 1]
+        t0, t1 = tot[g, 0], tot[g, 1]
+        labels = np.zeros(n, np.bool_)
+        have_old = False
+        for _ in range(max_iter):
+            w0 = 2.0 * (a00 - a10)
+            w1 = 2.0 * (a01 - a11)
+            b = (a00 * a00 + a01 * a01) - (a10 * a10 + a11 * a11)
+            n1 = 0
+            s0 = 0.0
+            s1 = 0.0
+            changed = False
+            for k in range(n):
+                p = a + k
+                lab = Xc[p, 0] * w0 + Xc[p, 1] * w1 < b
+                if lab != labels[k]:
+                    changed = True
+                    labels[k] = lab
+                if lab:
+                    n1 += 1
+                    s0 += Xc[p, 0]
+                    s1 += Xc[p, 1]
+            b00, b01, b10, b11 = a00, a01, a10, a11
+            if n1 > 0:
+                b10, b11 = s0 / n1, s1 / n1
+                if n1 < n:
+                    b00, b01 = (t0 - s0) / (n - n1), (t1 - s1) / (n - n1)
+            else:
+                b00, b01 = t0 / n, t1 / n
+            e0, e1, e2, e3 = (b00 - a00) ** 2, (b01 - a01) ** 2, (b10 - a10) ** 2, (b11 - a11) ** 2
+            shift = e0 + ((e1 + e2) + e3)  # NumPy's reduction of four: the first, then the rest
+            a00, a01, a10, a11 = b00, b01, b10, b11
+            if (have_old and not changed) or shift <= tol_abs[g]:
+                break
+            have_old = True
+        out[g, 0, 0], out[g, 0, 1] = a00 + mean[g, 0], a01 + mean[g, 1]
+        out[g, 1, 0], out[g, 1, 1] = a10 + mean[g, 0], a11 + mean[g, 1]
+    return out
+
+
+@njit
+def algorithm1_sets(C, starts, sizes, zeta, u0, u1, u2, max_iter, tol):
+    """Algorithm 1's centre for each set of ``C`` (N, 2): the set's pixel when all its pixels are one,
+    else the first K-Means centre when the two lie more than ``zeta`` apart, else their mean."""
+    G = sizes.shape[0]
+    out = np.empty((G, 2))
+    todo = np.zeros(G, np.bool_)
+    m = 0
+    nt = 0
+    for g in range(G):
+        a, n = starts[g], sizes[g]
+        same = True
+        for p in range(a + 1, a + n):
+            if C[p, 0] != C[a, 0] or C[p, 1] != C[a, 1]:
+                same = False
+                break
+        out[g, 0], out[g, 1] = C[a, 0], C[a, 1]
+        if not same:
+            todo[g] = True
+            m += n
+            nt += 1
+    if nt == 0:
+        return out
+    X = np.empty((m, 2))
+    st = np.empty(nt, np.int64)
+    sz = np.empty(nt, np.int64)
+    q = 0
+    t = 0
+    for g in range(G):
+        if todo[g]:
+            st[t], sz[t] = q, sizes[g]
+            for p in range(starts[g], starts[g] + sizes[g]):
+                X[q, 0], X[q, 1] = C[p, 0], C[p, 1]
+                q += 1
+            t += 1
+    cen = two_means_sets(X, st, sz, u0, u1, u2, max_iter, tol)
+    t = 0
+    for g in range(G):
+        if todo[g]:
+            dx = cen[t, 0, 0] - cen[t, 1, 0]
+            dy = cen[t, 0, 1] - cen[t, 1, 1]
+            if math.sqrt(dx * dx + dy * dy) > zeta:
+                out[g, 0], out[g, 1] = cen[t, 0, 0], cen[t, 0, 1]
+            else:
+                out[g, 0] = (cen[t, 0, 0] + cen[t, 1, 0]) / 2.0
+                out[g, 1] = (cen[t, 0, 1] + cen[t, 1, 1]) / 2.0
+            t += 1
+    return out
+
+
+# --- sums in NumPy's order ----------------------------------------------------------------------
+
+
+@njit
+def _pairwise(a, lo, n, col):
+    """NumPy's pairwise sum of ``a[lo:lo + n, col]`` (``pairwise_sum`` of its float loops: sequential
+    below 8 items, eight running sums up to 128, halves above)."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i, col]
+        return res
+    if n <= 128:
+        r0, r1, r2, r3 = a[lo, col], a[lo + 1, col], a[lo + 2, col], a[lo + 3, col]
+        r4, r5, r6, r7 = a[lo + 4, col], a[lo + 5, col], a[lo + 6, col], a[lo + 7, col]
+        i = 8
+        stop = n - n % 8
+        while i < stop:
+            p = lo + i
+            r0 += a[p, col]
+            r1 += a[p + 1, col]
+            r2 += a[p + 2, col]
+            r3 += a[p + 3, col]
+            r4 += a[p + 4, col]
+            r5 += a[p + 5, col]
+            r6 += a[p + 6, col]
+            r7 += a[p + 7, col]
+            i += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            res += a[lo + i, col]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return _pairwise(a, lo, n2, col) + _pairwise(a, lo + n2, n - n2, col)
+
+
+@njit
+def _reduce_rows(a, lo, n, col):
+    """``np.add.reduce(a[lo:lo + n, col])`` as ``np.add.reduceat`` computes a segment: the first item,
+    plus the pairwise sum of the others."""
+    if n == 1:
+        return a[lo, col]
+    return a[lo, col] + _pairwise(a, lo + 1, n - 1, col)
+
+
+# --- the language memory's surface voxels --------------------------------------------------------
+
+_OFFSET = 1 << 20
+_MASK = (1 << 21) - 1
+
+
+@njit
+def bin_groups(P, starts, sizes, voxels):
+    """Each group's points (``P[starts[g]:starts[g] + sizes[g]]``) binned into voxels of edge ``voxels[g]``:
+    ``(keys, groups, rows)``, the distinct keys of each group ascending (groups one after the other),
+    and per voxel ``(sum x, sum y, sum z, count)``.
+
+    What `meia.perception.language_memory` computed with NumPy (the keys of `surface._keys`, ``np.lexsort((keys, g))``
+    and ``np.add.reduceat``): the same keys (``floor(p / voxel)`` per axis, offset, clipped, packed in
+    63 bits), the points of a voxel in their original order (the sort is stable) and their sums in
+    ``reduceat``'s order.
+    """
+    N = P.shape[0]
+    G = sizes.shape[0]
+    keys = np.empty(N, np.int64)
+    for g in range(G):
+        v = voxels[g]
+        for p in range(starts[g], starts[g] + sizes[g]):
+            k = np.int64(0)
+            for a in range(3):
+                i = np.int64(math.floor(P[p, a] / v)) + _OFFSET
+                if i < 0:
+                    i = 0
+                elif i > _MASK:
+                    i = _MASK
+                k = (k << 21) | i
+            keys[p] = k
+    sorted_pts = np.empty((N, 3))
+    out_k = np.empty(N, np.int64)
+    out_g = np.empty(N, np.int64)
+    rows = np.empty((N, 4))
+    m = 0
+    for g in range(G):
+        a, n = starts[g], sizes[g]
+        if n == 0:
+            continue
+        order = np.argsort(keys[a:a + n], kind="mergesort")
+        for t in range(n):
+            q = a + order[t]
+            sorted_pts[a + t, 0] = P[q, 0]
+            sorted_pts[a + t, 1] = P[q, 1]
+            sorted_pts[a + t, 2] = P[q, 2]
+        t = 0
+        while t < n:
+            k = keys[a + order[t]]
+            e = t + 1
+            while e < n and keys[a + order[e]] == k:
+                e += 1
+            out_k[m] = k
+            out_g[m] = g
+            for c in range(3):
+                rows[m, c] = _reduce_rows(sorted_pts, a + t, e - t, c)
+            rows[m, 3] = float(e - t)
+            m += 1
+            t = e
+    return out_k[:m], out_g[:m], rows[:m]
+
+
+@njit
+def merge_voxels(k, d, uk, rows):
+    """A sorted voxel set (``k``: keys ending in a sentinel above every key, ``d`` (K, 4) rows) after
+    adding the voxels ``uk`` (sorted, distinct) with ``rows``: known voxels add their row (in place),
+    new ones are inserted in key order. Returns ``(k, d)``: the same arrays when no voxel is new."""
+    K = d.shape[0]
+    M = uk.shape[0]
+    pos = np.searchsorted(k, uk)
+    nf = 0
+    for t in range(M):
+        if k[pos[t]] != uk[t]:
+            nf += 1
+    if nf == 0:
+        for t in range(M):
+            p = pos[t]
+            for c in range(4):
+                d[p, c] = d[p, c] + rows[t, c]
+        return k, d
+    nk = np.empty(K + nf + 1, np.int64)
+    nd = np.empty((K + nf, 4))
+    src = 0
+    dst = 0
+    for t in range(M):
+        p = pos[t]
+        while src < p:
+            nk[dst] = k[src]
+            for c in range(4):
+                nd[dst, c] = d[src, c]
+            src += 1
+            dst += 1
+        if k[p] == uk[t]:
+            nk[dst] = k[src]
+            for c in range(4):
+                nd[dst, c] = d[src, c] + rows[t, c]
+            src += 1
+        else:
+            nk[dst] = uk[t]
+            for c in range(4):
+                nd[dst, c] = rows[t, c]
+        dst += 1
+    while src < K:
+        nk[dst] = k[src]
+        for c in range(4):
+            nd[dst, c] = d[src, c]
+        src += 1
+        dst += 1
+    nk[dst] = k[K]  # the sentinel
+    return nk, nd
+
+
+@njit
+def surely_near_counts(x, y, m0, m1, r, d, need_below, need_above):
+    """The counting part of `surface.SurfaceVoxels.surely_near`: some point within ``r`` of ``(m0, m1)``
+    on both axes, and on each axis at least ``need_below`` centroids (``d[:, a] / d[:, 3]``) at or
+    below the centre and ``need_above`` at or above it."""
+    near = False
+    for p in range(x.shape[0]):
+        if abs(x[p] - m0) <= r and abs(y[p] - m1) <= r:
+            near = True
+            break
+    if not near:
+        return False
+    n = d.shape[0]
+    for a in range(2):
+        m = m0 if a == 0 else m1
+        below = 0
+        above = 0
+        for q in range(n):
+            c = d[q, a] / d[q, 3]
+            if c <= m:
+                below += 1
+            if c >= m:
+                above += 1
+        if below < need_below or above < need_above:
+            return False
+    return True
+
+
+# --- the image memory: one view's points ---------------------------------------------------------
+
+
+@njit
+def frame_pixels(d, rays, max_depth, edge_ratio):
+    """The sampled pixels of a view worth projecting, and their rays times depth.
+
+    ``d`` (h, w) float32: the sampled depth image; ``rays`` (h * w, 3): Eq. 1 per unit depth. A pixel
+    is kept when its depth is valid (finite, > 0, <= ``max_depth``: `transforms.valid_depth_mask`)
+    and, when ``edge_ratio > 0``, it is no depth edge (`image_memory.depth_edges`: with ``z = 1 / d``,
+    0 for holes, ``z[-1] + z[+1] - 2 z > edge_ratio * z`` along the column or the row, borders never).
+    Returns ``(at, A)``: the kept pixels' flat indices (ascending) and ``rays[at] * d[at]`` (float64).
+    """
+    h, w = d.shape
+    z = np.zeros((h, w))
+    for r in range(h):
+        for c in range(w):
+            v = np.float64(d[r, c])
+            if math.isfinite(v) and v > 0.0:
+                z[r, c] = 1.0 / v
+    at = np.empty(h * w, np.int64)
+    n = 0
+    for r in range(h):
+        for c in range(w):
+            v = d[r, c]
+            if not (math.isfinite(v) and v > 0 and v <= max_depth):
+                continue
+            if edge_ratio > 0:
+                zc = z[r, c]
+                if 0 < r < h - 1 and z[r - 1, c] + z[r + 1, c] - 2.0 * zc > edge_ratio * zc:
+                    continue
+                if 0 < c < w - 1 and z[r, c - 1] + z[r, c + 1] - 2.0 * zc > edge_ratio * zc:
+                    continue
+            at[n] = r * w + c
+            n += 1
+    at = at[:n]
+    A = np.empty((n, 3))
+    for t in range(n):
+        q = at[t]
+        v = np.float64(d[q // w, q % w])
+        A[t, 0] = rays[q, 0] * v
+        A[t, 1] = rays[q, 1] * v
+        A[t, 2] = rays[q, 2] * v
+    return at, A
+
+
+@njit
+def crop_points(pts, at, pixel, rgb, x0, x1, y0, y1, z0, z1, bx, by, radius):
+    """The view's world points inside the map (``x0 <= x < x1``, ``y0 <= y < y1``, ``z0 <= z <= z1``) and,
+    when ``radius > 0``, farther than ``radius`` from the robot's base ``(bx, by)``; with their colours
+    (``rgb`` (H * W, C) uint8 at ``pixel[at]``, / 255). Returns ``(points, colours)``."""
+    n = pts.shape[0]
+    keep = np.empty(n, np.int64)
+    m = 0
+    r2 = radius * radius
+    for p in range(n):
+        x, y, z = pts[p, 0], pts[p, 1], pts[p, 2]
+        if x >= x0 and x < x1 and y >= y0 and y < y1 and z >= z0 and z <= z1:
+            if radius > 0:
+                dx, dy = x - bx, y - by
+                if not (dx * dx + dy * dy > r2):
+                    continue
+            keep[m] = p
+            m += 1
+    out = np.empty((m, 3))
+    col = np.empty((m, 3))
+    for t in range(m):
+        p = keep[t]
+        out[t, 0], out[t, 1], out[t, 2] = pts[p, 0], pts[p, 1], pts[p, 2]
+        q = pixel[at[p]]
+        col[t, 0] = np.float64(rgb[q, 0]) / 255.0
+        col[t, 1] = np.float64(rgb[q, 1]) / 255.0
+        col[t, 2] = np.float64(rgb[q, 2]) / 255.0
+    return out, col
+
+
+@njit
+def grid_keys(pts, corner, edge, nx, ny, kmax):
+    """Voxel keys ``(kz * ny + ky) * nx + kx`` of a dense grid: ``k = floor((p - corner) / edge)``,
+    clipped to ``[0, kmax]`` per axis (the image memory's ``_voxel_keys`` / ``_coarse_keys``)."""
+    n = pts.shape[0]
+    out = np.empty(n, np.int64)
+    for p in range(n):
+        k = np.empty(3, np.int64)
+        for a in range(3):
+            v = np.int64(math.floor((pts[p, a] - corner[a]) / edge))
+            if v < 0:
+                v = 0
+            elif v > kmax[a]:
+                v = kmax[a]
+            k[a] = v
+        out[p] = (k[2] * ny + k[1]) * nx + k[0]
+    return out
+
+
+@njit
+def all_set(flags, keys):
+    """Whether ``flags[keys]`` holds for every key."""
+    for p in range(keys.shape[0]):
+        if not flags[keys[p]]:
+            return False
+    return True
+
+
+@njit
+def unique_inverse(keys, table):
+    """``np.unique(keys, return_inverse=True)`` for non-negative keys below ``len(table)``, through
+    ``table`` (int32, all zero, and left so): the distinct keys sorted, and each key's index among them."""
+    n = keys.shape[0]
+    m = 0
+    firsts = np.empty(n, np.int64)
+    for p in range(n):
+        k = keys[p]
+        if table[k] == 0:
+            table[k] = 1
+            firsts[m] = k
+            m += 1
+    uniq = np.sort(firsts[:m])
+    for t in range(m):
+        table[uniq[t]] = t + 1
+    inv = np.empty(n, np.int64)
+    for p in range(n):
+        inv[p] = table[keys[p]] - 1
+    for t in range(m):
+        table[uniq[t]] = 0
+    return uniq, inv
+
+
+@njit
+def group_sums(inv, m, values):
+    """Per group ``g < m`` the sums of ``values`` (N, c) rows with ``inv == g``, in index order (what
+    ``np.bincount(inv, weights=values[:, a], minlength=m)`` gives per column), and the counts (float)."""
+    c = values.shape[1]
+    sums = np.zeros((m, c))
+    cnt = np.zeros(m)
+    for p in range(inv.shape[0]):
+        g = inv[p]
+        cnt[g] += 1.0
+        for a in range(c):
+            sums[g, a] += values[p, a]
+    return sums, cnt
+
+
+@njit
+def divide_rows(sums, cnt):
+    """``sums / cnt[:, None]``."""
+    out = np.empty_like(sums)
+    for g in range(sums.shape[0]):
+        for a in range(sums.shape[1]):
+            out[g, a] = sums[g, a] / cnt[g]
+    return out
+
+
+@njit
+def keep_groups(inv, keep, pts, cols):
+    """The rows of ``pts`` and ``cols`` whose group ``inv`` is kept (``keep[inv]``), in order."""
+    n = inv.shape[0]
+    m = 0
+    for p in range(n):
+        if keep[inv[p]]:
+            m += 1
+    op = np.empty((m, 3))
+    oc = np.empty((m, 3))
+    t = 0
+    for p in range(n):
+        if keep[inv[p]]:
+            for a in range(3):
+                op[t, a] = pts[p, a]
+                oc[t, a] = cols[p, a]
+            t += 1
+    return op, oc
+
+
+# --- the image memory: fusion ----------------------------------------------------------------
+
+
+@njit
+def obstacle_cells(pts, lo, hi, ox, oy, res, tol, rows, cols, hits, mark):
+    """Count the obstacle points of a view into ``hits`` ((rows * cols) int32, flat) and return the cells
+    they touched (flat indices, ascending; ``mark``, a zeroed bool scratch of the same size, is left zero).
+
+    A point counts when ``lo <= z <= hi``, in the cell ``floor((x - ox) / res), floor((y - oy) / res)``
+    and, within ``tol`` (a fraction of a cell) of an edge, in the cell across it too (see
+    `EnvironmentalImageMemory._fuse_obstacles`); cells outside the grid are skipped.
+    """
+    n = pts.shape[0]
+    touched = np.empty(5 * n, np.int64)
+    m = 0
+    dc = np.zeros(5, np.int64)
+    dr = np.zeros(5, np.int64)
+    for p in range(n):
+        z = pts[p, 2]
+        if not (z >= lo and z <= hi):
+            continue
+        fx = (pts[p, 0] - ox) / res
+        fy = (pts[p, 1] - oy) / res
+        cx = math.floor(fx)
+        cy = math.floor(fy)
+        c0 = np.int64(cx)
+        r0 = np.int64(cy)
+        k = 1
+        if tol > 0:
+            frx, fry = fx - cx, fy - cy
+            if frx < tol:
+                dc[k], dr[k] = -1, 0
+                k += 1
+            if frx > 1.0 - tol:
+                dc[k], dr[k] = 1, 0
+                k += 1
+            if fry < tol:
+                dc[k], dr[k] = 0, -1
+                k += 1
+            if fry > 1.0 - tol:
+                dc[k], dr[k] = 0, 1
+                k += 1
+        for q in range(k):
+            c = c0 + (dc[q] if q else 0)
+            r = r0 + (dr[q] if q else 0)
+            if r < 0 or r >= rows or c < 0 or c >= cols:
+                continue
+            lin = r * cols + c
+            hits[lin] += 1
+            if not mark[lin]:
+                mark[lin] = True
+                touched[m] = lin
+                m += 1
+    out = np.sort(touched[:m])
+    for t in range(m):
+        mark[out[t]] = False
+    return out
+
+
+@njit
+def merge_top(height, color, lin, z, rgb):
+    """Per cell, the height (float32 ``height``, flat) and colour (``color`` (cells, 3) uint8) of the highest
+    sample: what `EnvironmentalImageMemory._merge_top` did with NumPy (samples above the cell's old height
+    raise it to their maximum; the colour is the last of the samples at that maximum)."""
+    n = lin.shape[0]
+    up = np.empty(n, np.bool_)
+    z32 = np.empty(n, np.float32)
+    for p in range(n):
+        z32[p] = np.float32(z[p])
+        up[p] = z32[p] > height[lin[p]]
+    for p in range(n):
+        if up[p] and z32[p] > height[lin[p]]:
+            height[lin[p]] = z32[p]
+    for p in range(n):
+        if up[p] and z32[p] == height[lin[p]]:
+            color[lin[p], 0] = rgb[p, 0]
+            color[lin[p], 1] = rgb[p, 1]
+            color[lin[p], 2] = rgb[p, 2]
+
+
+@njit
+def plan_samples(pts, cols, ox, oy, res, rows, ncols, hi):
+    """The floor-plan samples of a view's cloud: the cells (flat) of the points inside the grid with
+    ``z <= hi``, their heights and colours (``clip(rint(c * 255), 0, 255)`` as uint8)."""
+    n = pts.shape[0]
+    lin = np.empty(n, np.int64)
+    z = np.empty(n)
+    rgb = np.empty((n, 3), np.uint8)
+    m = 0
+    for p in range(n):
+        c = np.int64(math.floor((pts[p, 0] - ox) / res))
+        r = np.int64(math.floor((pts[p, 1] - oy) / res))
+        if r < 0 or r >= rows or c < 0 or c >= ncols or not (pts[p, 2] <= hi):
+            continue
+        lin[m] = r * ncols + c
+        z[m] = pts[p, 2]
+        for a in range(3):
+            v = np.rint(cols[p, a] * 255.0)
+            if v < 0.0:
+                v = 0.0
+            elif v > 255.0:
+                v = 255.0
+            rgb[m, a] = np.uint8(v)
+        m += 1
+    return lin[:m], z[:m], rgb[:m]
+
+
+# --- the language memory: one view's objects -----------------------------------------------------
+
+
+@njit
+def id_counts(flat, vflat, hi):
+    """Pixels per segmentation id ``0..hi`` (``flat`` holds ids >= -1), all and those with a valid depth."""
+    total = np.zeros(hi + 1, np.int64)
+    nvalid = np.zeros(hi + 1, np.int64)
+    for p in range(flat.shape[0]):
+        i = flat[p]
+        if i >= 0:
+            total[i] += 1
+            if vflat[p]:
+                nvalid[i] += 1
+    return total, nvalid
+
+
+@njit
+def group_pixels(flat, vflat, slot, sizes, vsizes):
+    """The pixels of the chosen ids grouped by id: ``slot[id + 1]`` is the id's group (ascending ids give
+    ascending groups) or -1. Returns ``(lin, pv)``: every pixel of each group as a flat index (row-major
+    within a group, groups one after the other: a stable sort by id) and the same for the valid ones."""
+    G = sizes.shape[0]
+    at = np.empty(G, np.int64)
+    vat = np.empty(G, np.int64)
+    a = 0
+    b = 0
+    for g in range(G):
+        at[g], vat[g] = a, b
+        a += sizes[g]
+        b += vsizes[g]
+    lin = np.empty(a, np.int64)
+    pv = np.empty(b, np.int64)
+    for p in range(flat.shape[0]):
+        g = slot[flat[p] + 1]
+        if g >= 0:
+            lin[at[g]] = p
+            at[g] += 1
+            if vflat[p]:
+                pv[vat[g]] = p
+                vat[g] += 1
+    return lin, pv
+
+
+@njit
+def strided_take(sizes, most):
+    """`meia.perception.centers.strided_take`: indices into concatenated groups keeping at most ``most``
+    of each, ``np.linspace(0, n - 1, most).astype(np.int64)`` within a group of ``n > most``."""
+    G = sizes.shape[0]
+    m = 0
+    for g in range(G):
+        m += most if sizes[g] > most else sizes[g]
+    out = np.empty(m, np.int64)
+    t = 0
+    start = 0
+    for g in range(G):
+        n = sizes[g]
+        if n > most:
+            step = (n - 1) / max(most - 1, 1)
+            for k in range(most):
+                out[t] = start + (n - 1 if k == most - 1 else np.int64(k * step))
+                t += 1
+        else:
+            for k in range(n):
+                out[t] = start + k
+                t += 1
+        start += n
+    return out

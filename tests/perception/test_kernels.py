@@ -1,0 +1,225 @@
+"""The compiled perception kernels (`meia.perception.kernels`) against the NumPy they replaced.
+
+Each reference below is the NumPy code the kernel took the place of; the kernels must give the same
+numbers bit for bit (the memory digests of `test_replay_exact.py` depend on it). The K-Means of
+Algorithm 1 is also checked against scikit-learn's ``KMeans`` on the recorded views.
+"""
+
+import numpy as np
+import pytest
+from sklearn.cluster import KMeans
+
+from meia.perception import _jit, kernels
+from meia.perception.centers import DEFAULT_ZETA, kmeans_centers_concat, object_pixels
+from meia.perception.image_memory import depth_edges
+from meia.perception.transforms import valid_depth_mask
+
+from .replay import load_frames
+
+
+def bits(a):
+    return np.ascontiguousarray(a, dtype=np.float64).view(np.int64)
+
+
+def test_algorithm1_batch_picks_scikit_learns_centre_on_recorded_views():
+    """All objects of each recorded head view in one compiled batch (at most 500 strided pixels each, as
+    the language memory fits them) against one scikit-learn ``KMeans(n_clusters=2, n_init=1,
+    random_state=0)`` per object: the same centre pixel (to 1e-6 px) in at least 97% of the cases
+    (459 of 465 when written), within one pixel in at least 99% (all but one). The batch searches the
+    seeding's candidates in a running sum over all the view's objects, scikit-learn in one per
+    object; where the two roundings straddle a candidate the seeding differs, and in one recorded
+    case (89 pixels, two near clusters) Lloyd's iterations then settle 4.4 px away.
+    """
+    frames, _ = load_frames()
+    sets = []
+    for o in frames:
+        if o.segmentation is not None:
+            sets += [p for p in object_pixels(o.segmentation).values() if len(p) >= 20]
+    sets = [p[np.linspace(0, len(p) - 1, 500).astype(np.int64)] if len(p) > 500 else p for p in sets]
+    assert len(sets) >= 200, len(sets)
+    got = kmeans_centers_concat(np.concatenate(sets).astype(float), [len(p) for p in sets], max_points=500)
+    ref = []
+    for p in sets:
+        c = KMeans(n_clusters=2, random_state=0, n_init=1).fit(p.astype(float)).cluster_centers_
+        d = float(np.sqrt(np.sum((c[0] - c[1]) ** 2)))
+        ref.append(c[0] if d > DEFAULT_ZETA else (c[0] + c[1]) / 2.0)
+    diff = np.max(np.abs(got - np.array(ref)), axis=1)
+    assert (diff < 1e-6).mean() >= 0.97, (diff < 1e-6).mean()
+    assert (diff <= 1.0).mean() >= 0.99, (diff <= 1.0).mean()
+    assert diff.max() <= 5.0, diff.max()
+
+
+def test_frame_pixels_are_the_valid_pixels_off_depth_edges():
+    frames, _ = load_frames()
+    rng = np.random.default_rng(0)
+    depths = [np.asarray(o.depth, dtype=np.float32)[::2, ::2] for o in frames[:6]]
+    holes = depths[0].copy()
+    holes[rng.random(holes.shape) < 0.05] = 0.0
+    holes[rng.random(holes.shape) < 0.02] = np.nan
+    holes[rng.random(holes.shape) < 0.02] = 12.0  # beyond max_depth
+    depths.append(holes)
+    for d in depths:
+        h, w = d.shape
+        rays = rng.normal(size=(h * w, 3))
+        for ratio in (0.0, 0.05):
+            ok = valid_depth_mask(d, 10.0)
+            if ratio > 0:
+                ok &= ~depth_edges(d, ratio)
+            at_ref = np.flatnonzero(ok)
+            at, A = kernels.frame_pixels(d, rays, np.float32(10.0), ratio)
+            assert np.array_equal(at, at_ref)
+            assert np.array_equal(bits(A), bits(rays[at_ref] * d.reshape(-1)[at_ref].astype(np.float64)[:, None]))
+
+
+def test_crop_points_and_grid_keys_are_numpys():
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-2, 22, (5000, 3)) * np.array([1, 0.7, 0.2])
+    at = rng.permutation(6000)[:5000]
+    pixel = rng.permutation(8000)[:6000]
+    rgb = rng.integers(0, 256, (8000, 4), dtype=np.uint8)
+    got, col = kernels.crop_points(pts, at, pixel, rgb, -1.0, 21.0, -1.0, 15.0, -0.1, 3.0, 5.0, 4.0, 0.3)
+    px, py, pz = pts.T
+    keep = (px >= -1) & (px < 21) & (py >= -1) & (py < 15) & (pz >= -0.1) & (pz <= 3.0)
+    keep &= (px - 5.0) ** 2 + (py - 4.0) ** 2 > 0.3 ** 2
+    assert np.array_equal(bits(got), bits(pts[keep]))
+    assert np.array_equal(bits(col), bits(rgb[pixel[at[keep]]][:, :3].astype(np.float64) / 255.0))
+    corner, edge = np.array([-1.0, -1.0, -0.1]), 0.15
+    kmax = np.array([140, 100, 21])
+    k = np.floor((pts - corner) / edge).astype(np.int64)
+    k = np.minimum(np.maximum(k, 0), kmax)
+    assert np.array_equal(kernels.grid_keys(pts, corner, edge, 141, 101, kmax), (k[:, 2] * 101 + k[:, 1]) * 141 + k[:, 0])
+
+
+def test_unique_inverse_group_sums_and_kept_groups_are_numpys():
+    rng = np.random.default_rng(2)
+    keys = rng.integers(0, 5000, 20000)
+    table = np.zeros(5000, dtype=np.int32)
+    u, inv = kernels.unique_inverse(keys, table)
+    u_ref, inv_ref = np.unique(keys, return_inverse=True)
+    assert np.array_equal(u, u_ref) and np.array_equal(inv, inv_ref) and not table.any()
+    vals = rng.normal(size=(len(keys), 3)) * np.array([1e3, 1.0, 1e-3])
+    sums, cnt = kernels.group_sums(inv, len(u), vals)
+    ref = np.stack([np.bincount(inv, weights=vals[:, a], minlength=len(u)) for a in range(3)], axis=1)
+    assert np.array_equal(bits(sums), bits(ref))
+    assert np.array_equal(cnt, np.bincount(inv, minlength=len(u)).astype(float))
+    assert np.array_equal(bits(kernels.divide_rows(sums, cnt)), bits(ref / cnt[:, None]))
+    keep = rng.random(len(u)) < 0.7
+    p, c = kernels.keep_groups(inv, keep, vals, vals[::-1].copy())
+    assert np.array_equal(bits(p), bits(vals[keep[inv]])) and np.array_equal(bits(c), bits(vals[::-1][keep[inv]]))
+
+
+def test_bin_groups_is_lexsort_and_reduceat():
+    """The language memory's binning as it was: keys per point, one lexsort by (object, key), sums by
+    ``np.add.reduceat`` (a pairwise sum after the first row), counts by segment length."""
+    rng = np.random.default_rng(3)
+    sizes = rng.integers(1, 1500, 30)
+    P = rng.normal(size=(int(sizes.sum()), 3)) * rng.uniform(0.005, 0.02, 3) + rng.uniform(-5, 5, 3)
+    voxels = rng.choice([0.02, 0.04, 0.08], 30)
+    starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    uk, ug, rows = kernels.bin_groups(P, starts, sizes.astype(np.int64), voxels)
+    g = np.repeat(np.arange(30), sizes)
+    idx = np.clip(np.floor(P / voxels[g][:, None]).astype(np.int64) + (1 << 20), 0, (1 << 21) - 1)
+    keys = (idx[:, 0] << 42) | (idx[:, 1] << 21) | idx[:, 2]
+    order = np.lexsort((keys, g))
+    gs, ks = g[order], keys[order]
+    first = np.flatnonzero(np.concatenate([[True], (gs[1:] != gs[:-1]) | (ks[1:] != ks[:-1])]))
+    assert np.array_equal(uk, ks[first]) and np.array_equal(ug, gs[first])
+    assert np.array_equal(bits(rows[:, :3]), bits(np.add.reduceat(P[order], first, axis=0)))
+    assert np.array_equal(rows[:, 3], np.diff(np.append(first, len(P))))
+    assert (np.diff(np.append(first, len(P))) > 128).any()  # the pairwise sum's halving was exercised
+
+
+def test_merge_voxels_inserts_in_order_and_adds_in_place():
+    rng = np.random.default_rng(4)
+    sentinel = np.iinfo(np.int64).max
+    for _ in range(50):
+        old = np.unique(rng.integers(0, 400, int(rng.integers(0, 200))))
+        d = rng.normal(size=(len(old), 4))
+        k = np.append(old, sentinel)
+        uk = np.unique(rng.integers(0, 400, int(rng.integers(1, 100))))
+        rows = rng.normal(size=(len(uk), 4))
+        ref = {int(a): d[i].copy() for i, a in enumerate(old)}
+        for i, a in enumerate(uk.tolist()):
+            ref[a] = ref[a] + rows[i] if a in ref else rows[i].copy()
+        nk, nd = kernels.merge_voxels(k, d.copy(), uk, rows)
+        assert nk[-1] == sentinel and np.array_equal(nk[:-1], sorted(ref))
+        assert np.array_equal(bits(nd), bits(np.array([ref[a] for a in sorted(ref)]).reshape(-1, 4)))
+    k, d = np.array([3, 7, sentinel]), np.ones((2, 4))
+    nk, nd = kernels.merge_voxels(k, d, np.array([7]), np.full((1, 4), 2.0))
+    assert nk is k and nd is d and d[1, 0] == 3.0  # nothing new: added in place
+
+
+def test_merge_top_and_obstacle_cells_are_the_numpy_updates():
+    rng = np.random.default_rng(5)
+    rows, cols = 40, 60
+    h = np.full(rows * cols, -np.inf, dtype=np.float32)
+    h[rng.random(len(h)) < 0.3] = 0.2
+    c = np.zeros((rows * cols, 3), dtype=np.uint8)
+    lin = rng.integers(0, rows * cols, 3000)
+    z = rng.choice([0.1, 0.2, 0.5, 0.5000001, 1.0], 3000) + 0.0
+    rgb = rng.integers(0, 256, (3000, 3), dtype=np.uint8)
+    h_ref, c_ref = h.copy(), c.copy()
+    zz = z.astype(np.float32)
+    up = zz > h_ref[lin]
+    np.maximum.at(h_ref, lin[up], zz[up])
+    top = zz[up] == h_ref[lin[up]]
+    c_ref[lin[up][top]] = rgb[up][top]
+    kernels.merge_top(h, c, lin, z, rgb)
+    assert np.array_equal(h, h_ref) and np.array_equal(c, c_ref)
+
+    pts = np.column_stack([rng.uniform(-0.2, 3.2, 4000), rng.uniform(-0.2, 2.2, 4000), rng.uniform(0, 2, 4000)])
+    pts[:500, :2] = np.round(pts[:500, :2] / 0.05) * 0.05 + rng.uniform(-0.002, 0.002, (500, 2))  # near edges
+    hits = np.zeros(rows * cols, dtype=np.int32)
+    mark = np.zeros(rows * cols, dtype=bool)
+    u = kernels.obstacle_cells(pts, 0.05, 1.9, 0.0, 0.0, 0.05, 0.003 / 0.05, rows, cols, hits, mark)
+    xy = pts[(pts[:, 2] >= 0.05) & (pts[:, 2] <= 1.9), :2]
+    f = xy / 0.05
+    cell = np.floor(f).astype(np.int64)
+    cs, rs = [cell[:, 0]], [cell[:, 1]]
+    frac, t = f - cell, 0.003 / 0.05
+    for axis in (0, 1):
+        for side, near in ((-1, frac[:, axis] < t), (1, frac[:, axis] > 1.0 - t)):
+            cs.append(cell[near, 0] + side if axis == 0 else cell[near, 0])
+            rs.append(cell[near, 1] + side if axis == 1 else cell[near, 1])
+    rs, cs = np.concatenate(rs), np.concatenate(cs)
+    ok = (rs >= 0) & (rs < rows) & (cs >= 0) & (cs < cols)
+    ref = np.bincount(rs[ok] * cols + cs[ok], minlength=rows * cols)
+    assert np.array_equal(hits, ref) and np.array_equal(u, np.flatnonzero(ref)) and not mark.any()
+
+
+def test_strided_take_is_linspace_per_group():
+    from meia.perception.centers import strided_take
+
+    sizes = np.array([1, 5, 500, 501, 1499, 1500, 1501, 7000])
+    for most in (2, 500, 1500):
+        got = kernels.strided_take(sizes, most)
+        assert np.array_equal(got, strided_take(sizes, most))
+        start = 0
+        parts = []
+        for n in sizes.tolist():
+            parts.append(start + (np.linspace(0, n - 1, most).astype(np.int64) if n > most else np.arange(n)))
+            start += n
+        assert np.array_equal(got, np.concatenate(parts))
+
+
+def test_compiled_code_is_cached_only_where_it_may_be(tmp_path, monkeypatch):
+    """Kernels are cached in the package's __pycache__ or NUMBA_CACHE_DIR; when neither can be written
+    they compile in memory (numba's own fallback, a cache in the user's home, is never used)."""
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    (tmp_path / "__pycache__").write_text("not a directory")
+    monkeypatch.setattr(_jit, "_HERE", tmp_path)
+    assert _jit._can_cache() is False
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "cache"))
+    assert _jit._can_cache() is True
+    monkeypatch.setattr(_jit, "_HERE", tmp_path / "pkg")
+    monkeypatch.delenv("NUMBA_CACHE_DIR")
+    assert _jit._can_cache() is True and (tmp_path / "pkg" / "__pycache__").is_dir()
+
+
+@pytest.mark.parametrize("n", [2, 3, 40])
+def test_two_means_sets_handles_tiny_sets(n):
+    rng = np.random.default_rng(n)
+    X = rng.integers(0, 9, (n, 2)).astype(float)
+    X[1] = X[0] + 1.0  # at least two distinct points
+    c = kernels.two_means_sets(X, np.array([0]), np.array([n]), 0.5488135, 0.71518937, 0.60276338, 300, 1e-4)
+    assert c.shape == (1, 2, 2) and np.isfinite(c).all()
