@@ -223,3 +223,96 @@ def test_two_means_sets_handles_tiny_sets(n):
     X[1] = X[0] + 1.0  # at least two distinct points
     c = kernels.two_means_sets(X, np.array([0]), np.array([n]), 0.5488135, 0.71518937, 0.60276338, 300, 1e-4)
     assert c.shape == (1, 2, 2) and np.isfinite(c).all()
+
+
+def _visible_floor_cells_numpy(depth, rgb, M, K, origin, resolution, window, floor_z, max_depth, skip):
+    """`floor_plan.visible_floor_cells` as it was written in NumPy (before its loops were compiled)."""
+    r0, r1, c0, c1 = window
+    rows, cols = np.mgrid[r0:r1 + 1, c0:c1 + 1]
+    rows, cols = rows.reshape(-1), cols.reshape(-1)
+    todo = ~skip[r0:r1 + 1, c0:c1 + 1].reshape(-1)
+    rows, cols = rows[todo], cols[todo]
+    world = np.stack([origin[0] + (cols + 0.5) * resolution, origin[1] + (rows + 0.5) * resolution,
+                      np.zeros(len(rows))], axis=1)
+    pc = (world - M[:3, 3]) @ M[:3, :3].T.T
+    with np.errstate(divide="ignore", invalid="ignore"):
+        front = pc[:, 2] > 1e-6
+        z = np.where(front, pc[:, 2], 1.0)
+        i = np.rint(pc[:, 0] / z * K.fx + K.cx)
+        j = np.rint(pc[:, 1] / z * K.fy + K.cy)
+    ok = front & (i >= 0) & (i < K.width) & (j >= 0) & (j < K.height)
+    rows, cols, i, j = rows[ok], cols[ok], i[ok].astype(np.int64), j[ok].astype(np.int64)
+    d = np.asarray(depth, dtype=float)[j, i]
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(d) & (d > 0) & (d <= max_depth)
+    rows, cols, i, j, d = rows[ok], cols[ok], i[ok], j[ok], d[ok]
+    xc, yc = (i - K.cx) / K.fx * d, (j - K.cy) / K.fy * d
+    zw = M[2, 0] * xc + M[2, 1] * yc + M[2, 2] * d + M[2, 3]
+    hx = M[0, 0] * xc + M[0, 1] * yc + M[0, 2] * d + M[0, 3]
+    hy = M[1, 0] * xc + M[1, 1] * yc + M[1, 2] * d + M[1, 3]
+    cx_w, cy_w = origin[0] + (cols + 0.5) * resolution, origin[1] + (rows + 0.5) * resolution
+    tol = resolution + d * d / (min(K.fx, K.fy) * max(float(M[2, 3]), 0.2))
+    floor = (zw >= floor_z[0]) & (zw < floor_z[1]) & ((hx - cx_w) ** 2 + (hy - cy_w) ** 2 <= tol * tol)
+    return rows[floor], cols[floor], zw[floor], np.asarray(rgb)[j[floor], i[floor], :3].astype(np.uint8)
+
+
+def test_visible_floor_cells_are_the_numpy_ones_on_recorded_views():
+    from meia.perception.floor_plan import visible_floor_cells
+    from meia.perception.transforms import camera_to_world_matrix
+
+    frames, _ = load_frames()
+    rng = np.random.default_rng(6)
+    seen = 0
+    for o in frames:
+        M = camera_to_world_matrix(o)
+        skip = rng.random((320, 440)) < 0.2
+        window = (0, 319, 0, 439)
+        args = (o.depth, o.rgb, M, o.intrinsics, (-1.0, -1.0), 0.05, window, (-0.1, 0.05), 10.0)
+        got = visible_floor_cells(*args, skip=skip)
+        ref = _visible_floor_cells_numpy(*args, skip)
+        assert all(np.array_equal(a, b) for a, b in zip(got[:2] + got[3:], ref[:2] + ref[3:]))
+        assert np.array_equal(bits(got[2]), bits(ref[2]))
+        seen += len(got[0])
+    assert seen > 1000
+
+
+def test_free_space_candidates_and_test_are_the_numpy_ones():
+    """The cells `_free_seen` tests (window, evidence, not beside this view's obstacles, in range) and the
+    see-through test of one height, against NumPy and scipy's dilation."""
+    from scipy import ndimage
+
+    rng = np.random.default_rng(7)
+    rows, cols = 60, 80
+    hits = (rng.random(rows * cols) < 0.3).astype(np.int32)
+    view = np.flatnonzero(rng.random(rows * cols) < 0.05)
+    mark = np.zeros(rows * cols, dtype=bool)
+    r0, r1, c0, c1 = 5, 50, 10, 70
+    rr, cc, xy = kernels.free_candidates(hits, rows, cols, r0, r1, c0, c1, view, mark, -1.0, -1.0, 0.05, 0.6, 0.4, 1.2)
+    sub = hits.reshape(rows, cols)[r0:r1, c0:c1] > 0
+    seen = np.zeros((r1 - r0, c1 - c0), dtype=bool)
+    vr, vc = np.divmod(view, cols)
+    win = (vr >= r0) & (vr < r1) & (vc >= c0) & (vc < c1)
+    seen[vr[win] - r0, vc[win] - c0] = True
+    sub &= ~ndimage.binary_dilation(seen, structure=np.ones((3, 3), bool))
+    er, ec = np.nonzero(sub)
+    er, ec = er + r0, ec + c0
+    exy = np.stack([-1.0 + (ec + 0.5) * 0.05, -1.0 + (er + 0.5) * 0.05], axis=1)
+    close = (exy[:, 0] - 0.6) ** 2 + (exy[:, 1] - 0.4) ** 2 <= 1.2 ** 2
+    assert np.array_equal(rr, er[close]) and np.array_equal(cc, ec[close]) and np.array_equal(xy, exy[close])
+    assert not mark.any() and len(rr) > 50
+
+    depth = rng.uniform(0.5, 6.0, (240, 320)).astype(np.float32)
+    depth[rng.random(depth.shape) < 0.05] = 0.0
+    pc = np.column_stack([rng.uniform(-3, 3, 2000), rng.uniform(-2, 2, 2000), rng.uniform(-1, 5, 2000)])
+    empty = np.ones(2000, dtype=bool)
+    kernels.seen_through(pc, depth, 277.0, 277.0, 160.0, 120.0, 320, 240, empty)
+    z = pc[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        zs = np.where(z > 1e-6, z, 1.0)
+        i = np.rint(pc[:, 0] / zs * 277.0 + 160.0)
+        j = np.rint(pc[:, 1] / zs * 277.0 + 120.0)
+    inside = (z > 1e-6) & (i >= 0) & (i < 320) & (j >= 0) & (j < 240)
+    d = np.zeros(2000)
+    d[inside] = depth[j[inside].astype(np.int64), i[inside].astype(np.int64)]
+    ref = inside & np.isfinite(d) & (d > 0) & (d > z + np.maximum(0.1, 0.03 * z))
+    assert np.array_equal(empty, ref) and 50 < ref.sum() < 1950

@@ -41,42 +41,24 @@ def visible_floor_cells(depth, rgb, cam_to_world, K, origin, resolution, window,
         ``(rows, cols, z, colours)``: the seen cells, the world height of the floor seen
         there and its colour (uint8 ``(N, 3)``).
     """
-    r0, r1, c0, c1 = window
-    rows, cols = np.mgrid[r0:r1 + 1, c0:c1 + 1]
-    rows, cols = rows.reshape(-1), cols.reshape(-1)
-    if skip is not None:
-        todo = ~skip[r0:r1 + 1, c0:c1 + 1].reshape(-1)
-        rows, cols = rows[todo], cols[todo]
+    from meia.perception import kernels  # noqa: PLC0415
+
+    r0, r1, c0, c1 = (int(v) for v in window)
+    grid = np.zeros(0, dtype=bool) if skip is None else np.ascontiguousarray(skip).reshape(-1)
+    ncols = 0 if skip is None else skip.shape[1]
+    rows, cols, world = kernels.floor_window(r0, r1, c0, c1, grid, ncols, float(origin[0]), float(origin[1]),
+                                             float(resolution))
     M = np.asarray(cam_to_world, dtype=float)
     Rt = M[:3, :3].T
-    world = np.stack([origin[0] + (cols + 0.5) * resolution, origin[1] + (rows + 0.5) * resolution,
-                      np.zeros(len(rows))], axis=1)
-    pc = (world - M[:3, 3]) @ Rt.T
-    with np.errstate(divide="ignore", invalid="ignore"):
-        front = pc[:, 2] > 1e-6
-        z = np.where(front, pc[:, 2], 1.0)
-        i = np.rint(pc[:, 0] / z * K.fx + K.cx)
-        j = np.rint(pc[:, 1] / z * K.fy + K.cy)
-    ok = front & (i >= 0) & (i < K.width) & (j >= 0) & (j < K.height)
-    rows, cols, i, j = rows[ok], cols[ok], i[ok].astype(np.int64), j[ok].astype(np.int64)
-    d = np.asarray(depth, dtype=float)[j, i]
-    with np.errstate(invalid="ignore"):
-        ok = np.isfinite(d) & (d > 0) & (d <= max_depth)
-    rows, cols, i, j, d = rows[ok], cols[ok], i[ok], j[ok], d[ok]
-    xc, yc = (i - K.cx) / K.fx * d, (j - K.cy) / K.fy * d
-    zw = M[2, 0] * xc + M[2, 1] * yc + M[2, 2] * d + M[2, 3]
+    pc = (world - M[:3, 3]) @ Rt.T  # the camera frame in NumPy; each cell's test compiled
     # the pixel must show the floor *of this cell*: its hit point lies within the cell or within
     # one pixel's floor footprint of it (which grows as depth^2 / (f * camera height)). Without
     # this, every cell behind the foot of a chair leg (a pixel at floor height) counted as seen
     # floor, in the leg's colour: the radial streaks behind every chair and table.
-    hx = M[0, 0] * xc + M[0, 1] * yc + M[0, 2] * d + M[0, 3]
-    hy = M[1, 0] * xc + M[1, 1] * yc + M[1, 2] * d + M[1, 3]
-    cx_w, cy_w = origin[0] + (cols + 0.5) * resolution, origin[1] + (rows + 0.5) * resolution
-    cam_h = max(float(M[2, 3]), 0.2)
-    tol = resolution + d * d / (min(K.fx, K.fy) * cam_h)
-    floor = (zw >= floor_z[0]) & (zw < floor_z[1]) & ((hx - cx_w) ** 2 + (hy - cy_w) ** 2 <= tol * tol)
-    colours = np.asarray(rgb)[j[floor], i[floor], :3].astype(np.uint8)
-    return rows[floor], cols[floor], zw[floor], colours
+    return kernels.floor_seen(np.ascontiguousarray(pc), rows, cols, np.asarray(depth), np.asarray(rgb), M,
+                              float(K.fx), float(K.fy), float(K.cx), float(K.cy), int(K.width), int(K.height),
+                              float(max_depth), float(origin[0]), float(origin[1]), float(resolution),
+                              float(floor_z[0]), float(floor_z[1]))
 
 
 def _fields(obj) -> tuple[int, str, tuple[float, float, float]]:

@@ -467,26 +467,13 @@ class EnvironmentalImageMemory:
         c0, c1 = max(c - k, 0), min(c + k + 1, self.shape[1])
         if r0 >= r1 or c0 >= c1:
             return
-        sub = self.obstacle_hits[r0:r1, c0:c1] > 0
-        if not sub.any():
-            return
-        if len(view_obstacles):
-            # the cells this view saw obstacles in, within the window (a mask of the window only)
-            vr, vc = np.divmod(view_obstacles, self.shape[1])
-            win = (vr >= r0) & (vr < r1) & (vc >= c0) & (vc < c1)
-            seen = np.zeros((r1 - r0, c1 - c0), dtype=bool)
-            seen[vr[win] - r0, vc[win] - c0] = True
-            from scipy import ndimage
-
-            near = ndimage.binary_dilation(seen, structure=np.ones((3, 3), bool))
-            sub &= ~near
-        rows, cols = np.nonzero(sub)
-        if len(rows) == 0:
-            return
-        rows, cols = rows + r0, cols + c0
-        xy = self.cell_to_world(rows, cols).reshape(-1, 2)
-        close = (xy[:, 0] - cam[0]) ** 2 + (xy[:, 1] - cam[1]) ** 2 <= self.free_range ** 2
-        rows, cols, xy = rows[close], cols[close], xy[close]
+        if self._mark is None:
+            self._mark = np.zeros(self.shape[0] * self.shape[1], dtype=bool)
+        # the candidate cells in one compiled pass (evidence, not next to this view's obstacles, in range)
+        rows, cols, xy = _k.free_candidates(self.obstacle_hits.reshape(-1), self.shape[0], self.shape[1], int(r0),
+                                            int(r1), int(c0), int(c1), np.asarray(view_obstacles, dtype=np.int64), self._mark,
+                                            self.origin[0], self.origin[1], self.resolution, float(cam[0]),
+                                            float(cam[1]), self.free_range)
         if len(rows) == 0:
             return
         K = obs.intrinsics
@@ -495,16 +482,8 @@ class EnvironmentalImageMemory:
         empty = np.ones(len(rows), dtype=bool)
         for h in FREE_TEST_HEIGHTS:
             pw = np.column_stack([xy, np.full(len(xy), h)])
-            pc = (pw - t) @ Rt.T
-            z = pc[:, 2]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                zs = np.where(z > 1e-6, z, 1.0)
-                i = np.rint(pc[:, 0] / zs * K.fx + K.cx)
-                j = np.rint(pc[:, 1] / zs * K.fy + K.cy)
-            inside = (z > 1e-6) & (i >= 0) & (i < K.width) & (j >= 0) & (j < K.height)
-            d = np.zeros(len(rows))
-            d[inside] = depth[j[inside].astype(np.int64), i[inside].astype(np.int64)]
-            empty &= inside & np.isfinite(d) & (d > 0) & (d > z + np.maximum(0.1, 0.03 * z))
+            pc = (pw - t) @ Rt.T  # the camera frame in NumPy; the projection and depth test compiled
+            _k.seen_through(np.ascontiguousarray(pc), depth, K.fx, K.fy, K.cx, K.cy, K.width, K.height, empty)
         if empty.any():
             lin = rows[empty] * self.shape[1] + cols[empty]
             self.obstacle_hits.reshape(-1)[lin] = 0
@@ -532,31 +511,16 @@ class EnvironmentalImageMemory:
             xyz = np.stack([np.bincount(inv, weights=pts[:, a], minlength=n) for a in range(3)], axis=1)
             rgb = np.stack([np.bincount(inv, weights=cols[:, a], minlength=n) for a in range(3)], axis=1)
             cnt = np.bincount(inv, minlength=n)
-        slots = self._slot_grid[keys].astype(np.int64)
-        fresh = np.flatnonzero(slots < 0)
-        room = max(self.max_cloud_points - self._size, 0)
-        take = fresh[:room]
-        if len(take):
-            slots[take] = self._size + np.arange(len(take))
-            self._slot_grid[keys[take]] = slots[take]
-            self._size += len(take)
-        if self._size > len(self._n):
-            cap = max(self._size, 2 * len(self._n), 4096)
+        need = min(self._size + len(keys), self.max_cloud_points)
+        if need > len(self._n):
+            cap = max(need, 2 * len(self._n), 4096)
             self._keys, self._xyz, self._rgb, self._n = (
                 np.concatenate([a, np.zeros((cap - len(a),) + a.shape[1:], a.dtype)])
                 for a in (self._keys, self._xyz, self._rgb, self._n))
-        if len(take) == len(fresh):  # every voxel has a slot (the cloud is not full)
-            self._keys[slots[take]] = keys[take]  # the others hold their key already
-            add_rows(self._xyz, slots, xyz)
-            add_rows(self._rgb, slots, rgb)
-            self._n[slots] += cnt
-            return
-        ok = slots >= 0
-        s = slots[ok]
-        self._keys[s] = keys[ok]
-        self._xyz[s] += xyz[ok]
-        self._rgb[s] += rgb[ok]
-        self._n[s] += cnt[ok]
+        self._size = int(_k.cloud_add(self._slot_grid, np.asarray(keys, dtype=np.int64), np.ascontiguousarray(xyz),
+                                      np.ascontiguousarray(rgb, dtype=float), np.asarray(cnt, dtype=np.int64), self._keys,
+                                      self._xyz, self._rgb,
+                                      self._n, self._size, self.max_cloud_points))
 
     # --- views ---------------------------------------------------------------------------
 

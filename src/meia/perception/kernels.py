@@ -275,34 +275,78 @@ def bin_groups(P, starts, sizes, voxels):
                     i = _MASK
                 k = (k << 21) | i
             keys[p] = k
-    sorted_pts = np.empty((N, 3))
     out_k = np.empty(N, np.int64)
     out_g = np.empty(N, np.int64)
     rows = np.empty((N, 4))
+    cap = 16
+    bits = 4
+    while cap < 2 * (sizes.max() if G else 1):
+        cap *= 2
+        bits += 1
+    shift = np.uint64(64 - bits)
+    table_k = np.empty(cap, np.int64)
+    table_s = np.full(cap, -1, np.int64)
+    slot = np.empty(N, np.int64)
+    ukeys = np.empty(N, np.int64)
+    cnt = np.empty(N + 1, np.int64)
+    member = np.empty(N, np.int64)
+    pts = np.empty((N, 3))
     m = 0
     for g in range(G):
         a, n = starts[g], sizes[g]
         if n == 0:
             continue
-        order = np.argsort(keys[a:a + n], kind="mergesort")
-        for t in range(n):
-            q = a + order[t]
-            sorted_pts[a + t, 0] = P[q, 0]
-            sorted_pts[a + t, 1] = P[q, 1]
-            sorted_pts[a + t, 2] = P[q, 2]
-        t = 0
-        while t < n:
-            k = keys[a + order[t]]
-            e = t + 1
-            while e < n and keys[a + order[e]] == k:
-                e += 1
-            out_k[m] = k
+        # the group's distinct keys, in order of first appearance (an open-addressing hash table)
+        u = 0
+        for p in range(a, a + n):
+            k = keys[p]
+            h = np.int64((np.uint64(k) * np.uint64(11400714819323198485)) >> shift)  # Fibonacci hashing
+            while table_s[h] >= 0 and table_k[h] != k:
+                h = (h + 1) & (cap - 1)
+            if table_s[h] < 0:
+                table_k[h], table_s[h] = k, u
+                ukeys[u] = k
+                u += 1
+            slot[p] = table_s[h]
+        for p in range(a, a + n):  # empty the table for the next group
+            k = keys[p]
+            h = np.int64((np.uint64(k) * np.uint64(11400714819323198485)) >> shift)
+            while table_k[h] != k:
+                h = (h + 1) & (cap - 1)
+            table_s[h] = -1
+        # each voxel's points in their original order (a counting sort by slot: stable)
+        cnt[:u + 1] = 0
+        for p in range(a, a + n):
+            cnt[slot[p] + 1] += 1
+        for i in range(u):
+            cnt[i + 1] += cnt[i]
+        for p in range(a, a + n):
+            i = slot[p]
+            member[cnt[i]] = p
+            cnt[i] += 1
+        # now cnt[i] is the end of voxel i's run; the voxels in key order
+        order = np.argsort(ukeys[:u])
+        for i in order:
+            e = cnt[i]
+            b0 = cnt[i - 1] if i > 0 else 0
+            k = e - b0
+            out_k[m] = ukeys[i]
             out_g[m] = g
-            for c in range(3):
-                rows[m, c] = _reduce_rows(sorted_pts, a + t, e - t, c)
-            rows[m, 3] = float(e - t)
+            rows[m, 3] = float(k)
+            q0 = member[b0]
+            if k < 9:  # the first point plus the others in order (the pairwise sum of fewer than 8)
+                for c in range(3):
+                    v = 0.0
+                    for t in range(b0 + 1, e):
+                        v += P[member[t], c]
+                    rows[m, c] = P[q0, c] + v if k > 1 else P[q0, c]
+            else:
+                for t in range(b0, e):
+                    q = member[t]
+                    pts[t - b0, 0], pts[t - b0, 1], pts[t - b0, 2] = P[q, 0], P[q, 1], P[q, 2]
+                for c in range(3):
+                    rows[m, c] = _reduce_rows(pts, 0, k, c)
             m += 1
-            t = e
     return out_k[:m], out_g[:m], rows[:m]
 
 
@@ -466,16 +510,25 @@ def grid_keys(pts, corner, edge, nx, ny, kmax):
     clipped to ``[0, kmax]`` per axis (the image memory's ``_voxel_keys`` / ``_coarse_keys``)."""
     n = pts.shape[0]
     out = np.empty(n, np.int64)
+    m0, m1, m2 = kmax[0], kmax[1], kmax[2]
+    c0, c1, c2 = corner[0], corner[1], corner[2]
     for p in range(n):
-        k = np.empty(3, np.int64)
-        for a in range(3):
-            v = np.int64(math.floor((pts[p, a] - corner[a]) / edge))
-            if v < 0:
-                v = 0
-            elif v > kmax[a]:
-                v = kmax[a]
-            k[a] = v
-        out[p] = (k[2] * ny + k[1]) * nx + k[0]
+        k0 = np.int64(math.floor((pts[p, 0] - c0) / edge))
+        k1 = np.int64(math.floor((pts[p, 1] - c1) / edge))
+        k2 = np.int64(math.floor((pts[p, 2] - c2) / edge))
+        if k0 < 0:
+            k0 = 0
+        if k0 > m0:
+            k0 = m0
+        if k1 < 0:
+            k1 = 0
+        if k1 > m1:
+            k1 = m1
+        if k2 < 0:
+            k2 = 0
+        if k2 > m2:
+            k2 = m2
+        out[p] = (k2 * ny + k1) * nx + k0
     return out
 
 
@@ -732,3 +785,150 @@ def strided_take(sizes, most):
                 t += 1
         start += n
     return out
+
+
+@njit
+def cloud_add(slot_grid, ckeys, cxyz, crgb, ccnt, keys, xyz, rgb, n, size, limit):
+    """Add a view's voxels (``ckeys``, distinct, with their point sums ``cxyz``, colour sums ``crgb`` and
+    point counts ``ccnt``; a view's voxel means count one point) to
+    the global cloud: a voxel already there (``slot_grid[key] >= 0``) adds to its slot, a new one takes
+    the next slot while the cloud holds fewer than ``limit`` voxels (the others are dropped). The cloud
+    arrays must have room for ``min(size + len(ckeys), limit)`` slots. Returns the new size."""
+    for t in range(ckeys.shape[0]):
+        k = ckeys[t]
+        s = slot_grid[k]
+        if s < 0:
+            if size >= limit:
+                continue
+            s = size
+            slot_grid[k] = s
+            keys[s] = k
+            size += 1
+        for a in range(3):
+            xyz[s, a] = xyz[s, a] + cxyz[t, a]
+            rgb[s, a] = rgb[s, a] + crgb[t, a]
+        n[s] += ccnt[t]
+    return size
+
+
+@njit
+def free_candidates(hits, rows, cols, r0, r1, c0, c1, view_obstacles, mark, ox, oy, res, camx, camy, rng):
+    """The cells `EnvironmentalImageMemory._free_seen` tests: in the window ``[r0, r1) x [c0, c1)``, with
+    obstacle evidence (``hits`` flat > 0), not next to (3 x 3, within the window) a cell this view saw an
+    obstacle in, and with the centre within ``rng`` of the camera. Returns ``(rows, cols, xy)``, row-major;
+    ``mark`` (a zeroed bool scratch a cell) is left zero."""
+    for t in range(view_obstacles.shape[0]):
+        mark[view_obstacles[t]] = True
+    m = (r1 - r0) * (c1 - c0)
+    orow = np.empty(m, np.int64)
+    ocol = np.empty(m, np.int64)
+    xy = np.empty((m, 2))
+    q = 0
+    r2 = rng * rng
+    for r in range(r0, r1):
+        for c in range(c0, c1):
+            if hits[r * cols + c] <= 0:
+                continue
+            near = False
+            for rr in range(max(r - 1, r0), min(r + 2, r1)):
+                for cc in range(max(c - 1, c0), min(c + 2, c1)):
+                    if mark[rr * cols + cc]:
+                        near = True
+            if near:
+                continue
+            x = ox + (np.float64(c) + 0.5) * res
+            y = oy + (np.float64(r) + 0.5) * res
+            dx, dy = x - camx, y - camy
+            if dx * dx + dy * dy <= r2:
+                orow[q], ocol[q] = r, c
+                xy[q, 0], xy[q, 1] = x, y
+                q += 1
+    for t in range(view_obstacles.shape[0]):
+        mark[view_obstacles[t]] = False
+    return orow[:q], ocol[:q], xy[:q]
+
+
+@njit
+def seen_through(pc, depth, fx, fy, cx, cy, width, height, empty):
+    """One height of the free-space test: each camera point ``pc`` (n, 3) must project into the image
+    with the depth there beyond it (``d > z + max(0.1, 0.03 z)``, d finite and > 0); ``empty`` is and-ed."""
+    for p in range(pc.shape[0]):
+        if not empty[p]:
+            continue
+        z = pc[p, 2]
+        front = z > 1e-6
+        zs = z if front else 1.0
+        i = np.rint(pc[p, 0] / zs * fx + cx)
+        j = np.rint(pc[p, 1] / zs * fy + cy)
+        if not (front and i >= 0 and i < width and j >= 0 and j < height):
+            empty[p] = False
+            continue
+        d = np.float64(depth[np.int64(j), np.int64(i)])
+        tol = 0.03 * z
+        if tol < 0.1:
+            tol = 0.1
+        if not (math.isfinite(d) and d > 0 and d > z + tol):
+            empty[p] = False
+
+
+@njit
+def floor_window(r0, r1, c0, c1, skip, ncols, ox, oy, res):
+    """The cells of the inclusive window ``[r0, r1] x [c0, c1]`` not set in ``skip`` (flat bool grid of
+    ``ncols`` columns; an empty array skips none), row-major, and their floor points ``(x, y, 0)``."""
+    m = (r1 - r0 + 1) * (c1 - c0 + 1)
+    rows = np.empty(m, np.int64)
+    cols = np.empty(m, np.int64)
+    world = np.zeros((m, 3))
+    q = 0
+    use = skip.shape[0] > 0
+    for r in range(r0, r1 + 1):
+        for c in range(c0, c1 + 1):
+            if use and skip[r * ncols + c]:
+                continue
+            rows[q], cols[q] = r, c
+            world[q, 0] = ox + (np.float64(c) + 0.5) * res
+            world[q, 1] = oy + (np.float64(r) + 0.5) * res
+            q += 1
+    return rows[:q], cols[:q], world[:q]
+
+
+@njit
+def floor_seen(pc, rows, cols, depth, rgb, M, fx, fy, cx, cy, width, height, max_depth, ox, oy, res, z0, z1):
+    """`floor_plan.visible_floor_cells` after the camera-frame product: the cells (of ``rows``, ``cols``,
+    their floor points in the camera frame ``pc``) whose floor the image shows (the pixel's hit point at
+    floor height, ``z0 <= z < z1``, and on the cell within one pixel's floor footprint). Returns
+    ``(rows, cols, z, colours)``."""
+    n = pc.shape[0]
+    keep = np.empty(n, np.int64)
+    zs = np.empty(n)
+    col = np.empty((n, 3), np.uint8)
+    m = 0
+    cam_h = M[2, 3] if M[2, 3] > 0.2 else 0.2
+    f = fx if fx < fy else fy
+    for p in range(n):
+        z = pc[p, 2]
+        front = z > 1e-6
+        zz = z if front else 1.0
+        i = np.rint(pc[p, 0] / zz * fx + cx)
+        j = np.rint(pc[p, 1] / zz * fy + cy)
+        if not (front and i >= 0 and i < width and j >= 0 and j < height):
+            continue
+        ii, jj = np.int64(i), np.int64(j)
+        d = np.float64(depth[jj, ii])
+        if not (math.isfinite(d) and d > 0 and d <= max_depth):
+            continue
+        xc = (ii - cx) / fx * d
+        yc = (jj - cy) / fy * d
+        zw = M[2, 0] * xc + M[2, 1] * yc + M[2, 2] * d + M[2, 3]
+        hx = M[0, 0] * xc + M[0, 1] * yc + M[0, 2] * d + M[0, 3]
+        hy = M[1, 0] * xc + M[1, 1] * yc + M[1, 2] * d + M[1, 3]
+        cxw = ox + (cols[p] + 0.5) * res
+        cyw = oy + (rows[p] + 0.5) * res
+        tol = res + d * d / (f * cam_h)
+        ex, ey = hx - cxw, hy - cyw
+        if zw >= z0 and zw < z1 and ex * ex + ey * ey <= tol * tol:
+            keep[m] = p
+            zs[m] = zw
+            col[m, 0], col[m, 1], col[m, 2] = rgb[jj, ii, 0], rgb[jj, ii, 1], rgb[jj, ii, 2]
+            m += 1
+    return rows[keep[:m]], cols[keep[:m]], zs[:m], col[:m]
