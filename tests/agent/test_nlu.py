@@ -50,7 +50,7 @@ def _served(u: Understanding, item: str, table: str) -> int:
 
 
 @pytest.mark.parametrize("name, minimum", [("instructions.jsonl", 44), ("heldout.jsonl", 30), ("heldout-v3.jsonl", 40),
-                                           ("planning-v1.jsonl", 40)])
+                                           ("heldout-v4.jsonl", 40), ("planning-v1.jsonl", 40)])
 def test_case_files_follow_design_format_and_are_plannable(name, minimum):
     cases = _cases(name)
     assert len(cases) >= minimum
@@ -119,7 +119,8 @@ def test_lexicon_file_is_versioned_and_loaded():
 def test_prototypes_are_not_copied_from_the_cases():
     """Held out means held out: no prototype shares a word 5-gram with, or equals a clause of, any case instruction."""
     grams, clauses = {}, {}
-    for name in ("instructions.jsonl", "heldout.jsonl", "heldout-v2.jsonl", "heldout-v3.jsonl", "planning-v1.jsonl"):
+    for name in ("instructions.jsonl", "heldout.jsonl", "heldout-v2.jsonl", "heldout-v3.jsonl", "heldout-v4.jsonl",
+                 "planning-v1.jsonl"):
         for c in _cases(name):
             for g in _grams(c["instruction"]):
                 grams.setdefault(g, c["id"])
@@ -518,4 +519,35 @@ def test_states_to_keep_and_complaints_as_questions(text, want):
     ("its dark in this corner", ["lights:on"]),
 ])
 def test_real_speech(text, want):
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    ("um so can i have uh one latte", ["served:coffee@3"]),  # hesitation sounds
+    ("three lattes no sorry two lattes for us", ["served:coffee@3"] * 2),  # a count repaired without a comma
+    ("one milk two milks actually", ["served:milk@3"] * 2),
+    ("a capu chino and a crossaint please", ["served:coffee@3", "served:bread@3"]),  # misheard, split, misspelt
+    ("an americano please", ["served:coffee@3"]),  # "an" + "americano" is not one misspelt word
+    ("the floor by table 5 is sticky and the chairs at 5 are everywhere", ["floor_clean:5", "chairs_straight:5"]),
+    ("meet me at 5 for a latte", ["served:coffee@3"]),  # no table was named: a bare 5 is not one
+    ("the chairs at table 2 are all pulled out, the floor by 2 needs a mop too", ["chairs_straight:2", "floor_clean:2"]),
+    ("my little one pushed her juice off the table and it went all over the floor", ["floor_clean:3"]),
+    ("my son knocked a water off table 8, could you clean that up?", ["floor_clean:8"]),
+    ("a mocha and a croissant, all to our table", ["served:coffee@3", "served:bread@3"]),
+    ("the scone? ok one scone and a latte for me", ["served:bread@3", "served:coffee@3"]),
+    ("she wants the flat white yeah a flat white", ["served:coffee@3"]),
+    ("two waters for table 4, table 6 wants two as well", ["served:water@4"] * 2 + ["served:water@6"] * 2),
+    ("a latte to table 2 a roll to table 5 and a milk to table 7", ["served:coffee@2", "served:bread@5", "served:milk@7"]),
+    ("the floor is wet by table 1 and by table 10", ["floor_clean:1", "floor_clean:10"]),
+    ("tables 4 and 9 are covered in crumbs, can you wipe both tables", ["table_clean:4", "table_clean:9"]),
+    ("wipe table 6, that's where we're sitting, and table 8", ["table_clean:6", "table_clean:8"]),
+    ("we'd each like an espresso and a scone, there are three of us", ["served:coffee@3"] * 3 + ["served:bread@3"] * 3),
+    ("a bagel and no coffee for me thanks", ["served:bread@3"]),  # declined, not a correction
+    ("my latte's getting cold, could you turn the heating up", ["ac:warmer"]),
+    ("our table has milk on it, wipe it please", ["table_clean:3"]),
+    ("we spilled the sugar, it's all over our table", ["table_clean:3"]),
+    ("a croissant for the table", ["served:bread@3"]),  # shared: one
+])
+def test_spoken_orders_and_places(text, want):
+    """Session 8: speech as people say it (fillers, self-repairs, misheard words, run-ons, tables said once)."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -118,7 +118,10 @@ _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
 _NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of)\s+"
                                r"(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
-_SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:great|good|lovely|delicious|cold))\b")
+_SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:great|good|lovely|delicious|cold|going|getting|gone|been)"
+                            r"|(?:has|have|had|went|got|keeps?|kept)\s+(?:gone|going|getting|got|cold|warm|spilled|spilt|everywhere)"
+                            r"|(?:all\s+)?(?:on|over|across)\s+(?:it|them|the (?:table|floor)|my table|our table|the top))\b")
+"""An item as the subject of a statement ("my coffee's going cold", "water on it"): no order."""
 _MESS = re.compile(r"\b(?:" + _alt(LEXICON["mess_words"]) + r")\b")
 _NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t|you not|please not)(?!\s+forget)(?:\s+[\w']+){0,3}?"
                   r"\s+(?:turn|switch|touch|close|open|shut|clean|wipe|mop|bring|get|make|change|adjust|need|want|bother|worry"
@@ -140,11 +143,16 @@ _CANCEL = re.compile(r"\b(?:skip|forget|cancel|scratch|leave out|hold off on|won
 _SWAP = re.compile(r"\b(" + _NUM + r")\s+of\s+(?:them|those|these|the\s+\w+)\s+(?:can|could|should|will|may|might|to)?\s*"
                    r"(?:be|as|for)?\b")
 """'one of them can be a water instead': that many of the last order become the new item."""
-_DISTRIB = re.compile(r"\b(?:each|all round|everyone|everybody|all of us|for the table)\b")
+_BOTH = re.compile(r"\bboth\b(?!\s+(?:to|at|on|for|go|going|here|there|of (?:them|those|these|the|it))\b)|\bboth of (?:us|you)\b"
+                   r"|\bfor (?:the )?both\b")
+"""'both' as two people ("a latte for both of us", "we both want water"), not "both to this table" (the items said)."""
+_DISTRIB = re.compile(r"\b(?:each|all round|everyone|everybody|all of us)\b")
 _GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)\s+(?:a\s+(?:party|group|table|family)\s+of\s+)?("
                     + _TNUM + r")\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
                     + r")(?:\s+of\s+(?:us|them))?\s*$")
-_CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b")
+_CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b"
+                    r"|\b(?:wants?|needs?|would like|'d like|will have|'ll have|takes?|gets?|could use)\s+(" + _NUM + r")"
+                    r"(?:\s+(?:more|too|as well|also|of (?:those|them|the same)|please))*\s*$")
 _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
            r"|partner|kids?|children|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys)")
@@ -280,6 +288,10 @@ def _items(t: str) -> list[tuple[str, int]]:
             continue
         if item == "milk" and _WITH_BEFORE.search(before):  # "a latte with a splash of milk"
             continue
+        nxt = _ITEM_RE.search(t, m.end())
+        if (nxt and nxt.lastgroup == item and re.search(r"\bthe\s+(?:\w+\s+)?$", before)
+                and re.fullmatch(r"\s*(?:(?:yeah|yes|ok|okay|right|so|then|please)\s+)*(?:a|an|one)?\s*", t[m.end():nxt.start()])):
+            continue  # "the cappuccino? yeah, a cappuccino": one order, said as asked and confirmed
         n = _COUNT_BEFORE.match(before)
         out.append((item, 1 if not n else _number(n.group(1))))
     return out
@@ -441,9 +453,16 @@ def _cleaning(t: str) -> list[str]:
     near, top, subject = _table_places(t)
     if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t):
         out.append("chairs_straight")
-    mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b", t) or (
+    mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b|\b(?:it'?s|it is|they'?re|they are)\s+all over\b", t) or (
         re.search(r"\b(?:all over|everywhere)\b", t) and (_ITEM_RE.search(t) or _OFF_MENU.search(t)))
     things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
+    if table and re.search(rf"\b(?:has|have|got|there'?s|there is|with)\s+(?:some\s+)?(?:{_ANY_ITEM})\s+(?:all\s+)?(?:on|over|across)\s+"
+                           rf"(?:it|them)\b", t):  # "my table has water on it"
+        return ["table_clean"]
+    if re.search(r"\b(?:knock\w*|fell|fall\w*|dropp?\w*|tipp?\w*|push\w*|slid\w*|came|roll\w*|swept)\b.{0,40}\boff\s+(?:(?:the|our|my"
+                 r"|this|that|their|your)\s+)?tables?\b", t):
+        return (["chairs_straight"] if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) else []) + ["floor_clean"]
+
     floor_hit = (re.search(r"\b(?:puddle|mop\w*|sweep\w*|hoover\w*|vacuum\w*)\b", t)
                  or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b|\b(?:on|onto|all over|across|over) (?:the )?(?:{_FLOOR})\b", t))
                  or (things and (near or floor or not table) and not top)
@@ -457,6 +476,10 @@ def _cleaning(t: str) -> list[str]:
         hit = (top and mess) or (top or subject or (table and not near) or re.search(r"\bwipe\b", t)) and re.search(
             r"\b(?:" + _TABLE_CUE + r"|messy|mess)\b", t)
     return out + ["table_clean"] if hit else out
+
+
+_BARE_NUMBER = re.compile(r"\b((?:at|" + _alt(LEXICON["cleaning"]["near_words"]) + r")\s+)(" + _TNUM + r")\b(?!\s*(?:o'?clock|pm|am|"
+                          r"minutes?|mins?|hours?|seconds?|people|persons?|of|more|degrees?|%|percent|or so|ish|p\.m|a\.m)\b)")
 
 
 def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, list[str]]:
@@ -481,16 +504,101 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
     for name in tables:
         text = re.sub(r"\b" + re.escape(name.lower()) + r"\b", lambda m, n=name: ref(n), text)
     text = _TABLE_REF.sub(spoken, text)
+    if names:  # "the chairs at 6", "the floor by eight": a bare number where a table was named is a table
+        text = _BARE_NUMBER.sub(lambda m: m.group(1) + (ref(f"table_{_number(m.group(2))}") if f"table_{_number(m.group(2))}"
+                                                         in tables else m.group(2)), text)
     return _UNGROUNDED.sub(lambda m: f" tblunk {m.group(0)} tblunk ", text), names
+
+
+_FILLER = re.compile(r"\b(?:u+h+m*|u+m+|e+r+m+|e+r+|h+m+|m+h*m+|you know)\b,?")
+"""Hesitation sounds of speech ("uh", "um", "erm", "hmm") carry nothing: dropped before anything else."""
+_ANY_ITEM = "|".join(f"(?:{v})" for v in _ITEMS.values())
+_REPAIR = re.compile(r"\b(?P<n1>" + _NUM + r")\s+(?P<w1>" + _ANY_ITEM + r")\s+(?:(?:no|sorry|no sorry|sorry no|i mean|wait|"
+                     r"no wait|or|actually|make that|make it)\s+)?(?P<n2>" + _TNUM + r")\s+(?P<w2>" + _ANY_ITEM + r")"
+                     r"(?:\s+(?:actually|sorry|i mean))?\b")
+"""A count said again at once with the same thing: "two waters no sorry three waters", "one coffee two coffees actually"."""
+
+
+def _repair_counts(t: str) -> str:
+    """Keep only the second of a count said twice over the same item (a speaker's self-repair, no comma between)."""
+    def fix(m):
+        a, b = _ITEM_RE.fullmatch(m.group("w1")), _ITEM_RE.fullmatch(m.group("w2"))
+        if a and b and a.lastgroup == b.lastgroup:
+            return f"{m.group('n2')} {m.group('w2')}"
+        return m.group(0)
+    return _REPAIR.sub(fix, t)
+
+
+_ITEM_WORDS: dict[str, str] = {w: item for item, words in LEXICON["items"].items() for w in words
+                               if w.isalpha() and not w.endswith("*") and len(w) >= 5}
+_FUZZ: dict[str, str] = {}
+
+
+def _item_word(w: str) -> str | None:
+    """The menu word a misspelt or misheard word stands for: a word of five letters or more that is not an English
+    word (of the MiniLM vocabulary) and is one edit (eight letters or more: two) from a menu word with the same first
+    letter ("baggette" -> "baguette", "cappachino" -> "cappacino"); None for other words."""
+    from rapidfuzz.distance import OSA
+
+    from meia.agent.spatial import _english
+
+    if len(w) < 5 or not w.isalpha() or w in _ITEM_WORDS or w in _english():
+        return None
+    if w not in _FUZZ:
+        cap = 2 if len(w) >= 8 else 1
+        best = min(((OSA.distance(w, v, score_cutoff=cap), v) for v in _ITEM_WORDS
+                    if v[0] == w[0] and abs(len(v) - len(w)) <= cap), default=(cap + 1, ""))
+        _FUZZ[w] = best[1] if best[0] <= cap else ""
+    return _FUZZ[w] or None
+
+
+_JOIN_STOP = frozenset("the my our your his her their this that these those of and or to for with no not".split())
+
+
+def _mend_items(t: str) -> str:
+    """Misspelt or misheard menu words, also split in two by a speech recogniser ("cappa chino", "express oh")."""
+    words = t.split(" ")
+    out, k = [], 0
+    while k < len(words):
+        w, nxt = words[k], words[k + 1] if k + 1 < len(words) else ""
+        joined = (w + nxt).strip(",.!?;:")
+        tail = (w + nxt)[len(joined):] if (w + nxt).startswith(joined) else ""
+        if (nxt and len(joined) >= 7 and w.isalpha() and w not in _ITEM_WORDS and w not in _NUMS and w not in _JOIN_STOP
+                and _item_word(joined)):
+            out.append(_item_word(joined) + tail)
+            k += 2
+            continue
+        core = w.strip(",.!?;:")
+        mend = _item_word(core) if core else None
+        out.append(w.replace(core, mend) if mend else w)
+        k += 1
+    return " ".join(out)
 
 
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
+    t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
+    t = _repair_counts(t)
     t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?)\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
                r"|boss|boyfriend|girlfriend))\b|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
     return re.sub(r"\s+", " ", t).strip()
+
+
+_DESTINATION = re.compile(r"(?:(?:yeah|yes|ok|okay|so|and|right|just)\s+)*(?:(?:all|both|everything|them all|all of (?:it|them)|the lot"
+                          r"|that|those|these|it|them)\s+)?(?:for|to|at|on)\s+(?:(?:our|my|this|the same)\s+table|us|me|here|mine"
+                          r"|ours)(?:\s+(?:please|thanks|thank you|ta|pls))?")
+"""A clause that only says the order is for the speaker's table ("all for our table", "yeah both to this table")."""
+_SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
+                         r"(?:'m| am|'re| are) (?:sitting|sat))")
+_BOTH_TABLES = re.compile(r"\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|those|these) both\b"
+                          r"|\bboth (?:of )?(?:them|those)\b")
+_TIDY_THAT = re.compile(r"(?:(?:so|ok|okay|and|please)\s+)*(?:(?:could|can|would|will)\s+(?:you|somebody|someone|u)\s+)?(?:please\s+)?"
+                        r"(?:clean|wipe|mop|sort|tidy|clear|deal with|see to|take care of|line|put|push|tuck|straighten|set)\w*"
+                        r"\s+(?:that|it|this|them|those|these)(?:\s+(?:up|off|away|out|back|straight|in|right|properly))?"
+                        r"(?:\s+(?:please|for me|for us|thanks|before .*|when .*|if .*))?")
+"""A tidying request whose object is the mess or the chairs just told ("could you clean that up", "line them up")."""
 
 
 def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
@@ -506,8 +614,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
         n = next(g for g in group.groups() if g)
         a["group"] = _number(n)
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
-    if _NEG.search(plain):
-        return a | {"source": "negated"}
+    if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
+        return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
     bare = _POLITE.sub("", plain).strip(" ,'")
     if a["refs"] and _PERSON_AT.match(bare):
         return a | {"source": "person place", "person_at": True}  # "she's already at table 2": where they sit
@@ -522,6 +630,10 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     if not a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|right|just|over|down|somewhere|all)\s+)*"
                                       rf"(?:{_NEAR})\s+(?:the|my|our|this)\s+table", bare):
         return a | {"source": "place"}  # "..., under the table": where the previous mess is, at the speaker's table
+    if not a["refs"] and _DESTINATION.fullmatch(bare):
+        return a | {"source": "destination"}  # "..., all for our table": where the order goes, the speaker's table
+    if _TIDY_THAT.fullmatch(bare):
+        return a | {"source": "same mess", "tidy_that": True}  # "could you clean that up?": the mess just told
     a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence)
     a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|table\s*tops?|tops?|surface|here|ours|mine)\b", plain))
     if not a["devices"] and not a["clean"] and re.search(
@@ -542,7 +654,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     elif _ITEM_RE.search(plain) and not _MESS.search(plain):
         a["source"] = "not an order"  # "no milk", "the coffee here is great"
     elif carry:  # "... and one for my mate", "same again for table 6"
-        n = carry.group(1) or "1"
+        n = carry.group(1) or carry.group(2) or "1"
         a["source"], a["carry"] = "carry", _number(n)
     elif a["refs"] and not re.sub(r"\b(?:table|here|we'?re|we are|i'?m|i am|at|sitting|sat|this is|is|on|we|i|are|am"
                                   r"|the|all|everything|it all|them all|to|for|thx|ta|pls)\b", "", _POLITE.sub("", plain)).strip(" ,'"):
@@ -570,7 +682,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
             a["items" if kind == "served" else "devices" if value else "clean"] = (
                 [(value, 1)] if kind == "served" else [(kind, value, 0)] if value else [kind])
     if a["items"]:
-        a["mult"] = a["group"] or (2 if re.search(r"\bboth\b", plain) else "party" if _DISTRIB.search(plain) else None)
+        a["mult"] = a["group"] or (2 if _BOTH.search(plain) else "party" if _DISTRIB.search(plain) else None)
     return a
 
 
@@ -578,7 +690,7 @@ _DEVICE_WORD = re.compile(r"\b(aircon|heating|heater|lights?|lighting|lamps?|cur
 _PRONOUN_VERB = re.compile(r"\b(?:turn|switch|flick|shut|close|open|dim|put|leave|keep|lower|raise|draw|pull|crank|bump|get"
                            r"|start|stop|kill|make|set)\b")
 _JOINED = re.compile(r"(tblref\d+)\s*(?:\band\b|&|\bor\b|,(?=\s*tblref\d+\s*(?:,|\band\b|&|\bor\b)\s*tblref))\s*"
-                     r"(?=tblref\d+)")
+                     r"(?:(?:at|" + _alt(LEXICON["cleaning"]["near_words"]) + r")\s+)?(?=tblref\d+)")
 _ELABORATION = re.compile(r"(?:it'?s|it is|it was|it looks|it feels|they'?re|they are|that'?s|that is|it'?s got|it has)\b")
 
 
@@ -620,6 +732,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
     """Sentences, then clauses; two tables joined by "and" stay in one clause ("wipe table 3 and table 5")."""
     clauses, device = [], None
     t = _JOINED.sub(r"\1 & ", t)
+    t = re.sub(r"\b((?:to|for|at)\s+tblref\d+)\s+(?=(?:a|an|one|two|three|four|five|some|another)\s)", r"\1, ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         for piece in _pieces(sentence):
@@ -716,8 +829,15 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     clauses = _split(*_ground(_normalise(text), domain.tables, context))
     party = party or next((a["group"] for a in clauses if a["group"]), None)
     default = guest
+    for i, a in enumerate(clauses):  # "the mocha? ok, one mocha": a companion asked, then the order said
+        nxt = clauses[i + 1] if i + 1 < len(clauses) else None
+        if a["items"] and nxt and re.fullmatch(r"(?:(?:so|ok|okay|and|or)\s+)*the\s+(?:[\w']+\s+)?(?:" + _ANY_ITEM + ")", a["text"]) and (
+                {x[0] for x in a["items"]} <= {x[0] for x in nxt["items"]}):
+            a.update(items=[], source="asked, then ordered")
+    said = [a for a in clauses if not _SELF_PLACE.fullmatch(a["text"])]  # "wipe table 9, that's us, and table 11"
     for i, a in enumerate(clauses):  # a bare "table 4" after a clause with a table repeats it there
-        prev = clauses[i - 1] if i else None
+        k = next((j for j, b in enumerate(said) if b is a), None)
+        prev = (said[k - 1] if k else None) if k is not None else (clauses[i - 1] if i else None)
         if a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]) and (
                 prev["refs"] or prev["self"]):  # "a latte for me, and table 6": one more there
             a.update(items=prev["items"], clean=prev["clean"], source="carry", mult=prev.get("mult"))
@@ -751,6 +871,17 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                         and a["sentence"] - b["sentence"] <= 1), None)
             if had:
                 had["items"] = [x for x in had["items"] if x[0] != a["cancel"]]
+    for i, a in enumerate(clauses):  # "tables 2 and 12 are sticky ... could you wipe both tables?"
+        if (a["clean"] or a["items"]) and not a["refs"] and _BOTH_TABLES.search(a["text"]):
+            both = next((b for b in reversed(clauses[:i]) if len(set(b["refs"])) >= 2 and a["sentence"] - b["sentence"] <= 1), None)
+            if both:
+                a["refs"], a["self"] = list(dict.fromkeys(both["refs"])), False
+    for i, a in enumerate(clauses):  # "they'd each like a milk and a roll": the roll is each too
+        prev = clauses[i - 1] if i else None
+        if (a["items"] and prev and prev["items"] and prev["sentence"] == a["sentence"] and prev.get("mult") == "party"
+                and not a.get("mult") and not a["refs"] and re.fullmatch(r"(?:and\s+|or\s+)?(?:a|an|some|one)\s+[\w' ]+", a["text"])
+                and len(a["text"].split()) <= 6):
+            a["mult"] = "party"
     person = None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
         if i and clauses[i - 1]["sentence"] == a["sentence"] and _SPEAKER.search(a["text"]) and not a["refs"]:
@@ -764,6 +895,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                           and a["sentence"] - b["sentence"] <= 1), None)
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
+    for i, a in enumerate(clauses):  # "I knocked my latte off the table. Could you clean that up?": that mess, told already
+        if a.get("tidy_that"):
+            told = next((b for b in reversed(clauses[:i]) if b["clean"] and a["sentence"] - b["sentence"] <= 1), None)
+            if told:
+                a.update(clean=list(told["clean"]), refs=list(told["refs"]), self=told["self"])
     for i, a in enumerate(clauses):
         if i and clauses[i - 1].get("correction") == "mark" and a["source"] != "correction":
             a["correction"] = "yes"
