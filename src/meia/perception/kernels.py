@@ -932,3 +932,43 @@ def floor_seen(pc, rows, cols, depth, rgb, M, fx, fy, cx, cy, width, height, max
             col[m, 0], col[m, 1], col[m, 2] = rgb[jj, ii, 0], rgb[jj, ii, 1], rgb[jj, ii, 2]
             m += 1
     return rows[keep[:m]], cols[keep[:m]], zs[:m], col[:m]
+
+
+@njit
+def box_hits(x, y, starts, sizes, which, lo, hi):
+    """For each object ``which[t]`` (its points ``x, y`` from ``starts`` to ``starts + sizes``), whether any
+    point lies in its horizontal box ``lo[t] <= (x, y) <= hi[t]`` (both ends included)."""
+    out = np.zeros(which.shape[0], np.bool_)
+    for t in range(which.shape[0]):
+        k = which[t]
+        for p in range(starts[k], starts[k] + sizes[k]):
+            if x[p] >= lo[t, 0] and x[p] <= hi[t, 0] and y[p] >= lo[t, 1] and y[p] <= hi[t, 1]:
+                out[t] = True
+                break
+    return out
+
+
+@njit
+def ray_points(rays, dflat, sub):
+    """``rays[sub] * dflat[sub][:, None]``: the camera-frame points of the pixels ``sub`` (Eq. 1)."""
+    A = np.empty((sub.shape[0], 3))
+    for t in range(sub.shape[0]):
+        q = sub[t]
+        v = dflat[q]
+        A[t, 0] = rays[q, 0] * v
+        A[t, 1] = rays[q, 1] * v
+        A[t, 2] = rays[q, 2] * v
+    return A
+
+
+@njit
+def finite_groups(P, sizes):
+    """Per group of consecutive rows (``sizes``), whether all its coordinates are finite."""
+    out = np.ones(sizes.shape[0], np.bool_)
+    p = 0
+    for g in range(sizes.shape[0]):
+        for _ in range(sizes[g]):
+            if out[g] and not (math.isfinite(P[p, 0]) and math.isfinite(P[p, 1]) and math.isfinite(P[p, 2])):
+                out[g] = False
+            p += 1
+    return out

@@ -28,8 +28,7 @@ from meia.errors import BadInput
 from meia.perception.centers import (
     DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, kmeans_centers_concat,
 )
-from meia.perception.rows import take_rows
-from meia.perception.kernels import bin_groups, group_pixels, id_counts
+from meia.perception.kernels import bin_groups, box_hits, finite_groups, group_pixels, id_counts, ray_points
 from meia.perception.kernels import strided_take as strided_take_k
 from meia.perception.surface import SurfaceVoxels
 from meia.perception.transforms import (
@@ -312,10 +311,10 @@ class EnvironmentalLanguageMemory:
             self._rays = (key, np.stack([(ii - K.cx) / K.fx, (jj - K.cy) / K.fy, np.ones((H, W))],
                                         axis=-1).reshape(-1, 3))
         dflat = depth.reshape(-1)
-        P = (take_rows(self._rays[1], sub) * dflat[sub][:, None]) @ M[:3, :3].T + M[:3, 3]
-        gs = np.repeat(np.arange(len(oids)), ssizes)
-        finite = np.bincount(gs, weights=(~np.isfinite(P).all(axis=1)).astype(float), minlength=len(oids)) == 0
-        if not finite.all():  # drop the objects with a non-finite point (and redo the grouping's arrays)
+        P = ray_points(self._rays[1], dflat, sub) @ M[:3, :3].T + M[:3, 3]
+        finite = finite_groups(P, ssizes.astype(np.int64))
+        if not finite.all():
+            gs = np.repeat(np.arange(len(oids)), ssizes)  # drop the objects with a non-finite point (and redo the grouping's arrays)
             keep_o = np.flatnonzero(finite)
             if len(keep_o) == 0:
                 return []
@@ -448,27 +447,23 @@ class EnvironmentalLanguageMemory:
         known = [k for k, s in enumerate(surfs) if s is not None and len(s)]
         if not known:
             return moved
-        lo = np.full((G, 2), np.inf)
-        hi = np.full((G, 2), -np.inf)
-        starts = np.append(starts, starts[-1] + sizes[-1]).tolist()
+        ends = (starts + sizes).tolist()
         px, py = np.ascontiguousarray(P[:, 0]), np.ascontiguousarray(P[:, 1])
         # certainly not moved (a point near an earlier box centre that still lies inside the trimmed
         # extent): no box needed now, the next read computes it
-        known = [k for k in known if not surfs[k].surely_near(px[starts[k]:starts[k + 1]], py[starts[k]:starts[k + 1]],
+        known = [k for k in known if not surfs[k].surely_near(px[starts[k]:ends[k]], py[starts[k]:ends[k]],
                                                               self.moved_threshold, self.trim)]
         if not known:
             return moved
-        g = np.repeat(np.arange(G), sizes)
-        for k in known:
+        lo = np.empty((len(known), 2))
+        hi = np.empty((len(known), 2))
+        for t, k in enumerate(known):
             centre, size = surfs[k].robust_box(self.trim)
-            lo[k] = centre[:2] - size[:2] / 2 - self.moved_threshold
-            hi[k] = centre[:2] + size[:2] / 2 + self.moved_threshold
+            lo[t] = centre[:2] - size[:2] / 2 - self.moved_threshold
+            hi[t] = centre[:2] + size[:2] / 2 + self.moved_threshold
         # only the points of the objects still in question (the shortcut settled the others)
-        idx = np.concatenate([np.arange(starts[k], starts[k + 1]) for k in known])
-        xy, gk = take_rows(P, idx)[:, :2], g[idx]
-        inside = np.all((xy >= lo[gk]) & (xy <= hi[gk]), axis=1)
-        hits = np.bincount(gk[inside], minlength=G)
-        moved[known] = hits[known] == 0
+        hit = box_hits(px, py, starts, sizes, np.asarray(known, dtype=np.int64), lo, hi)
+        moved[known] = ~hit
         return moved
 
     def _centres(self, pixel_sets: list) -> list[tuple[float, float]]:
