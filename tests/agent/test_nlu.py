@@ -547,6 +547,24 @@ def test_real_speech(text, want):
     ("our table has milk on it, wipe it please", ["table_clean:3"]),
     ("we spilled the sugar, it's all over our table", ["table_clean:3"]),
     ("a croissant for the table", ["served:bread@3"]),  # shared: one
+    ("the floor by table 7 is all wet. mop it please. same by table 9", ["floor_clean:7", "floor_clean:9"]),
+    ("the chairs at table 2 are in a heap, same with the ones at table 10", ["chairs_straight:2", "chairs_straight:10"]),
+    ("the glare off the sun means I can't see a thing on my tablet", ["curtains:closed"]),
+    ("a milk for each of the twins please", ["served:milk@3"] * 2),
+    ("four lattes for table 5 - sorry, three", ["served:coffee@5"] * 3),
+    ("some scones please, two is plenty", ["served:bread@3"] * 2),
+    ("a water for me, that's two glasses actually", ["served:water@3"] * 2),
+    ("crumbs all over table 6 and its chairs are all over the shop", ["table_clean:6", "chairs_straight:6"]),
+    ("my parents are coming to table 8 soon. please wipe that table and take two lattes over there",
+     ["table_clean:8"] + ["served:coffee@8"] * 2),
+    ("the boys at table 11 spilled cola on their table. their chairs are everywhere too",
+     ["table_clean:11", "chairs_straight:11"]),
+    ("can I order for table 2? they want a mocha and a scone", ["served:coffee@2", "served:bread@2"]),
+    ("an espresso for me, here at table 9", ["served:coffee@9"]),
+    ("wipe table 4 and 5 we're joining them", ["table_clean:4", "table_clean:5"]),
+    ("its cold af in here", ["ac:warmer"]),
+    ("it's pitch black in this corner", ["lights:on"]),
+    ("the floor near table 1 is flooded, someone will slip", ["floor_clean:1"]),  # a reason, not a chair request
 ])
 def test_spoken_orders_and_places(text, want):
     """Session 8: speech as people say it (fillers, self-repairs, misheard words, run-ons, tables said once)."""

@@ -175,7 +175,8 @@ _POLITE = re.compile(r"\b(?:" + _alt(LEXICON["polite_words"]) + r")\b")
 _TABLE_REF = re.compile(r"\btables?\s*(?:number\s*|no\.?\s*|#\s*)?(" + _TNUM + r")\b")
 _TABLE_LIST = re.compile(r"\btables\s+(" + _TNUM + r")((?:\s*(?:,|and|&)\s*(?:" + _TNUM + r")\b)+)"
                          r"|\btable\s+(" + _TNUM + r")((?:\s*(?:,|and|&|or)\s*(?:" + _TNUM + r")\b)+)(?=\s*(?:$|[,.!?;:]"
-                         r"|(?:please|as well|both|are|is|need|needs|have|has|could|would|thanks|before|when)\b))")
+                         r"|(?:please|as well|both|are|is|need|needs|have|has|could|would|thanks|before|when|were|was|we|we're|they"
+                         r"|so|because|cos|since|too|also|then|if|ta|cheers|pls|now|first|asap)\b))")
 _UNGROUNDED = re.compile(r"\b(?:the|that)\s+(?:(?:next|other|corner|window|round|big|small|far|empty|last|first|front|back|middle"
                          r"|long)\s+table|table\s+(?:by|near|next to|beside|behind|in front of|in|over by|under)\s+(?:the|that|us)"
                          r"(?:\s+[a-z]+)?)\b")
@@ -365,7 +366,7 @@ def _lights(t: str) -> tuple[str, int] | None:
         return "off", 1
     if re.search(r"\b(?:brighten\w*|brighter)\b", t) and not re.search(rf"\b(?:{_CURTAIN})\b", t):
         return "on", 2
-    if re.search(rf"\b{_DEG}\s+(?:dark|dim|gloomy)\b|\b(?:dark|dim|gloomy) in here\b|\bgloomy\b|\bit'?s (?:dim|dark)\b"
+    if re.search(rf"\b{_DEG}\s+(?:dark|dim|gloomy)\b|\b(?:dark|dim|gloomy) in here\b|\bgloomy\b|\bit'?s (?:dim|dark)\b|\bpitch (?:black|dark)\b"
                  r"|\b(?:can'?t|cannot|can hardly|can barely|hard to|struggling to)\s+(?:see|read|make out)\b", t):
         return "on", 1
     return None
@@ -384,8 +385,8 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
     power = _switch(t, "aircon|heating|heater") if aircon or heat else None
     if power:
         out.append(("ac", power, 2))
-    cold = _AC_TOO_STRONG.search(t) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly)|{_MILD_DEG}\s+cool|cold in here|it'?s cold|i'?m cold|brr+|not warm enough)\b", t)
-    hot = re.search(rf"\b(?:{_HOT}|{_DEG}\s+(?:hot|warm)|hot in here|not cool enough)\b", t)
+    cold = _AC_TOO_STRONG.search(t) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly)|{_MILD_DEG}\s+cool|cold in here|it'?s cold|i'?m cold|brr+|not warm enough|(?:cold|chilly)\s+(?:af|as hell|as heck|as anything))\b", t)
+    hot = re.search(rf"\b(?:{_HOT}|{_DEG}\s+(?:hot|warm)|hot in here|not cool enough|(?:hot|warm)\s+(?:af|as hell|as heck|as anything))\b", t)
     if re.search(r"\bless (?:cold|cool|chilly|icy|freezing)\b|\bmore (?:warm|heat)\w*", t):
         return out + [("ac", "warmer", 2)]
     if re.search(r"\bless (?:hot|warm|stuffy|heat)\w*|\bmore (?:cool|cold)\b", t):
@@ -408,13 +409,17 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
     return out
 
 
-def _devices(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
+def _devices(t: str, cold_sentence: bool = False, sunny_sentence: bool = False) -> list[tuple[str, str, int]]:
     """(predicate, value, strength): 2 for a command naming the device, 1 for a plain complaint."""
     out = []
     curtains = _curtains(t)
     if curtains:
         out.append(("curtains", *curtains))
     lights = _lights(t)
+    if sunny_sentence and lights == ("on", 1):  # "the sun's on the window and I can't see my screen": the sun, not the dark
+        lights = None
+        if not curtains:
+            out.append(("curtains", "closed", 1))
     if lights and not (curtains and curtains[0] == "open" and lights[1] == 1 and lights[0] == "on"):
         out.append(("lights", *lights))
     return out + _ac(t, cold_sentence)
@@ -590,6 +595,15 @@ _DESTINATION = re.compile(r"(?:(?:yeah|yes|ok|okay|so|and|right|just)\s+)*(?:(?:
                           r"|that|those|these|it|them)\s+)?(?:for|to|at|on)\s+(?:(?:our|my|this|the same)\s+table|us|me|here|mine"
                           r"|ours)(?:\s+(?:please|thanks|thank you|ta|pls))?")
 """A clause that only says the order is for the speaker's table ("all for our table", "yeah both to this table")."""
+_ORDER_FOR = re.compile(r"(?:(?:could|can|may)\s+(?:i|we)\s+)?(?:order|ordering|place an order|put in an order|get (?:some )?(?:things|drinks|stuff))"
+                        r"\s+for\s+table(?:\s+please)?")
+_COUNT_ONLY = re.compile(r"(?:(?:sorry|no|actually|oh|well|ok|okay|so|wait|er)\s+)*(?:that'?s\s+|make (?:it|that)\s+)?(?:" + _TNUM + r")"
+                         r"(?:'s| is| are| will| would)?(?:\s+(?:then|please|instead|only|of them|glasses|cups|mugs|fine|do|be fine|be good"
+                         r"|enough|plenty|good|thanks|in total|altogether|total|is fine|will do|actually|sorry))*")
+"""A count said alone after an order: it corrects or confirms that order's count."""
+_THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bits (?:chairs|top|floor)\b|\b(?:their|his|her) (?:chairs|table|seats)\b"
+                         r"|\bover there\b(?!\s+(?:is|are))")
+"""A table said before by another word: "that table", "its chairs", "their chairs", "bring two espressos over there"."""
 _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
                          r"(?:'m| am|'re| are) (?:sitting|sat))")
 _BOTH_TABLES = re.compile(r"\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|those|these) both\b"
@@ -601,7 +615,7 @@ _TIDY_THAT = re.compile(r"(?:(?:so|ok|okay|and|please)\s+)*(?:(?:could|can|would
 """A tidying request whose object is the mess or the chairs just told ("could you clean that up", "line them up")."""
 
 
-def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
+def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_sentence: bool = False) -> dict:
     """Everything one clause says, before its target is resolved."""
     unk = re.search(r"tblunk (.*?) tblunk", c)
     plain = re.sub(r"\s+", " ", re.sub(r"tblunk (.*?) tblunk", r"\1", re.sub(r"tblref\d+", "table", c))).strip()
@@ -613,6 +627,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     if group:
         n = next(g for g in group.groups() if g)
         a["group"] = _number(n)
+    elif re.search(r"\btwins\b", plain):
+        a["group"] = 2
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
     if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
         return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
@@ -621,6 +637,10 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
         return a | {"source": "person place", "person_at": True}  # "she's already at table 2": where they sit
     if _PERSON_THERE.match(bare):
         return a | {"source": "person place"}
+    if a["refs"] and _ORDER_FOR.fullmatch(bare):
+        return a | {"source": "person place", "person_at": True}  # "could I order for table 1?": "they" sit there
+    if _COUNT_ONLY.fullmatch(bare):
+        return a | {"source": "count", "correction": "yes"}  # "three croissants - sorry, two"; "that's two glasses"
     a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) or _CORRECTION_MARK.fullmatch(plain) else "yes" if _CORRECTS.search(bare) else None
     if a["correction"] == "mark":
         return a | {"source": "correction"}
@@ -633,8 +653,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False) -> dict:
     if not a["refs"] and _DESTINATION.fullmatch(bare):
         return a | {"source": "destination"}  # "..., all for our table": where the order goes, the speaker's table
     if _TIDY_THAT.fullmatch(bare):
-        return a | {"source": "same mess", "tidy_that": True}  # "could you clean that up?": the mess just told
-    a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence)
+        return a | {"source": "same mess", "tidy_that": True, "clean": _cleaning(plain)}  # "could you clean that up?": the mess just told
+    a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence, sunny_sentence)
     a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|table\s*tops?|tops?|surface|here|ours|mine)\b", plain))
     if not a["devices"] and not a["clean"] and re.search(
             rf"\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:is|are|'s|'re)\s+(?:\w+\s+)?(?:on|open|up|back|running|working)\b", plain):
@@ -734,6 +754,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
     t = _JOINED.sub(r"\1 & ", t)
     t = re.sub(r"\b((?:to|for|at)\s+tblref\d+)\s+(?=(?:a|an|one|two|three|four|five|some|another)\s)", r"\1, ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
+        sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*", sentence))
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         for piece in _pieces(sentence):
             if device and _PRONOUN_VERB.search(piece):
@@ -747,7 +768,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
                 subject = re.match(r"(?:i'?m|i am|it'?s|it is|we'?re|we are)\b", clauses[-1]["text"])
                 piece = f"{subject.group(0)} {piece}" if subject else piece  # "i'm parched and hungry"
             if piece:
-                a = dict(_analyse(piece, names, cold), sentence=si)
+                a = dict(_analyse(piece, names, cold, sunny), sentence=si)
                 if a.get("correction") and re.search(r"\b(?:also|too|as well|another|more|extra)\b", sentence) and not re.search(
                         r"\binstead\b|\brather than\b|\bin place of\b", piece):
                     a["correction"] = None  # "actually, could you also bring a roll": one more, not instead
@@ -812,6 +833,12 @@ def _correct(a: dict, before: list[dict]) -> None:
         a.update(items=[], devices=[], clean=[], source="correction")
 
 
+def _same_mess(a: dict, prev: dict) -> bool:
+    """Whether clause `a` can only be saying more about `prev`'s mess: its cleaning is the same, or it names no chairs,
+    floor or table of its own ("..., someone's going to fall" vs "..., and his chairs are pushed out")."""
+    return set(a["clean"]) <= set(prev["clean"]) or not re.search(rf"\b(?:{_CHAIR}|{_FLOOR}|tables?)\b", a["text"])
+
+
 def understand(text: str, context: dict | None = None, tables: list[str] | None = None) -> Understanding:
     """Turn a guest's utterance into validated goals; see the module docstring for the method and decisions."""
     if not isinstance(text, str) or not text.strip():
@@ -839,7 +866,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         k = next((j for j, b in enumerate(said) if b is a), None)
         prev = (said[k - 1] if k else None) if k is not None else (clauses[i - 1] if i else None)
         if a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]) and (
-                prev["refs"] or prev["self"]):  # "a latte for me, and table 6": one more there
+                prev["refs"] or prev["self"]) and not re.search(r"\b(?:here|i'?m|we'?re|i am|we are|sitting|sat)\b", a["text"]):
+            # "a latte for me, and table 6": one more there (but "a croissant for me, here at table 12" says where "me" is)
             a.update(items=prev["items"], clean=prev["clean"], source="carry", mult=prev.get("mult"))
         elif a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]):
             prev["refs"], default = a["refs"], a["refs"][0]  # "two coffees, table 4": where they go, not two more
@@ -850,10 +878,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         last = next((b["items"] for b in reversed(clauses[:i]) if b["items"]), [])
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
-        if prev and prev["clean"] and not a["items"] and re.match(
+        told = next((b for b in reversed(clauses[:i]) if b["clean"] and a["sentence"] - b["sentence"] <= 1), None)
+        if told and not a["items"] and a["refs"] and re.match(
                 rf"(?:and\s+)?(?:another|one more|the same|same|more|some more)(?:\s+one)?\s+(?:(?:here|again|too)\s+)?"
-                rf"(?:{_NEAR})\s+table\b", a["text"]):
-            a.update(clean=list(prev["clean"]), source="carry")  # "a mess under table 5 and another under table 6"
+                rf"(?:(?:{_NEAR})\s+table\b|(?:with|for|goes for|at)\s+(?:(?:the|those)\s+(?:ones?|chairs|floor)\s+)?(?:(?:at|{_NEAR})\s+)?table\b)",
+                a["text"]):
+            a.update(clean=list(told["clean"]), source="carry")  # "a mess under table 5 and another under table 6"
         if prev and prev["items"] and re.fullmatch(r"(?:and\s+)?(?:(?:nice|really|very|extra|ice|piping)\s+(?:and\s+)?)?(?:cold|hot"
                                                    r"|warm|iced|chilled|warmed|heated|steaming)(?:\s+(?:please|if poss\w*"
                                                    r"|if you can|thanks|ta|pls|if you could))*", a["text"]):
@@ -890,6 +920,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             person = a["refs"][0]
         elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
             a["refs"], a["self"] = [person], False
+        if (a["clean"] or a["items"]) and not a["refs"] and _THAT_TABLE.search(a["text"]):
+            named = next((b for b in reversed(clauses[:i]) if b["refs"] and a["sentence"] - b["sentence"] <= 1), None)
+            if named:  # "clients arrive at table 11. Please wipe that table, straighten its chairs"; "their chairs"
+                a["refs"], a["self"] = list(named["refs"]), False
         if a["clean"] and not a["refs"] and re.search(r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)", a["text"]):
             there = next((b for b in reversed(clauses[:i]) if b["refs"] and b["clean"]
                           and a["sentence"] - b["sentence"] <= 1), None)
@@ -911,7 +945,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             continue
         if a["clean"] and prev["clean"] and a.get("placed") and not prev.get("placed") and not prev["refs"]:
             prev.update(clean=[], source="placed by the next clause")  # "I knocked my glass over, it's all over the top"
-        elif a["clean"] and prev["clean"]:
+        elif a["clean"] and prev["clean"] and _same_mess(a, prev):
             a.update(clean=[], source="elaboration")
         elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"]
                                              or prev["source"] == "negated"):  # "don't turn the heat up, it's warm"
@@ -919,7 +953,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     for i, a in enumerate(clauses):  # "the floor by 5 is wet, someone's going to fall"; "leave the curtains, I like the view"
         prev = clauses[i - 1] if i else None
         if prev and prev["sentence"] == a["sentence"] and not a["refs"] and a["source"] == "embedding" and (
-                (a["clean"] and prev["clean"] and not a.get("placed") and not a["self"])
+                (a["clean"] and prev["clean"] and _same_mess(a, prev) and not a.get("placed") and not a["self"])
                 or prev["source"] in ("statement", "negated")):
             a.update(clean=[], items=[], devices=[], source="reason")
     for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
