@@ -290,3 +290,69 @@ def test_outlier_removal_drops_far_points_and_keeps_the_cluster():
     assert not np.isin(np.arange(400, 400 + len(far)), kept).any()  # every far point goes
     assert np.isin(np.arange(400), kept).mean() > 0.95
     assert np.array_equal(remove_outliers(cluster[:15], 20, 2.0), np.arange(15))  # too few to judge: all kept
+
+
+def test_layered_closing_needs_a_shared_layer_and_spares_what_a_view_saw_through():
+    """The one-cell closing works slab by slab (two 5 cm layers): a seat (0.45-0.50 m) beside a table top
+    (0.71-0.75 m) one cell apart shares no slab and the cell between stays free; two samples of one layer
+    close it, unless a view saw through there. The bit arithmetic equals scipy's closing slab by slab."""
+    from scipy import ndimage
+
+    eim = EnvironmentalImageMemory()
+    r, c = eim.world_to_cell((5.0, 4.0))
+    eim.floor_hits[r - 5:r + 6, c - 5:c + 6] = 1
+    seat, top = eim._layer_of(np.array([0.48, 0.73]))
+    eim.obstacle_hits[r, c - 1] = eim.obstacle_hits[r, c + 1] = 1
+    eim.layers[r, c - 1], eim.layers[r, c + 1] = 1 << int(seat), 1 << int(top)
+    assert eim.occupancy()[r, c] == FREE
+    eim.layers[r, c - 1] |= 1 << int(top)  # the seat's cell also holds something at the table's height
+    eim._occ_cache = None
+    assert eim.occupancy()[r, c] == OCCUPIED
+    eim.through[r, c] = (1 << int(top)) | (1 << int(top - 1))  # ... and a view saw through the gap there
+    eim._occ_cache = None
+    assert eim.occupancy()[r, c] == FREE
+    eim.layers[r + 3, c - 1] = eim.layers[r + 3, c + 1] = 1 << int(top)  # the same, nobody saw through
+    eim._occ_cache = None
+    assert eim.occupancy()[r + 3, c] == OCCUPIED
+    ref = np.zeros(eim.shape, bool)
+    slabs = eim.layers | (eim.layers >> 1)
+    for b in range(eim.n_layers):
+        m = ((slabs >> b) & 1).astype(bool)
+        ref |= ndimage.binary_closing(m, np.ones((3, 3), bool)) & ~m & ~((eim.through >> b) & 1).astype(bool)
+    assert np.array_equal(ref, eim._layer_closing())
+
+
+def test_a_gap_seen_through_stays_open_and_one_never_seen_through_closes():
+    """Two boxes 8 cm apart (a one-cell gap, its cell clear of both faces) seen along the gap: the view
+    sees through the gap's column, so the closing leaves it free; without that evidence it closes."""
+    boxes = [box(1, (4.835, 4.0, 0.25), (0.3, 0.6, 0.5)), box(2, (5.215, 4.0, 0.25), (0.3, 0.6, 0.5))]
+    obs = render(boxes, (5.025, 2.0), np.pi / 2, pitch=0.5)
+    seen, blind = EnvironmentalImageMemory(), EnvironmentalImageMemory(through_range=0.0)
+    seen.update(obs)
+    blind.update(obs)
+    r, c = seen.world_to_cell((5.025, 4.0))
+    for m in (seen, blind):
+        assert m.obstacle_hits[r, c] == 0 and m.obstacle_hits[r, c - 1] > 0 and m.obstacle_hits[r, c + 1] > 0
+    assert seen.through[r, c] != 0
+    assert seen.occupancy()[r, c] != OCCUPIED
+    assert blind.occupancy()[r, c] == OCCUPIED
+
+
+def test_a_lamp_shade_above_the_fixed_test_heights_is_not_cleared():
+    """`_free_seen` must see through a cell where its evidence lies too: a shade at 1.45-1.75 m on a thin
+    pole is above every fixed test height; a close view pitched down (the shade above its image) sees the
+    column below it clear, and cleared the shade's cells before the layers were kept."""
+    shade = box(3, (5.0, 4.0, 1.6), (0.35, 0.35, 0.3))
+    scene = [shade, box(4, (6.5, 4.0, 1.25), (0.1, 4.0, 2.5)), box(5, (5.0, 4.0, 0.75), (0.03, 0.03, 1.5))]
+    far, near = render(scene, (1.0, 4.0), 0.0, pitch=0.0), render(scene, (3.4, 4.0), 0.0, pitch=0.5)
+    assert 3 not in np.unique(near.segmentation)  # the near view does not see the shade
+    kept, old = EnvironmentalImageMemory(), EnvironmentalImageMemory(layer_height=0.0)
+    for m in (kept, old):
+        m.update(far)
+    r, c = kept.world_to_cell((5.0, 4.0))
+    before = (kept.obstacle_hits[r - 4:r + 5, c - 4:c + 5] > 0).sum()
+    assert before > 10
+    for m in (kept, old):
+        m.update(near)
+    assert kept.freed_cells == 0 and (kept.obstacle_hits[r - 4:r + 5, c - 4:c + 5] > 0).sum() >= before
+    assert old.freed_cells > 10  # the fixed heights alone call the shade's column empty

@@ -171,20 +171,78 @@ def test_merge_top_and_obstacle_cells_are_the_numpy_updates():
     pts[:500, :2] = np.round(pts[:500, :2] / 0.05) * 0.05 + rng.uniform(-0.002, 0.002, (500, 2))  # near edges
     hits = np.zeros(rows * cols, dtype=np.int32)
     mark = np.zeros(rows * cols, dtype=bool)
-    u = kernels.obstacle_cells(pts, 0.05, 1.9, 0.0, 0.0, 0.05, 0.003 / 0.05, rows, cols, hits, mark)
-    xy = pts[(pts[:, 2] >= 0.05) & (pts[:, 2] <= 1.9), :2]
-    f = xy / 0.05
+    pts[500:520, 2] = [0.05, 1.9] * 10  # the band's ends: the first and (clipped) last layer
+    nl = 37  # ceil(1.85 / 0.05)
+    layers = np.zeros(rows * cols, dtype=np.int64)
+    u = kernels.obstacle_cells(pts, 0.05, 1.9, 0.0, 0.0, 0.05, 0.003 / 0.05, rows, cols, hits, mark, layers, 0.05, nl)
+    inb = pts[(pts[:, 2] >= 0.05) & (pts[:, 2] <= 1.9)]
+    f = inb[:, :2] / 0.05
     cell = np.floor(f).astype(np.int64)
     cs, rs = [cell[:, 0]], [cell[:, 1]]
+    lay = np.clip(np.floor((inb[:, 2] - 0.05) / 0.05).astype(np.int64), 0, nl - 1)
+    bs = [lay]
     frac, t = f - cell, 0.003 / 0.05
     for axis in (0, 1):
         for side, near in ((-1, frac[:, axis] < t), (1, frac[:, axis] > 1.0 - t)):
             cs.append(cell[near, 0] + side if axis == 0 else cell[near, 0])
             rs.append(cell[near, 1] + side if axis == 1 else cell[near, 1])
-    rs, cs = np.concatenate(rs), np.concatenate(cs)
+            bs.append(lay[near])
+    rs, cs, bs = np.concatenate(rs), np.concatenate(cs), np.concatenate(bs)
     ok = (rs >= 0) & (rs < rows) & (cs >= 0) & (cs < cols)
     ref = np.bincount(rs[ok] * cols + cs[ok], minlength=rows * cols)
     assert np.array_equal(hits, ref) and np.array_equal(u, np.flatnonzero(ref)) and not mark.any()
+    # the layer bits: the NumPy of the layered closing's first version (`np.unique` of cell * 64 + layer,
+    # OR-reduced per cell)
+    ref_layers = np.zeros(rows * cols, dtype=np.int64)
+    key = np.unique((rs[ok] * cols + cs[ok]) * 64 + bs[ok])
+    cell_, start = key >> 6, None
+    start = np.flatnonzero(np.concatenate([[True], cell_[1:] != cell_[:-1]]))
+    ref_layers[cell_[start]] |= np.bitwise_or.reduceat(np.left_shift(np.int64(1), key & 63), start)
+    assert np.array_equal(layers, ref_layers) and (layers >> (nl - 1) & 1).any() and (layers & 1).any()
+    assert not (layers >> nl).any()
+    hits0, none = np.zeros(rows * cols, dtype=np.int32), np.zeros(rows * cols, dtype=np.int64)
+    kernels.obstacle_cells(pts, 0.05, 1.9, 0.0, 0.0, 0.05, 0.003 / 0.05, rows, cols, hits0, mark, none, 1.0, 0)
+    assert np.array_equal(hits0, ref) and not none.any()  # no layers kept: the counts alone
+
+
+def test_through_candidates_layer_points_and_or_bits_are_the_numpy_of_the_layered_closing():
+    """The see-through candidates (cells without evidence whose neighbours' slabs were not seen through
+    there, in range), the points at the layers' middles and the bit OR, against the NumPy they replaced."""
+    rng = np.random.default_rng(11)
+    rows, cols, nl, lo, hi, lh = 70, 90, 37, 0.05, 1.9, 0.05
+    layers = np.where(rng.random((rows, cols)) < 0.15, rng.integers(1, 1 << nl, (rows, cols)), 0)
+    through = np.where(rng.random((rows, cols)) < 0.3, rng.integers(0, 1 << nl, (rows, cols)), 0)
+    r0, r1, c0, c1, ox, oy, res, camx, camy, rng_m = 1, 60, 3, 89, -1.0, -2.0, 0.05, 1.1, 0.3, 1.6
+    lin, xy, todo = kernels.through_candidates(layers.reshape(-1), through.reshape(-1), cols, r0, r1, c0, c1, ox, oy,
+                                               res, camx, camy, rng_m)
+    S = layers | (layers >> 1)
+    nb = np.zeros((r1 - r0, c1 - c0), dtype=np.int64)
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            if dr or dc:
+                nb |= S[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+    ref = nb & ~through[r0:r1, c0:c1]
+    ref[layers[r0:r1, c0:c1] != 0] = 0
+    rr, cc = np.nonzero(ref)
+    exy = np.stack([ox + (cc + c0 + 0.5) * res, oy + (rr + r0 + 0.5) * res], axis=1)
+    close = (exy[:, 0] - camx) ** 2 + (exy[:, 1] - camy) ** 2 <= rng_m ** 2
+    assert 100 < close.sum() < len(close)
+    assert np.array_equal(lin, ((rr + r0) * cols + cc + c0)[close]) and np.array_equal(xy, exy[close])
+    assert np.array_equal(todo, ref[rr, cc][close])
+
+    top_mid = 0.5 * (lo + (nl - 1) * lh + hi)
+    ci, li, pw = kernels.layer_points(todo, xy, lo, lh, nl, top_mid)
+    eci, eli = np.nonzero(((todo[:, None] >> np.arange(nl)[None, :]) & 1).astype(bool))
+    mid = np.minimum(lo + (eli + 0.5) * lh, top_mid)
+    assert np.array_equal(ci, eci) and np.array_equal(li, eli) and (li == nl - 1).any()
+    assert np.array_equal(pw, np.column_stack([xy[eci], mid]))
+
+    flat = through.reshape(-1).copy()
+    keep = rng.random(len(ci)) < 0.4
+    kernels.or_bits(flat, lin[ci], li, keep)
+    want = through.reshape(-1).copy()
+    np.bitwise_or.at(want, lin[ci][keep], np.left_shift(np.int64(1), li[keep]))
+    assert np.array_equal(flat, want) and not np.array_equal(flat, through.reshape(-1))
 
 
 def test_strided_take_is_linspace_per_group():

@@ -1,7 +1,10 @@
 """Speed work on the memory changes no bit of what it builds.
 
 The digests below are those of the memory built by commit 793cf4c (before the moved-test shortcut
-and the per-axis quantiles) from the recorded route in ``data/replay_frames.npz``. A change that
+and the per-axis quantiles) from the recorded route in ``data/replay_frames.npz``; the image memory's
+was recorded again when its occupancy began to close gaps layer by layer (issue 9, the layered
+closing and the lamp-shade fix of `_free_seen` change its occupancy and freed cells by design; the
+compiled sixth pass after c5d42d8 gives the same digest as the NumPy version of that change on 72a8a80). A change that
 means to alter the memory's results must say so and record the new digests; one that only makes
 the memory faster must leave them as they are.
 """
@@ -15,7 +18,7 @@ from .replay import load_frames, memory_digests, replay
 
 DIGESTS_793CF4C = {
     "language": "9833a3fbacc0636de4a6a6d191fd07a5819373b9c8c96638945146cd353f65a2",
-    "image": "a35c0834b7cea34af7ad6c5625c4da3bc1576e915a8362f2648d2a36cc1f60b7",
+    "image": "a8b63b3a62d2af3974ae74d63700e55c35e23a0dca34b13a09099aebf9f46a73",
 }
 
 

@@ -26,6 +26,10 @@ however large the map has grown. The map is:
   pixel there shows that cell's floor, see `visible_floor_cells`, so the sparse far floor
   leaves no holes and a chair leg's foot paints no streak behind it); from them the occupancy
   grid (cached per map state) and the explored mask;
+* the heights of the evidence: per cell, which ``layer_height`` layers of the obstacle band hold
+  obstacle points (``layers``, bits) and which layers a view saw through (``through``, bits,
+  `_see_through`): the one-cell closing of `occupancy` closes a gap only between samples of one
+  layer and only where no view saw through that layer;
 * obstacle evidence is not only added: a close view that sees through a cell's column clears
   it (`_free_seen`), so a chair carried away stops being an obstacle where it stood;
 * a voxel-hashed colour cloud (dense voxel -> slot table), at most ``max_cloud_points``
@@ -143,7 +147,8 @@ class EnvironmentalImageMemory:
             the robot itself and are dropped (0 keeps them).
         occupied_min_hits: obstacle points a cell needs to be `OCCUPIED` (raise it for noisy depth).
         close_gaps: fill one-cell gaps between obstacle cells (morphological closing) in
-            `occupancy`; turn off to see the raw evidence.
+            `occupancy`, layer by layer when ``layer_height`` > 0 (`_layer_closing`); turn off to see
+            the raw evidence.
         max_cloud_points: bound on the global cloud's voxels; new voxels beyond it are dropped.
         edge_ratio: threshold of `depth_edges` (pixels behind a nearer surface are dropped); 0 keeps all.
         free_range: a view clears the obstacle evidence of cells within this distance (metres)
@@ -153,6 +158,10 @@ class EnvironmentalImageMemory:
             in `occupancy` (`fill_small_holes`); 0 turns it off.
         edge_tol: an obstacle point this close (metres) to a cell edge counts in both cells (a face
             on a cell boundary touches both); 0 counts it in its own cell only.
+        layer_height: thickness (metres) of the layers of the obstacle band whose evidence is kept
+            per cell (at most 63 layers); 0 keeps none (the plain 2-D closing, fixed test heights only).
+        through_range: cells within this distance (metres) of the camera are tested for
+            free-space evidence at their neighbours' layers (`_see_through`); 0 never tests.
     """
 
     def __init__(
@@ -178,6 +187,8 @@ class EnvironmentalImageMemory:
         outlier_voxel: float = 0.15,
         fill_holes: int = 200,
         edge_tol: float = 0.003,
+        layer_height: float = 0.05,
+        through_range: float = 6.0,
     ):
         b = tuple(float(v) for v in bounds)
         if len(b) != 4 or not (b[0] < b[1] and b[2] < b[3]) or not resolution > 0 or not voxel_size > 0:
@@ -195,6 +206,11 @@ class EnvironmentalImageMemory:
         self.outlier_voxel = float(outlier_voxel)
         self.fill_holes = max(0, int(fill_holes))
         self.edge_tol = max(0.0, float(edge_tol))
+        self.layer_height, self.through_range = max(0.0, float(layer_height)), float(through_range)
+        band = self.obstacle_band[1] - self.obstacle_band[0]
+        self.n_layers = int(np.ceil(band / self.layer_height - 1e-9)) if self.layer_height > 0 else 0
+        if self.n_layers > 63:
+            raise BadInput(f"layer_height {layer_height} gives {self.n_layers} layers in the obstacle band (at most 63)")
         self.origin = (b[0] - self.margin, b[2] - self.margin)
         self.shape = (int(np.ceil((b[3] - b[2] + 2 * self.margin) / self.resolution)),
                       int(np.ceil((b[1] - b[0] + 2 * self.margin) / self.resolution)))
@@ -225,6 +241,8 @@ class EnvironmentalImageMemory:
         self.floor_hits = np.zeros((ny, nx), dtype=np.int32)
         self.obstacle_hits = np.zeros((ny, nx), dtype=np.int32)
         self.freed_at = np.full((ny, nx), -1, dtype=np.int32)  # `frames` when a view last saw the cell empty
+        self.layers = np.zeros((ny, nx), dtype=np.int64)  # bit b: obstacle points at layer b of the cell's column
+        self.through = np.zeros((ny, nx), dtype=np.int64)  # bit b: a view saw through layer b of the column
         self._slot_grid = np.full(int(np.prod(self._vshape)), -1, dtype=np.int32)  # voxel key -> slot
         self._size = 0
         self._confirmed = np.zeros(int(np.prod(self._cshape)), dtype=bool)  # coarse voxels past the filter
@@ -246,7 +264,7 @@ class EnvironmentalImageMemory:
                 "self_radius": self.self_radius, "occupied_min_hits": self.occupied_min_hits,
                 "close_gaps": self.close_gaps, "max_cloud_points": self.max_cloud_points,
                 "edge_ratio": self.edge_ratio, "free_range": self.free_range, "outlier_voxel": self.outlier_voxel, "fill_holes": self.fill_holes,
-                "edge_tol": self.edge_tol}
+                "edge_tol": self.edge_tol, "layer_height": self.layer_height, "through_range": self.through_range}
 
     def grid_info(self) -> dict:
         """Grid geometry and summary counts, for ``memory.json``."""
@@ -400,6 +418,7 @@ class EnvironmentalImageMemory:
             self._fuse_points(pts, cols)
             view_obstacles = self._fuse_obstacles(self._dense)
             self._free_seen(obs, view_obstacles)
+            self._see_through(obs)
             self._fuse_cloud(pts, cols, self._frame_keys)
         return int(len(pts))
 
@@ -435,7 +454,8 @@ class EnvironmentalImageMemory:
         A point within ``edge_tol`` of a cell's edge counts in the cell across that edge too: a
         face that lies on a cell boundary (a wall, a table side aligned with the grid) touches both
         cells, and its points fall on either side of the boundary only by the depth's rounding.
-        Counted in one compiled pass (`kernels.obstacle_cells`).
+        Counted in one compiled pass (`kernels.obstacle_cells`), which also sets the bit of each point's
+        layer (`_layer_of`) in ``layers`` of every cell it counts in.
 
         Returns the linear indices of the cells this view put obstacle points in (ascending).
         """
@@ -446,16 +466,63 @@ class EnvironmentalImageMemory:
         lo, hi = self.obstacle_band
         return _k.obstacle_cells(np.ascontiguousarray(pts, dtype=float), lo, hi, self.origin[0], self.origin[1],
                                  self.resolution, self.edge_tol / self.resolution, self.shape[0], self.shape[1],
-                                 self.obstacle_hits.reshape(-1), self._mark)
+                                 self.obstacle_hits.reshape(-1), self._mark, self.layers.reshape(-1),
+                                 self.layer_height if self.n_layers else 1.0, self.n_layers)
+
+    def _layer_of(self, z: np.ndarray) -> np.ndarray:
+        """Layer index (0 .. n_layers - 1) of heights in the obstacle band (the rule `kernels.obstacle_cells`
+        applies to each obstacle point)."""
+        b = np.floor((np.asarray(z) - self.obstacle_band[0]) / self.layer_height).astype(np.int64)
+        return np.clip(b, 0, self.n_layers - 1)
+
+    def _layer_points(self, bits: np.ndarray, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(k, b, point)`` for every set bit ``b`` of ``bits[k]``, in order of ``k`` then ``b``: the point of
+        cell ``k``'s column (centre ``xy[k]``) at the middle of layer ``b``, the top layer's middle kept inside
+        the band (`kernels.layer_points`)."""
+        lo, hi = self.obstacle_band
+        top = lo + (self.n_layers - 1) * self.layer_height
+        return _k.layer_points(np.ascontiguousarray(bits, dtype=np.int64), np.ascontiguousarray(xy, dtype=float),
+                               float(lo), self.layer_height, self.n_layers, 0.5 * (top + hi))
+
+    def _see_through(self, obs: Observation) -> None:
+        """Free-space evidence for the gaps `occupancy` would close: for each cell next to obstacle
+        evidence without evidence of its own, the slabs (`_slabs`) its neighbours hold are tested (the
+        point of the cell's column at the layer's mid-height projected into the image and the depth
+        there beyond it, as in `_free_seen`); a layer seen through is recorded in ``through`` and is not
+        closed. The candidates, their points and the test are compiled (`kernels.through_candidates`,
+        `kernels.layer_points`, `kernels.seen_through`); the camera-frame product stays in NumPy."""
+        if not self.n_layers or self.through_range <= 0:
+            return
+        M = camera_to_world_matrix(obs)
+        cam = M[:3, 3]
+        r, c = self.world_to_cell(cam[:2])
+        k = int(np.ceil(self.through_range / self.resolution))
+        r0, r1 = max(r - k, 1), min(r + k + 1, self.shape[0] - 1)
+        c0, c1 = max(c - k, 1), min(c + k + 1, self.shape[1] - 1)
+        if r0 >= r1 or c0 >= c1:
+            return
+        lin, xy, todo = _k.through_candidates(self.layers.reshape(-1), self.through.reshape(-1), self.shape[1],
+                                              int(r0), int(r1), int(c0), int(c1), self.origin[0], self.origin[1],
+                                              self.resolution, float(cam[0]), float(cam[1]), self.through_range)
+        if len(lin) == 0:
+            return
+        ci, li, pw = self._layer_points(todo, xy)
+        K = obs.intrinsics
+        ok = np.ones(len(ci), dtype=bool)
+        pc = (pw - M[:3, 3]) @ M[:3, :3]
+        _k.seen_through(np.ascontiguousarray(pc), np.asarray(obs.depth), K.fx, K.fy, K.cx, K.cy, K.width, K.height, ok)
+        _k.or_bits(self.through.reshape(-1), lin[ci], li, ok)
 
     def _free_seen(self, obs: Observation, view_obstacles: np.ndarray) -> None:
         """Clear the obstacle evidence of cells this view sees empty (a moved chair's old place).
 
         Only cells that hold obstacle evidence, lie within ``free_range`` of the camera and are
         not next to a cell this view saw an obstacle in are tested. A cell is seen empty when
-        the points of its column at every height of ``FREE_TEST_HEIGHTS`` project into the image
-        and the depth there lies beyond them (the ray passes through the column and hits
-        something farther): nothing stands in the cell as far as this view can tell.
+        the points of its column at every height of ``FREE_TEST_HEIGHTS``, and at the middle of
+        every layer its evidence lies in (a lamp shade at 1.45-1.75 m is above all the fixed
+        heights), project into the image and the depth there lies beyond them (the ray passes
+        through the column and hits something farther): nothing stands in the cell as far as
+        this view can tell.
         """
         if self.free_range <= 0:
             return
@@ -484,9 +551,22 @@ class EnvironmentalImageMemory:
             pw = np.column_stack([xy, np.full(len(xy), h)])
             pc = (pw - t) @ Rt.T  # the camera frame in NumPy; the projection and depth test compiled
             _k.seen_through(np.ascontiguousarray(pc), depth, K.fx, K.fy, K.cx, K.cy, K.width, K.height, empty)
+        if self.n_layers and empty.any():
+            # and through every layer where the cell's evidence lies (a lamp shade at 1.6 m is above
+            # all of FREE_TEST_HEIGHTS)
+            e = np.flatnonzero(empty)
+            ci, li, pw = self._layer_points(self.layers[rows[e], cols[e]], xy[e])
+            if len(ci):
+                ok = np.ones(len(ci), dtype=bool)
+                _k.seen_through(np.ascontiguousarray((pw - t) @ Rt.T), depth, K.fx, K.fy, K.cx, K.cy, K.width,
+                                K.height, ok)
+                bad = np.zeros(len(e), dtype=bool)
+                bad[ci[~ok]] = True
+                empty[e[bad]] = False
         if empty.any():
             lin = rows[empty] * self.shape[1] + cols[empty]
             self.obstacle_hits.reshape(-1)[lin] = 0
+            self.layers.reshape(-1)[lin] = 0
             self.freed_at.reshape(-1)[lin] = self.frames
             self.freed_cells += int(len(lin))
 
@@ -530,7 +610,9 @@ class EnvironmentalImageMemory:
             occ = np.full(self.shape, UNKNOWN, dtype=np.int8)
             occ[self.floor_hits > 0] = FREE
             obstacle = self.obstacle_hits >= self.occupied_min_hits
-            if self.close_gaps:
+            if self.close_gaps and self.n_layers:
+                obstacle = obstacle | self._layer_closing()
+            elif self.close_gaps:
                 # fill one-cell gaps between obstacle samples (under a table top the floor shows
                 # between sparse top points, but the space is not passable)
                 from scipy import ndimage
@@ -541,6 +623,38 @@ class EnvironmentalImageMemory:
             occ[obstacle] = OCCUPIED
             self._occ_cache = occ
         return self._occ_cache.copy()
+
+    def _slabs(self) -> np.ndarray:
+        """Per cell, bit ``b`` set when the cell holds evidence at layer ``b`` or ``b + 1``: the slabs
+        two layers thick (overlapping) that `_layer_closing` closes in."""
+        return self.layers | (self.layers >> 1)
+
+    def _layer_closing(self) -> np.ndarray:
+        """Cells a one-cell closing (3x3) adds slab by slab (`_slabs`: two layers, 10 cm by default), less
+        the slabs a view saw through (bit ``b`` of ``through``: the middle of layer ``b``).
+
+        Two samples of the same slab one cell apart (a table top seen sparsely from afar, the
+        holes its plates and cups shade) close the cell between them; a chair seat (0.45-0.50 m)
+        and the table top beside it (0.71-0.75 m) share no slab, so the gap between a tucked
+        chair and its table stays open, and so does a gap between two chairs once a view has
+        seen through it at the seats' height (`_see_through`). All layers at once, as bits: the
+        dilation is the OR of the nine shifted masks, the erosion the AND (outside the grid
+        counts as empty, as in ``scipy.ndimage.binary_closing``)."""
+        L = self._slabs()
+        ny, nx = self.shape
+        pad = np.zeros((ny + 4, nx + 4), dtype=np.int64)
+        pad[2:-2, 2:-2] = L
+        dil = np.zeros((ny + 2, nx + 2), dtype=np.int64)
+        for dr in (0, 1, 2):
+            for dc in (0, 1, 2):
+                dil |= pad[dr:dr + ny + 2, dc:dc + nx + 2]
+        dil[0, :] = dil[-1, :] = 0  # the grid's border rows and columns erode against the outside
+        dil[:, 0] = dil[:, -1] = 0
+        ero = np.full((ny, nx), -1, dtype=np.int64)
+        for dr in (0, 1, 2):
+            for dc in (0, 1, 2):
+                ero &= dil[dr:dr + ny, dc:dc + nx]
+        return (ero & ~L & ~self.through) != 0
 
     def explored(self) -> np.ndarray:
         """Cells whose floor or obstacles have been seen (bool)."""
@@ -606,7 +720,8 @@ class EnvironmentalImageMemory:
         n = self._size
         np.savez_compressed(path, config=np.array(json.dumps(self.config())), frames=np.array(self.frames),
                             height=self.height, color=self.color, floor_hits=self.floor_hits,
-                            obstacle_hits=self.obstacle_hits, keys=self._keys[:n], xyz=self._xyz[:n],
+                            obstacle_hits=self.obstacle_hits, layers=self.layers, through=self.through,
+                            keys=self._keys[:n], xyz=self._xyz[:n],
                             rgb=self._rgb[:n], n=self._n[:n])
         return Path(path)
 
@@ -624,6 +739,13 @@ class EnvironmentalImageMemory:
                     if g.shape[:2] != mem.shape:
                         raise ValueError(f"{k} has shape {g.shape}, grid is {mem.shape}")
                     setattr(mem, k, g.astype(getattr(mem, k).dtype))
+                if "layers" in z.files and "through" in z.files:
+                    for k in ("layers", "through"):
+                        if z[k].shape != mem.shape:
+                            raise ValueError(f"{k} has shape {z[k].shape}, grid is {mem.shape}")
+                        setattr(mem, k, z[k].astype(np.int64))
+                else:  # written before the layers were kept: the plain closing, as then
+                    mem.layer_height, mem.n_layers = 0.0, 0
                 mem.frames = int(z["frames"])
                 mem._occ_cache = None
                 mem._keys, mem._xyz, mem._rgb, mem._n = z["keys"], z["xyz"], z["rgb"], z["n"]

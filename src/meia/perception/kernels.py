@@ -614,13 +614,15 @@ def keep_groups(inv, keep, pts, cols):
 
 
 @njit
-def obstacle_cells(pts, lo, hi, ox, oy, res, tol, rows, cols, hits, mark):
+def obstacle_cells(pts, lo, hi, ox, oy, res, tol, rows, cols, hits, mark, layers, lh, nl):
     """Count the obstacle points of a view into ``hits`` ((rows * cols) int32, flat) and return the cells
     they touched (flat indices, ascending; ``mark``, a zeroed bool scratch of the same size, is left zero).
 
     A point counts when ``lo <= z <= hi``, in the cell ``floor((x - ox) / res), floor((y - oy) / res)``
     and, within ``tol`` (a fraction of a cell) of an edge, in the cell across it too (see
-    `EnvironmentalImageMemory._fuse_obstacles`); cells outside the grid are skipped.
+    `EnvironmentalImageMemory._fuse_obstacles`); cells outside the grid are skipped. With ``nl`` > 0
+    layers, each cell it counts in also gets bit ``clip(floor((z - lo) / lh), 0, nl - 1)`` of ``layers``
+    (int64, flat) set: the layer of the band its height lies in.
     """
     n = pts.shape[0]
     touched = np.empty(5 * n, np.int64)
@@ -637,6 +639,14 @@ def obstacle_cells(pts, lo, hi, ox, oy, res, tol, rows, cols, hits, mark):
         cy = math.floor(fy)
         c0 = np.int64(cx)
         r0 = np.int64(cy)
+        bit = np.int64(0)
+        if nl > 0:
+            b = np.int64(np.floor((z - lo) / lh))
+            if b < 0:
+                b = 0
+            if b > nl - 1:
+                b = nl - 1
+            bit = np.int64(1) << b
         k = 1
         if tol > 0:
             frx, fry = fx - cx, fy - cy
@@ -659,6 +669,7 @@ def obstacle_cells(pts, lo, hi, ox, oy, res, tol, rows, cols, hits, mark):
                 continue
             lin = r * cols + c
             hits[lin] += 1
+            layers[lin] |= bit
             if not mark[lin]:
                 mark[lin] = True
                 touched[m] = lin
@@ -869,6 +880,75 @@ def seen_through(pc, depth, fx, fy, cx, cy, width, height, empty):
             tol = 0.1
         if not (math.isfinite(d) and d > 0 and d > z + tol):
             empty[p] = False
+
+
+@njit
+def through_candidates(layers, through, cols, r0, r1, c0, c1, ox, oy, res, camx, camy, rng):
+    """The cells `EnvironmentalImageMemory._see_through` tests: in the window ``[r0, r1) x [c0, c1)`` (which
+    leaves a cell of grid on every side), without obstacle evidence of their own (``layers`` flat, int64 bits,
+    zero), whose eight neighbours hold slabs (``s = layers | layers >> 1``) the cell has not been seen
+    through (``through`` flat), with the centre within ``rng`` of the camera. Returns ``(lin, xy, todo)``,
+    row-major: the cells (flat), their centres and the slab bits to test (the neighbours' OR less ``through``)."""
+    m = (r1 - r0) * (c1 - c0)
+    olin = np.empty(m, np.int64)
+    xy = np.empty((m, 2))
+    todo = np.empty(m, np.int64)
+    q = 0
+    r2 = rng * rng
+    for r in range(r0, r1):
+        for c in range(c0, c1):
+            lin = r * cols + c
+            if layers[lin] != 0:
+                continue
+            nb = np.int64(0)
+            for rr in range(r - 1, r + 2):
+                for cc in range(c - 1, c + 2):
+                    if rr != r or cc != c:
+                        v = layers[rr * cols + cc]
+                        nb |= v | (v >> 1)
+            nb &= ~through[lin]
+            if nb == 0:
+                continue
+            x = ox + (np.float64(c) + 0.5) * res
+            y = oy + (np.float64(r) + 0.5) * res
+            dx, dy = x - camx, y - camy
+            if dx * dx + dy * dy <= r2:
+                olin[q] = lin
+                xy[q, 0], xy[q, 1] = x, y
+                todo[q] = nb
+                q += 1
+    return olin[:q], xy[:q], todo[:q]
+
+
+@njit
+def layer_points(bits, xy, lo, lh, nl, top_mid):
+    """For every set bit ``b < nl`` of ``bits[k]`` (in order of ``k`` then ``b``): ``k``, ``b`` and the point of
+    cell ``k``'s column (``xy[k]``) at the middle of layer ``b`` (``min(lo + (b + 0.5) lh, top_mid)``)."""
+    n = 0
+    for k in range(bits.shape[0]):
+        for b in range(nl):
+            if (bits[k] >> b) & 1:
+                n += 1
+    ci = np.empty(n, np.int64)
+    li = np.empty(n, np.int64)
+    pw = np.empty((n, 3))
+    q = 0
+    for k in range(bits.shape[0]):
+        for b in range(nl):
+            if (bits[k] >> b) & 1:
+                ci[q], li[q] = k, b
+                h = lo + (np.float64(b) + 0.5) * lh
+                pw[q, 0], pw[q, 1], pw[q, 2] = xy[k, 0], xy[k, 1], min(h, top_mid)
+                q += 1
+    return ci, li, pw
+
+
+@njit
+def or_bits(flat, lin, layer, keep):
+    """``flat[lin[k]] |= 1 << layer[k]`` for every ``k`` with ``keep[k]`` (int64 bits a cell, flat)."""
+    for k in range(lin.shape[0]):
+        if keep[k]:
+            flat[lin[k]] |= np.int64(1) << layer[k]
 
 
 @njit
