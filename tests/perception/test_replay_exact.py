@@ -4,7 +4,7 @@ The digests below are those of the memory built by commit 793cf4c (before the mo
 and the per-axis quantiles) from the recorded route in ``data/replay_frames.npz``; the image memory's
 was recorded again when its occupancy began to close gaps layer by layer (issue 9, the layered
 closing and the lamp-shade fix of `_free_seen` change its occupancy and freed cells by design; the
-compiled sixth pass after c5d42d8 gives the same digest as the NumPy version of that change on 72a8a80). A change that
+compiled sixth pass, fdfb150, gives the same digest as the NumPy version of that change on 72a8a80). A change that
 means to alter the memory's results must say so and record the new digests; one that only makes
 the memory faster must leave them as they are.
 """
