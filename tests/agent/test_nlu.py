@@ -565,6 +565,17 @@ def test_real_speech(text, want):
     ("its cold af in here", ["ac:warmer"]),
     ("it's pitch black in this corner", ["lights:on"]),
     ("the floor near table 1 is flooded, someone will slip", ["floor_clean:1"]),  # a reason, not a chair request
+    ("I'd love a mocha, and could you take a scone to my sister at table 6", ["served:coffee@3", "served:bread@6"]),
+    ("there's broken glass under table 9 and the stools over there are blocking the way", ["floor_clean:9", "chairs_straight:9"]),
+    ("it's so dark now the sun's gone down, can barely read", ["lights:on"]),
+    ("the glare is awful and it's getting warm in here", ["curtains:closed", "ac:cooler"]),
+    ("a water for each of my four friends", ["served:water@3"] * 4),
+    ("2 lattes n a scone pls, the chiars at our table r a mess", ["served:coffee@3"] * 2 + ["served:bread@3", "chairs_straight:3"]),
+    ("there's jam smeared on table 2. sorry, I mean table 12", ["table_clean:12"]),
+    ("the sun is blazing through the glass", ["curtains:closed"]),
+    ("a latte for my wife, she's at table 5 because it was the only free one", ["served:coffee@5"]),
+    ("my toe caught a stool sticking out at table 10", ["chairs_straight:10"]),
+    ("we're joining tables 3 and 4, the chairs at both are all over the place", ["chairs_straight:3", "chairs_straight:4"]),
 ])
 def test_spoken_orders_and_places(text, want):
     """Session 8: speech as people say it (fillers, self-repairs, misheard words, run-ons, tables said once)."""

@@ -166,7 +166,7 @@ _PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\
               + r"\s*(?:is|are|'s|'re)|(?:that'?s|that is|those are|these are)\s+(?:my|our)\s+(?:\w+\s+)?" + _PERSON
               + r")\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now)\s+)*")
 _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there"
-                        r"|too))*$")
+                        r"|too))*(?:\s+(?:because|cos|cause|as|since|so)\b.*)?$")
 _PERSON_THERE = re.compile(_PERSON_IS + r"(?:over\s+)?there$")
 """Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there"): no goal."""
 _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like|we'?d like|i want|we want|bring (?:me|us)"
@@ -336,7 +336,8 @@ def _curtains(t: str) -> tuple[str, int] | None:
         return "closed", 2
     if let_in and not re.search(r"\btoo much\b", t):
         return "open", 2 if curt else 1
-    if re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*|screen|laptop)\b|\bglar\w*\b|\btoo much (?:sun|light)\w*", t):
+    if re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*|screen|laptop)\b|\bglar\w*\b|\btoo much (?:sun|light)\w*"
+                 r"|\bsun(?:'s|s|\s+is)?(?:\s+\w+)?\s+(?:baking|beating|blazing|streaming|pouring|cooking|burning|glaring)\b", t):
         return "closed", 1
     return None
 
@@ -385,8 +386,8 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
     power = _switch(t, "aircon|heating|heater") if aircon or heat else None
     if power:
         out.append(("ac", power, 2))
-    cold = _AC_TOO_STRONG.search(t) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly)|{_MILD_DEG}\s+cool|cold in here|it'?s cold|i'?m cold|brr+|not warm enough|(?:cold|chilly)\s+(?:af|as hell|as heck|as anything))\b", t)
-    hot = re.search(rf"\b(?:{_HOT}|{_DEG}\s+(?:hot|warm)|hot in here|not cool enough|(?:hot|warm)\s+(?:af|as hell|as heck|as anything))\b", t)
+    cold = _AC_TOO_STRONG.search(t) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly)|{_MILD_DEG}\s+cool|cold in here|it'?s cold|i'?m cold|brr+|not warm enough|(?:cold|chilly)\s+(?:af|as hell|as heck|as anything)|(?:chilly|freezing) in here|getting (?:cold|chilly|cool))\b", t)
+    hot = re.search(rf"\b(?:{_HOT}|{_DEG}\s+(?:hot|warm)|hot in here|not cool enough|(?:hot|warm)\s+(?:af|as hell|as heck|as anything)|(?:hot|warm|stuffy) in here|getting (?:hot|warm|stuffy|toasty))\b", t)
     if re.search(r"\bless (?:cold|cool|chilly|icy|freezing)\b|\bmore (?:warm|heat)\w*", t):
         return out + [("ac", "warmer", 2)]
     if re.search(r"\bless (?:hot|warm|stuffy|heat)\w*|\bmore (?:cool|cold)\b", t):
@@ -535,7 +536,9 @@ def _repair_counts(t: str) -> str:
 
 
 _ITEM_WORDS: dict[str, str] = {w: item for item, words in LEXICON["items"].items() for w in words
-                               if w.isalpha() and not w.endswith("*") and len(w) >= 5}
+                               if w.isalpha() and not w.endswith("*") and len(w) >= 5} | {
+    w: "place" for w in LEXICON["cleaning"]["chair_nouns"] + LEXICON["cleaning"]["floor_nouns"] if w.isalpha() and len(w) >= 5}
+"""The words a misspelling is mended to: the menu's words and the chairs' and floor's nouns."""
 _FUZZ: dict[str, str] = {}
 
 
@@ -582,6 +585,7 @@ def _mend_items(t: str) -> str:
 
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
+    t = re.sub(r"\bn\b(?!')", "and", re.sub(r"\br\b(?!')", "are", re.sub(r"\bu\b(?!')", "you", re.sub(r"\bur\b", "your", t))))
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
     t = _repair_counts(t)
     t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
@@ -602,7 +606,7 @@ _COUNT_ONLY = re.compile(r"(?:(?:sorry|no|actually|oh|well|ok|okay|so|wait|er)\s
                          r"|enough|plenty|good|thanks|in total|altogether|total|is fine|will do|actually|sorry))*")
 """A count said alone after an order: it corrects or confirms that order's count."""
 _THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bits (?:chairs|top|floor)\b|\b(?:their|his|her) (?:chairs|table|seats)\b"
-                         r"|\bover there\b(?!\s+(?:is|are))")
+                         r"|\bover there\b|\b(?:at|by|near|under) both\b")
 """A table said before by another word: "that table", "its chairs", "their chairs", "bring two espressos over there"."""
 _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
                          r"(?:'m| am|'re| are) (?:sitting|sat))")
@@ -629,6 +633,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["group"] = _number(n)
     elif re.search(r"\btwins\b", plain):
         a["group"] = 2
+    elif re.search(rf"\beach of (?:my|our|the|these|those)\s+(?:{_TNUM})\b", plain):  # "a milk for each of my three kids"
+        a["group"] = _number(re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b", plain).group(1))
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
     if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
         return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
@@ -644,6 +650,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) or _CORRECTION_MARK.fullmatch(plain) else "yes" if _CORRECTS.search(bare) else None
     if a["correction"] == "mark":
         return a | {"source": "correction"}
+    if a["refs"] and re.fullmatch(r"(?:(?:sorry|no|oh|i mean|i meant|actually|wait|or rather|make (?:it|that)|not)\s+)+table", bare):
+        return a | {"source": "correction", "correction": "yes"}  # "sorry, I mean table 7": the place said before is wrong
     if re.search(rf"\b(?:leave|keep)\s+(?:the\s+|my\s+|our\s+)?(?:{_LAMP}|{_CURTAIN}|aircon|heating)\b|\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:can|should|may|could)\s+"
                  rf"stay\b", plain):
         return a | {"source": "statement"}  # "leave the curtains open though": no change asked
@@ -754,7 +762,8 @@ def _split(t: str, names: list[str]) -> list[dict]:
     t = _JOINED.sub(r"\1 & ", t)
     t = re.sub(r"\b((?:to|for|at)\s+tblref\d+)\s+(?=(?:a|an|one|two|three|four|five|some|another)\s)", r"\1, ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
-        sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*", sentence))
+        sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*", sentence)) and not re.search(
+            r"\bsun(?:'s|\s+has|\s+is)?\s+(?:gone|going|went|set|setting)\b|\bsun(?:set|down)\b|\bno sun\b", sentence)
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         for piece in _pieces(sentence):
             if device and _PRONOUN_VERB.search(piece):
@@ -807,6 +816,13 @@ def _correct(a: dict, before: list[dict]) -> None:
     """Apply a correction clause to the latest order of this or the previous sentence: "make that three" sets its
     count, "one of them can be a water instead" turns that many into the new item, "actually, a mocha" or "a roll
     instead of the bagel" replaces it (the named one, else the last)."""
+    if a["refs"] and not (a["items"] or a["clean"] or a["devices"]):  # "... all over table 6. sorry, i mean table 7"
+        placed = next((b for b in reversed(before) if b["refs"] and (b["items"] or b["clean"])
+                       and b["sentence"] >= a["sentence"] - 1), None)
+        if placed:
+            placed["refs"] = list(a["refs"])
+            a.update(source="correction", bare=False)
+        return
     prev = next((b for b in reversed(before) if b["items"] and b["sentence"] >= a["sentence"] - 1), None)
     if prev is None:
         return
@@ -914,10 +930,18 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             a["mult"] = "party"
     person = None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
-        if i and clauses[i - 1]["sentence"] == a["sentence"] and _SPEAKER.search(a["text"]) and not a["refs"]:
+        nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
+        if _SPEAKER.search(a["text"]) and not a["refs"] and not _OTHERS.search(a["text"]) and (
+                (i and clauses[i - 1]["sentence"] == a["sentence"])
+                or (nxt and nxt["sentence"] == a["sentence"] and nxt["refs"] and _OTHERS.search(nxt["text"]))):
+            # "I'd like a cappuccino, and could you send a roll to my friend at table 8": the cappuccino is the speaker's
             a["self"] = True  # "my mates at table 11 want two waters, and I'll take a milk"
         if a.get("person_at"):
             person = a["refs"][0]
+            before = clauses[i - 1] if i else None  # "an espresso for my husband, he's at table 4"
+            if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
+                    _OTHERS.search(before["text"])):
+                before["refs"], before["self"] = [person], False
         elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
             a["refs"], a["self"] = [person], False
         if (a["clean"] or a["items"]) and not a["refs"] and _THAT_TABLE.search(a["text"]):
