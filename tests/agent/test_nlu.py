@@ -576,7 +576,13 @@ def test_real_speech(text, want):
     ("a latte for my wife, she's at table 5 because it was the only free one", ["served:coffee@5"]),
     ("my toe caught a stool sticking out at table 10", ["chairs_straight:10"]),
     ("we're joining tables 3 and 4, the chairs at both are all over the place", ["chairs_straight:3", "chairs_straight:4"]),
+    ("could you sort that out for me?", []),  # no mess was told: a vague wish, asked about (below)
 ])
 def test_spoken_orders_and_places(text, want):
     """Session 8: speech as people say it (fillers, self-repairs, misheard words, run-ons, tables said once)."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+def test_tidy_that_with_nothing_told_is_asked_about():
+    u = understand("Hmm, could you sort that out for me?", HERE)
+    assert u.goals == [] and u.unknown, u.trace

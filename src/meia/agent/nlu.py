@@ -46,6 +46,20 @@ once holds for "there" and for "another / the same under table 6"; "bring him a 
 last named; "a milk, cold if poss" is about the milk; a complaint after a statement or a cleaning request in the same
 sentence ("leave the curtains, I like the view"; "the floor is wet, someone could fall") is its reason.
 
+Speech as people say it (session 8): hesitation sounds ("uh", "um") are dropped; text speak ("n", "r", "u") is
+spelt out; a count said again at once over the same item keeps the second ("two waters no sorry three waters"); a
+misspelt or misheard menu, chair or floor word (not an English word, one edit away, two from eight letters; also two
+words run together, "cappa chino") is mended with rapidfuzz's OSA distance; once a table was named, a bare number
+after a place word is a table ("the chairs at 6"); "knocked it off the table" is a floor mess; "clean that up" and
+"line them up" are the mess or chairs just told; "all for our table" only says where; "wipe both tables", "the chairs
+at both" are the tables named; "that table", "its chairs", "their chairs", "over there" are the table named before;
+"that's us" is skipped between a table and "and table 11"; "each" carries to a bare conjunct ("each a milk and a
+roll"); run-on orders split after "to table N"; "no coffee" declines; "my coffee's going cold" orders nothing; "for
+the table" is shared (one); "the twins", "each of my three kids" are a party; a count said alone corrects the order
+("sorry, two", "two's fine", "that's two glasses"); "sorry, I mean table 7" moves what was placed; "could I order for
+table 1" says where "they" sit, and "he's at table 4" also places the order just before it; the sun with "can't see my
+screen" is the curtains, not the lights (unless the sun has gone down).
+
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
 read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
@@ -660,8 +674,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         return a | {"source": "place"}  # "..., under the table": where the previous mess is, at the speaker's table
     if not a["refs"] and _DESTINATION.fullmatch(bare):
         return a | {"source": "destination"}  # "..., all for our table": where the order goes, the speaker's table
-    if _TIDY_THAT.fullmatch(bare):
-        return a | {"source": "same mess", "tidy_that": True, "clean": _cleaning(plain)}  # "could you clean that up?": the mess just told
+    a["tidy_that"] = bool(_TIDY_THAT.fullmatch(bare))  # "could you clean that up?": the mess just told, if one was
     a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence, sunny_sentence)
     a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|table\s*tops?|tops?|surface|here|ours|mine)\b", plain))
     if not a["devices"] and not a["clean"] and re.search(
@@ -956,8 +969,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     for i, a in enumerate(clauses):  # "I knocked my latte off the table. Could you clean that up?": that mess, told already
         if a.get("tidy_that"):
             told = next((b for b in reversed(clauses[:i]) if b["clean"] and a["sentence"] - b["sentence"] <= 1), None)
-            if told:
-                a.update(clean=list(told["clean"]), refs=list(told["refs"]), self=told["self"])
+            if told:  # else the clause is read as it stands ("could you sort that out for me?" is a vague wish)
+                a.update(clean=list(told["clean"]), refs=list(told["refs"]), self=told["self"], items=[], devices=[],
+                         unknown=None, source="same mess")
     for i, a in enumerate(clauses):
         if i and clauses[i - 1].get("correction") == "mark" and a["source"] != "correction":
             a["correction"] = "yes"
