@@ -525,8 +525,11 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
         text = re.sub(r"\b" + re.escape(name.lower()) + r"\b", lambda m, n=name: ref(n), text)
     text = _TABLE_REF.sub(spoken, text)
     if names:  # "the chairs at 6", "the floor by eight": a bare number where a table was named is a table
-        text = _BARE_NUMBER.sub(lambda m: m.group(1) + (ref(f"table_{_number(m.group(2))}") if f"table_{_number(m.group(2))}"
-                                                         in tables else m.group(2)), text)
+        def bare(m) -> str:
+            name = f"table_{_number(m.group(2))}"
+            return m.group(1) + (ref(name) if name in tables else m.group(2))
+
+        text = _BARE_NUMBER.sub(bare, text)
     return _UNGROUNDED.sub(lambda m: f" tblunk {m.group(0)} tblunk ", text), names
 
 
@@ -585,9 +588,10 @@ def _mend_items(t: str) -> str:
         w, nxt = words[k], words[k + 1] if k + 1 < len(words) else ""
         joined = (w + nxt).strip(",.!?;:")
         tail = (w + nxt)[len(joined):] if (w + nxt).startswith(joined) else ""
-        if (nxt and len(joined) >= 7 and w.isalpha() and w not in _ITEM_WORDS and w not in _NUMS and w not in _JOIN_STOP
-                and _item_word(joined)):
-            out.append(_item_word(joined) + tail)
+        mend = (_item_word(joined) if nxt and len(joined) >= 7 and w.isalpha() and w not in _ITEM_WORDS and w not in _NUMS
+                and w not in _JOIN_STOP else None)
+        if mend:
+            out.append(mend + tail)
             k += 2
             continue
         core = w.strip(",.!?;:")
@@ -647,8 +651,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["group"] = _number(n)
     elif re.search(r"\btwins\b", plain):
         a["group"] = 2
-    elif re.search(rf"\beach of (?:my|our|the|these|those)\s+(?:{_TNUM})\b", plain):  # "a milk for each of my three kids"
-        a["group"] = _number(re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b", plain).group(1))
+    elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b", plain):  # "a milk for each of my three kids"
+        a["group"] = _number(each.group(1))
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
     if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
         return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
@@ -862,6 +866,11 @@ def _correct(a: dict, before: list[dict]) -> None:
         a.update(items=[], devices=[], clean=[], source="correction")
 
 
+def _recent(clauses: list[dict], i: int, wanted) -> dict | None:
+    """The latest clause before clause `i`, in its sentence or the one before, for which `wanted(clause)` holds."""
+    return next((b for b in reversed(clauses[:i]) if wanted(b) and clauses[i]["sentence"] - b["sentence"] <= 1), None)
+
+
 def _same_mess(a: dict, prev: dict) -> bool:
     """Whether clause `a` can only be saying more about `prev`'s mess: its cleaning is the same, or it names no chairs,
     floor or table of its own ("..., someone's going to fall" vs "..., and his chairs are pushed out")."""
@@ -907,7 +916,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         last = next((b["items"] for b in reversed(clauses[:i]) if b["items"]), [])
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
-        told = next((b for b in reversed(clauses[:i]) if b["clean"] and a["sentence"] - b["sentence"] <= 1), None)
+        told = _recent(clauses, i, lambda b: b["clean"])
         if told and not a["items"] and a["refs"] and re.match(
                 rf"(?:and\s+)?(?:another|one more|the same|same|more|some more)(?:\s+one)?\s+(?:(?:here|again|too)\s+)?"
                 rf"(?:(?:{_NEAR})\s+table\b|(?:with|for|goes for|at)\s+(?:(?:the|those)\s+(?:ones?|chairs|floor)\s+)?(?:(?:at|{_NEAR})\s+)?table\b)",
@@ -926,13 +935,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 any(x[0] == it for b in clauses[:i] for x in b["items"]) for it, _ in a["items"]):
             a.update(items=[], source="restated")  # "forget the espresso, just the water": the water said before
         if a.get("cancel"):  # "a cappuccino and... actually no, I'll skip the coffee"
-            had = next((b for b in reversed(clauses[:i]) if any(it == a["cancel"] for it, _ in b["items"])
-                        and a["sentence"] - b["sentence"] <= 1), None)
+            had = _recent(clauses, i, lambda b: any(it == a["cancel"] for it, _ in b["items"]))
             if had:
                 had["items"] = [x for x in had["items"] if x[0] != a["cancel"]]
     for i, a in enumerate(clauses):  # "tables 2 and 12 are sticky ... could you wipe both tables?"
         if (a["clean"] or a["items"]) and not a["refs"] and _BOTH_TABLES.search(a["text"]):
-            both = next((b for b in reversed(clauses[:i]) if len(set(b["refs"])) >= 2 and a["sentence"] - b["sentence"] <= 1), None)
+            both = _recent(clauses, i, lambda b: len(set(b["refs"])) >= 2)
             if both:
                 a["refs"], a["self"] = list(dict.fromkeys(both["refs"])), False
     for i, a in enumerate(clauses):  # "they'd each like a milk and a roll": the roll is each too
@@ -958,17 +966,16 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
             a["refs"], a["self"] = [person], False
         if (a["clean"] or a["items"]) and not a["refs"] and _THAT_TABLE.search(a["text"]):
-            named = next((b for b in reversed(clauses[:i]) if b["refs"] and a["sentence"] - b["sentence"] <= 1), None)
+            named = _recent(clauses, i, lambda b: b["refs"])
             if named:  # "clients arrive at table 11. Please wipe that table, straighten its chairs"; "their chairs"
                 a["refs"], a["self"] = list(named["refs"]), False
         if a["clean"] and not a["refs"] and re.search(r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)", a["text"]):
-            there = next((b for b in reversed(clauses[:i]) if b["refs"] and b["clean"]
-                          and a["sentence"] - b["sentence"] <= 1), None)
+            there = _recent(clauses, i, lambda b: b["refs"] and b["clean"])
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
     for i, a in enumerate(clauses):  # "I knocked my latte off the table. Could you clean that up?": that mess, told already
         if a.get("tidy_that"):
-            told = next((b for b in reversed(clauses[:i]) if b["clean"] and a["sentence"] - b["sentence"] <= 1), None)
+            told = _recent(clauses, i, lambda b: b["clean"])
             if told:  # else the clause is read as it stands ("could you sort that out for me?" is a vague wish)
                 a.update(clean=list(told["clean"]), refs=list(told["refs"]), self=told["self"], items=[], devices=[],
                          unknown=None, source="same mess")
