@@ -374,3 +374,42 @@ def test_free_space_candidates_and_test_are_the_numpy_ones():
     d[inside] = depth[j[inside].astype(np.int64), i[inside].astype(np.int64)]
     ref = inside & np.isfinite(d) & (d > 0) & (d > z + np.maximum(0.1, 0.03 * z))
     assert np.array_equal(empty, ref) and 50 < ref.sum() < 1950
+
+
+def test_brightness_counts_and_valid_pixels_by_group_are_the_device_readers_numpy():
+    """The device readers' kernels against the NumPy they replaced, on the recorded views and on views
+    with holes, NaN and infinite depths: the histograms of ``max(r, g, b)`` (all pixels, and those of
+    `valid_depth_mask`), and each chosen id's valid pixels (``np.isin`` and a stable sort by id)."""
+    frames, _ = load_frames()
+    rng = np.random.default_rng(11)
+    views = []
+    for o in frames:
+        d = np.array(o.depth, dtype=np.float32)
+        views.append((o.rgb, d, o.segmentation))
+        d2 = d.copy()
+        d2[rng.random(d.shape) < 0.05] = 0.0
+        d2[rng.random(d.shape) < 0.02] = np.nan
+        d2[rng.random(d.shape) < 0.02] = np.inf
+        views.append((o.rgb, d2, o.segmentation))
+    checked = 0
+    for rgb, d, seg in views:
+        lit = np.maximum(np.maximum(rgb[..., 0], rgb[..., 1]), rgb[..., 2])
+        seen = valid_depth_mask(d)
+        h_all, h_seen, n = kernels.brightness_counts(rgb, d)
+        assert np.array_equal(h_all, np.bincount(lit.reshape(-1), minlength=256))
+        assert np.array_equal(h_seen, np.bincount(lit[seen], minlength=256)) and n == np.count_nonzero(seen)
+        if seg is None:
+            continue
+        ids = [int(i) for i in np.unique(seg) if i >= 0]
+        ids = [ids[k] for k in rng.choice(len(ids), min(6, len(ids)), replace=False)] + [10 ** 5]  # and one not in view
+        slot = np.full(max(ids) + 1, -1, dtype=np.int64)
+        slot[ids] = np.arange(len(ids))
+        valid = valid_depth_mask(d, 15.0)
+        lin, counts = kernels.valid_pixels_by_group(seg, d, 15.0, slot)
+        flat = seg.reshape(-1)
+        want = np.flatnonzero(np.isin(flat, ids) & valid.reshape(-1))
+        order = np.argsort(np.asarray([slot[i] for i in flat[want]]), kind="stable")
+        assert np.array_equal(lin, want[order])
+        assert counts.tolist() == [int(np.count_nonzero((flat == i) & valid.reshape(-1))) for i in ids]
+        checked += 1
+    assert checked >= 16

@@ -305,12 +305,22 @@ def read_lights(obs: Observation, labeler: Labeler | None = None) -> str | None:
             px = rgb[lamps].astype(np.float32)
             ratio = float(np.median(px[:, 2] / np.maximum(px[:, 0], 1.0)))
             return "on" if ratio < LAMP_BLUE_RED_ON else "off"
-    lit = np.maximum(np.maximum(rgb[..., 0], rgb[..., 1]), rgb[..., 2])
-    if obs.depth is not None:
-        seen = valid_depth_mask(obs.depth)
-        if np.count_nonzero(seen) > 0.2 * seen.size:
-            lit = lit[seen]
-    p95 = _percentile(lit, 95.0)
+    depth = None if obs.depth is None else np.asarray(obs.depth)
+    if rgb.dtype == np.uint8 and depth is not None and depth.shape == rgb.shape[:2] and depth.dtype.kind == "f":
+        # the histograms of the brightness in one compiled pass (`kernels.brightness_counts`): the same
+        # order statistics as below
+        from meia.perception import kernels as _k  # noqa: PLC0415 (numba only when a view is read)
+
+        h_all, h_seen, seen = _k.brightness_counts(rgb, depth)
+        hist, size = (h_seen, seen) if seen > 0.2 * depth.size else (h_all, depth.size)
+        p95 = _percentile_of_counts(np.cumsum(hist), size, 95.0)
+    else:
+        lit = np.maximum(np.maximum(rgb[..., 0], rgb[..., 1]), rgb[..., 2])
+        if depth is not None:
+            seen = valid_depth_mask(depth)
+            if np.count_nonzero(seen) > 0.2 * seen.size:
+                lit = lit[seen]
+        p95 = _percentile(lit, 95.0)
     if p95 >= BRIGHT_ON:
         return "on"
     if p95 <= BRIGHT_OFF:
@@ -324,11 +334,15 @@ def _percentile(values: np.ndarray, q: float) -> float:
     v = np.asarray(values).reshape(-1)
     if v.dtype.kind not in "ui" or v.size == 0:
         return float(np.percentile(v, q))
-    cum = np.cumsum(np.bincount(v))
-    pos = q / 100.0 * (v.size - 1)
+    return _percentile_of_counts(np.cumsum(np.bincount(v)), v.size, q)
+
+
+def _percentile_of_counts(cum: np.ndarray, size: int, q: float) -> float:
+    """`_percentile` of ``size`` values ``0, 1, ...`` from the running sum ``cum`` of their histogram."""
+    pos = q / 100.0 * (size - 1)
     f = int(np.floor(pos))
     a = float(np.searchsorted(cum, f, side="right"))  # the f-th smallest value (0-based)
-    b = float(np.searchsorted(cum, min(f + 1, v.size - 1), side="right"))
+    b = float(np.searchsorted(cum, min(f + 1, size - 1), side="right"))
     t = pos - f
     return a + (b - a) * t if t < 0.5 else b - (b - a) * (1.0 - t)
 
@@ -358,10 +372,48 @@ def _floor_points(obs: Observation, oid: int, valid: np.ndarray, min_px: int = 2
     return pixel_to_world(i.astype(float), j.astype(float), obs.depth[j, i].astype(float), obs)[:, :2]
 
 
-def _valid_pixels_of(obs: Observation, ids: list[int], valid: np.ndarray) -> dict[int, tuple[np.ndarray, np.ndarray]]:
-    """``id -> (rows, cols)`` of the valid pixels of each of `ids` (row-major), in one pass over the image."""
+def _floor_points_of(obs: Observation, pixels: dict, min_px: int = 20, most: int = 3000) -> dict:
+    """`_floor_points` of every object of ``pixels`` (``id -> (rows, cols)``), the pixels of all of them moved
+    into the world in one chain (`pixel_to_world` works point by point: the same numbers as one call each)."""
+    out, sel = {}, []
+    for oid, (j, i) in pixels.items():
+        if len(j) < min_px:
+            out[oid] = None
+            continue
+        if len(j) > most:
+            keep = np.linspace(0, len(j) - 1, most).astype(int)
+            j, i = j[keep], i[keep]
+        sel.append((oid, j, i))
+    if sel:
+        j = np.concatenate([s[1] for s in sel])
+        i = np.concatenate([s[2] for s in sel])
+        xy = pixel_to_world(i.astype(float), j.astype(float), obs.depth[j, i].astype(float), obs)[:, :2]
+        at = 0
+        for oid, jj, _ in sel:
+            out[oid] = xy[at:at + len(jj)]
+            at += len(jj)
+    return out
+
+
+def _valid_pixels_of(obs: Observation, ids: list[int], valid: np.ndarray | None = None,
+                     max_depth: float | None = None) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """``id -> (rows, cols)`` of the valid pixels of each of `ids` (row-major), in one pass over the image:
+    those of the mask ``valid``, or (``max_depth`` given) those `valid_depth_mask(depth, max_depth)` keeps."""
     if not ids:
         return {}
+    seg = np.asarray(obs.segmentation)
+    if max_depth is not None and seg.dtype.kind in "iu" and 0 <= min(ids) and max(ids) < 1 << 20:
+        # one compiled pass, the depth test inline (`kernels.valid_pixels_by_group`)
+        from meia.perception import kernels as _k  # noqa: PLC0415
+
+        slot = np.full(max(ids) + 1, -1, dtype=np.int64)
+        slot[np.asarray(ids, dtype=np.int64)] = np.arange(len(ids))
+        lin, counts = _k.valid_pixels_by_group(seg, np.asarray(obs.depth), float(max_depth), slot)
+        ends = np.cumsum(counts).tolist()
+        width = seg.shape[1]
+        return {oid: np.divmod(lin[e - c:e], width) for oid, c, e in zip(ids, counts.tolist(), ends)}
+    if valid is None:
+        valid = valid_depth_mask(obs.depth, max_depth if max_depth is not None else np.inf)
     flat = obs.segmentation.reshape(-1)
     lin = np.flatnonzero(np.isin(flat, ids) & valid.reshape(-1))
     pid = flat[lin]
@@ -395,12 +447,12 @@ def read_curtains(obs: Observation, labeler: Labeler, labels: dict[int, tuple[st
     labels = labels_in_view(obs, labeler) if labels is None else labels
     if not any(n.startswith(("curtain_", "window")) for n, _ in labels.values()):
         return None  # neither a panel nor a window in view
-    valid = valid_depth_mask(obs.depth, 15.0)
     panel_ids = [i for i, (n, c) in labels.items() if n.startswith("curtain_") and c == "decor"]
     window_ids = [i for i, (n, c) in labels.items() if n.startswith("window")]
-    px = _valid_pixels_of(obs, panel_ids + window_ids, valid)
-    panels = [q for i in panel_ids for q in [_floor_points(obs, i, valid, pixels=px[i])] if q is not None]
-    windows = [q for i in window_ids for q in [_floor_points(obs, i, valid, pixels=px[i])] if q is not None]
+    px = _valid_pixels_of(obs, panel_ids + window_ids, max_depth=15.0)
+    floor = _floor_points_of(obs, px)
+    panels = [floor[i] for i in panel_ids if floor[i] is not None]
+    windows = [floor[i] for i in window_ids if floor[i] is not None]
     walls: dict = {}  # each panel's wall direction and mean, computed once for both tests
     if _longest_run(panels, walls) >= CLOSED_RUN_M:
         return "closed"

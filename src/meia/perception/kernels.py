@@ -1052,3 +1052,68 @@ def finite_groups(P, sizes):
                 out[g] = False
             p += 1
     return out
+
+
+# --- the device readers ------------------------------------------------------------------------
+
+
+@njit
+def brightness_counts(rgb, depth):
+    """Histograms (256 bins) of each pixel's largest channel (``rgb`` (H, W, 3) uint8): over all pixels,
+    and over those with a usable depth (``depth`` (H, W): finite and > 0, `valid_depth_mask`); and how
+    many pixels those are (`device_state.read_lights`)."""
+    h_all = np.zeros(256, np.int64)
+    h_seen = np.zeros(256, np.int64)
+    seen = 0
+    H, W = depth.shape
+    for r in range(H):
+        for c in range(W):
+            v = rgb[r, c, 0]
+            if rgb[r, c, 1] > v:
+                v = rgb[r, c, 1]
+            if rgb[r, c, 2] > v:
+                v = rgb[r, c, 2]
+            h_all[v] += 1
+            d = depth[r, c]
+            if math.isfinite(d) and d > 0:
+                h_seen[v] += 1
+                seen += 1
+    return h_all, h_seen, seen
+
+
+@njit
+def valid_pixels_by_group(seg, depth, max_depth, slot):
+    """The pixels of the chosen ids with a usable depth (finite, > 0, <= ``max_depth``), grouped: ``slot[id]``
+    is the id's group or -1 (ids outside ``slot`` are not chosen). Returns ``(lin, counts)``: flat pixel
+    indices, row-major within a group, groups one after the other, and the group sizes
+    (`device_state._valid_pixels_of`)."""
+    H, W = seg.shape
+    G = 0
+    for s in range(slot.shape[0]):
+        if slot[s] + 1 > G:
+            G = slot[s] + 1
+    counts = np.zeros(G, np.int64)
+    n = slot.shape[0]
+    for r in range(H):
+        for c in range(W):
+            i = seg[r, c]
+            if i >= 0 and i < n and slot[i] >= 0:
+                d = depth[r, c]
+                if math.isfinite(d) and d > 0 and d <= max_depth:
+                    counts[slot[i]] += 1
+    at = np.empty(G, np.int64)
+    a = 0
+    for g in range(G):
+        at[g] = a
+        a += counts[g]
+    lin = np.empty(a, np.int64)
+    for r in range(H):
+        for c in range(W):
+            i = seg[r, c]
+            if i >= 0 and i < n and slot[i] >= 0:
+                d = depth[r, c]
+                if math.isfinite(d) and d > 0 and d <= max_depth:
+                    g = slot[i]
+                    lin[at[g]] = r * W + c
+                    at[g] += 1
+    return lin, counts
