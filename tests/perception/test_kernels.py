@@ -413,3 +413,42 @@ def test_brightness_counts_and_valid_pixels_by_group_are_the_device_readers_nump
         assert counts.tolist() == [int(np.count_nonzero((flat == i) & valid.reshape(-1))) for i in ids]
         checked += 1
     assert checked >= 16
+
+
+def test_id_range_counts_is_min_max_and_bincount():
+    rng = np.random.default_rng(2)
+    for trial in range(40):
+        flat = rng.integers(int(rng.integers(-3, 1)), int(rng.integers(1, 60)), int(rng.integers(1, 500))).astype(np.int32)
+        lo, hi, counts = kernels.id_range_counts(flat, 50)
+        assert (lo, hi) == (flat.min(), flat.max())
+        if flat.min() >= -1 and 0 <= flat.max() < 50:
+            assert np.array_equal(counts, np.bincount(flat + 1, minlength=flat.max() + 2)[1:])
+        else:
+            assert len(counts) == 0
+
+
+def test_columns_in_view_never_drops_a_column_seen_through_would_test():
+    """`columns_in_view` is a pre-test: wherever it says no, every point of the column between its two
+    heights (sampled densely, moved into the camera frame as the image memory does, in NumPy) fails
+    `seen_through`'s projection test; and it does say no for most columns beside and behind the camera."""
+    from meia.perception.transforms import camera_to_world_matrix
+
+    frames, _ = load_frames()
+    rng = np.random.default_rng(4)
+    dropped = 0
+    for o in frames:
+        M = camera_to_world_matrix(o)
+        K = o.intrinsics
+        xy = M[:2, 3] + rng.uniform(-6, 6, (400, 2))
+        near = kernels.columns_in_view(xy, 0.05, 1.9, M, K.fx, K.fy, K.cx, K.cy, float(K.width), float(K.height))
+        far = np.flatnonzero(~near)
+        dropped += len(far)
+        h = np.linspace(0.05, 1.9, 38)
+        pw = np.column_stack([np.repeat(xy[far], len(h), axis=0), np.tile(h, len(far))])
+        pc = (pw - M[:3, 3]) @ M[:3, :3]
+        z = pc[:, 2]
+        zs = np.where(z > 1e-6, z, 1.0)
+        i, j = np.rint(pc[:, 0] / zs * K.fx + K.cx), np.rint(pc[:, 1] / zs * K.fy + K.cy)
+        inside = (z > 1e-6) & (i >= 0) & (i < K.width) & (j >= 0) & (j < K.height)
+        assert not inside.any()
+    assert dropped > 0.5 * 400 * len(frames)

@@ -87,6 +87,15 @@ def pixel_counts(segmentation: np.ndarray) -> dict[int, int]:
     seg = np.asarray(segmentation).reshape(-1)
     if seg.size == 0:
         return {}
+    if seg.dtype.kind in "iu":  # the range and the counts in one compiled pass each
+        from meia.perception import kernels as _k  # noqa: PLC0415
+
+        lo, hi, counts = _k.id_range_counts(seg, 1 << 20)
+        if hi < 0:
+            return {}
+        if len(counts):
+            ids = np.flatnonzero(counts)
+            return dict(zip(ids.tolist(), counts[ids].tolist()))
     lo, hi = int(seg.min()), int(seg.max())
     if hi < 0:
         return {}

@@ -506,8 +506,16 @@ class EnvironmentalImageMemory:
                                               self.resolution, float(cam[0]), float(cam[1]), self.through_range)
         if len(lin) == 0:
             return
-        ci, li, pw = self._layer_points(todo, xy)
         K = obs.intrinsics
+        # only the columns the view may see (most candidates lie beside or behind the camera: none of
+        # their points would pass `seen_through`, so leaving them out changes nothing)
+        near = _k.columns_in_view(xy, self.obstacle_band[0], self.obstacle_band[1], M, K.fx, K.fy, K.cx, K.cy,
+                                  float(K.width), float(K.height))
+        if not near.all():
+            lin, xy, todo = lin[near], xy[near], todo[near]
+            if len(lin) == 0:
+                return
+        ci, li, pw = self._layer_points(todo, xy)
         ok = np.ones(len(ci), dtype=bool)
         pc = (pw - M[:3, 3]) @ M[:3, :3]
         _k.seen_through(np.ascontiguousarray(pc), np.asarray(obs.depth), K.fx, K.fy, K.cx, K.cy, K.width, K.height, ok)
@@ -544,6 +552,13 @@ class EnvironmentalImageMemory:
         if len(rows) == 0:
             return
         K = obs.intrinsics
+        # the columns out of the view's sight stay as they are (no test height of theirs would pass)
+        near = _k.columns_in_view(xy, self.obstacle_band[0], self.obstacle_band[1], M, K.fx, K.fy, K.cx, K.cy,
+                                  float(K.width), float(K.height))
+        if not near.all():
+            rows, cols, xy = rows[near], cols[near], xy[near]
+            if len(rows) == 0:
+                return
         depth = np.asarray(obs.depth)
         Rt, t = M[:3, :3].T, M[:3, 3]
         empty = np.ones(len(rows), dtype=bool)

@@ -1117,3 +1117,65 @@ def valid_pixels_by_group(seg, depth, max_depth, slot):
                     lin[at[g]] = r * W + c
                     at[g] += 1
     return lin, counts
+
+
+@njit
+def id_range_counts(flat, limit):
+    """``(lo, hi, counts)`` of a segmentation's ids (``flat``): the least and largest id, and when
+    ``-1 <= lo`` and ``hi < limit`` the pixels of each id ``0..hi`` (else an empty array), as
+    `device_state.pixel_counts` takes them from ``np.bincount``."""
+    lo = flat[0]
+    hi = flat[0]
+    for p in range(flat.shape[0]):
+        v = flat[p]
+        if v < lo:
+            lo = v
+        if v > hi:
+            hi = v
+    if hi < 0 or lo < -1 or hi >= limit:
+        return np.int64(lo), np.int64(hi), np.zeros(0, np.int64)
+    counts = np.zeros(hi + 1, np.int64)
+    for p in range(flat.shape[0]):
+        v = flat[p]
+        if v >= 0:
+            counts[v] += 1
+    return np.int64(lo), np.int64(hi), counts
+
+
+# --- the image memory: columns a view can see -------------------------------------------------
+
+
+@njit
+def columns_in_view(xy, z0, z1, M, fx, fy, cx, cy, width, height):
+    """Whether the vertical segment ``z0..z1`` of each cell's column (centre ``xy[k]``) may project into the
+    image of the camera ``M`` (camera-to-world, 4x4): ``False`` only where every point of it certainly falls
+    outside, so that `seen_through` would refuse all of them (both ends behind the camera by more than 1 cm,
+    or both in front by more than 1 cm and beyond the same image border by more than a pixel: along a
+    segment in front of the camera the image point moves monotonically between its ends' projections).
+    A conservative pre-test: the test itself stays `seen_through`'s on the points in NumPy's camera frame."""
+    n = xy.shape[0]
+    out = np.zeros(n, np.bool_)
+    tx, ty, tz = M[0, 3], M[1, 3], M[2, 3]
+    for k in range(n):
+        dx = xy[k, 0] - tx
+        dy = xy[k, 1] - ty
+        ca = np.empty(3)
+        cb = np.empty(3)
+        for a in range(3):
+            base = dx * M[0, a] + dy * M[1, a]
+            ca[a] = base + (z0 - tz) * M[2, a]
+            cb[a] = base + (z1 - tz) * M[2, a]
+        za, zb = ca[2], cb[2]
+        if za < -0.01 and zb < -0.01:
+            continue  # wholly behind the camera
+        if za > 0.01 and zb > 0.01:
+            ia = ca[0] / za * fx + cx
+            ib = cb[0] / zb * fx + cx
+            ja = ca[1] / za * fy + cy
+            jb = cb[1] / zb * fy + cy
+            if (ia < -1.0 and ib < -1.0) or (ia > width and ib > width):
+                continue
+            if (ja < -1.0 and jb < -1.0) or (ja > height and jb > height):
+                continue
+        out[k] = True
+    return out
