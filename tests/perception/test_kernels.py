@@ -452,3 +452,19 @@ def test_columns_in_view_never_drops_a_column_seen_through_would_test():
         inside = (z > 1e-6) & (i >= 0) & (i < K.width) & (j >= 0) & (j < K.height)
         assert not inside.any()
     assert dropped > 0.5 * 400 * len(frames)
+
+
+def test_trimmed_quantiles_are_surface_quantiles_of_the_centroids():
+    from meia.perception.surface import _quantiles
+
+    rng = np.random.default_rng(8)
+    for n in (2, 3, 4, 10, 57, 400, 4000):
+        for trial in range(5):
+            d = np.empty((n, 4))
+            d[:, 3] = rng.integers(1, 9, n).astype(float)
+            d[:, :3] = rng.normal(size=(n, 3)) * d[:, 3:]
+            d[rng.integers(0, n, n // 3), :3] = 0.5 * d[rng.integers(0, n, n // 3), 3:]  # ties
+            for t in (0.0, 0.02, 0.25, 0.49):
+                want = _quantiles(d[:, :3] / d[:, 3][:, None], t)
+                got = kernels.trimmed_quantiles(d, t, 1.0 - t)
+                assert np.array_equal(bits(got[0]), bits(want[0])) and np.array_equal(bits(got[1]), bits(want[1]))

@@ -1179,3 +1179,48 @@ def columns_in_view(xy, z0, z1, M, fx, fy, cx, cy, width, height):
                 continue
         out[k] = True
     return out
+
+
+# --- the language memory: an object's trimmed box ----------------------------------------------
+
+
+@njit
+def _order_pair(col, f):
+    """The ``f``-th and ``(f + 1)``-th smallest values of ``col`` (the latter clipped to the last)."""
+    n = col.shape[0]
+    s = np.partition(col, f)
+    a = s[f]
+    if f + 1 >= n:
+        return a, a
+    b = s[f + 1]
+    for p in range(f + 2, n):
+        if s[p] < b:
+            b = s[p]
+    return a, b
+
+
+@njit
+def trimmed_quantiles(d, t, u):
+    """``surface._quantiles(d[:, :3] / d[:, 3:], t)`` for ``n >= 2`` voxel rows ``d`` (sum x, y, z, count):
+    per axis the ``t`` and ``u = 1 - t`` quantiles (linear interpolation) of the centroids, from the same
+    order statistics (a selection instead of NumPy's partition; the values are the same) and the same
+    ``a + (b - a) * g`` (``a`` where ``g`` is 0)."""
+    n = d.shape[0]
+    lo = np.empty(3)
+    hi = np.empty(3)
+    col = np.empty(n)
+    for ax in range(3):
+        for p in range(n):
+            col[p] = d[p, ax] / d[p, 3]
+        for w in range(2):
+            q = t if w == 0 else u
+            pos = q * (n - 1)
+            f = np.int64(math.floor(pos))
+            g = pos - f
+            a, b = _order_pair(col, f)
+            v = a + (b - a) * g if g > 0 else a
+            if w == 0:
+                lo[ax] = v
+            else:
+                hi[ax] = v
+    return lo, hi

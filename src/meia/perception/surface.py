@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from meia.perception.kernels import merge_voxels, surely_near_counts
+from meia.perception.kernels import merge_voxels, surely_near_counts, trimmed_quantiles
 
 _OFFSET = 1 << 20  # voxel indices in [-2^20, 2^20) per axis fit 21 bits each
 _MASK = (1 << 21) - 1
@@ -142,7 +142,10 @@ class SurfaceVoxels:
         t = min(max(float(trim), 0.0), 0.49)
         if self._box is not None and self._box[0] == t:
             return self._box[1].copy(), self._box[2].copy()
-        lo, hi = _quantiles(self.centroids(), t)
+        if len(self._d) >= 2:  # the centroids and their order statistics in one compiled pass
+            lo, hi = trimmed_quantiles(self._d, t, 1.0 - t)
+        else:
+            lo, hi = _quantiles(self.centroids(), t)
         centre, size = (lo + hi) / 2.0, hi - lo
         self._box = (t, centre, size)
         self._hint = centre
