@@ -1224,3 +1224,48 @@ def trimmed_quantiles(d, t, u):
             else:
                 hi[ax] = v
     return lo, hi
+
+
+@njit
+def nearest_valid(pv, vsizes, ci, cj, W, H, seg, valid, ids):
+    """`language_memory._nearest_valid` in one compiled pass: for each object ``k`` (its valid pixels ``pv``,
+    flat, ascending, ``vsizes[k]`` of them, objects one after the other) the first valid pixel (row-major)
+    at the least squared distance ``(i - ci)^2 + (j - cj)^2`` from its centre, searched only in the rows
+    that can hold it when the pixel under the rounded centre is the object's own valid pixel (rows more
+    than ``sqrt(D) + 1`` away are strictly farther). Returns ``(index into pv, i, j)`` per object."""
+    G = vsizes.shape[0]
+    first = np.empty(G, np.int64)
+    ni = np.empty(G)
+    nj = np.empty(G)
+    start = 0
+    for k in range(G):
+        a = start
+        b = start + vsizes[k]
+        c0 = ci[k]
+        c1 = cj[k]
+        ri = np.rint(c0)
+        rj = np.rint(c1)
+        if ri >= 0 and ri < W and rj >= 0 and rj < H:
+            q = np.int64(rj) * W + np.int64(ri)
+            if seg[q] == ids[k] and valid[q]:
+                r = math.sqrt((ri - c0) * (ri - c0) + (rj - c1) * (rj - c1))
+                lo = np.int64(math.floor(c1 - r)) - 1
+                hi = np.int64(math.ceil(c1 + r)) + 1
+                part = pv[start:b]
+                a = start + np.searchsorted(part, lo * W)
+                b = start + np.searchsorted(part, (hi + 1) * W)
+        best = np.inf
+        bi = a
+        for t in range(a, b):
+            p = pv[t]
+            dx = np.float64(p % W) - c0
+            dy = np.float64(p // W) - c1
+            d2 = dx * dx + dy * dy
+            if d2 < best:
+                best = d2
+                bi = t
+        first[k] = bi
+        ni[k] = np.float64(pv[bi] % W)
+        nj[k] = np.float64(pv[bi] // W)
+        start += vsizes[k]
+    return first, ni, nj

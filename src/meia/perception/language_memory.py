@@ -28,7 +28,7 @@ from meia.errors import BadInput
 from meia.perception.centers import (
     DEFAULT_ZETA, kmeans_center, kmeans_centers_batch, kmeans_centers_concat,
 )
-from meia.perception.kernels import bin_groups, box_hits, finite_groups, group_pixels, id_counts, ray_points
+from meia.perception.kernels import bin_groups, box_hits, finite_groups, group_pixels, id_counts, nearest_valid, ray_points
 from meia.perception.kernels import strided_take as strided_take_k
 from meia.perception.surface import SurfaceVoxels
 from meia.perception.transforms import (
@@ -109,31 +109,13 @@ def _nearest_valid(pv: np.ndarray, vsizes: np.ndarray, centres: np.ndarray, W: i
     valid pixel of the object, its squared distance ``D`` bounds the minimum, and every pixel more
     than ``sqrt(D) + 1`` rows away is strictly farther (so neither the minimum nor the first of
     equals changes). Objects without that pixel are searched whole. The same squared distances as
-    over all pixels, on a few rows of each object instead of all of them.
+    over all pixels, on a few rows of each object instead of all of them (compiled:
+    `kernels.nearest_valid`).
     """
-    G = len(vsizes)
-    H = len(seg) // W
-    vstart = np.concatenate([[0], np.cumsum(vsizes)[:-1]]).astype(np.int64)
-    a, b = vstart.copy(), vstart + vsizes
-    ci, cj = centres[:, 0], centres[:, 1]
-    ri, rj = np.rint(ci), np.rint(cj)
-    inside = (ri >= 0) & (ri < W) & (rj >= 0) & (rj < H)
-    q = (np.clip(rj, 0, H - 1) * W + np.clip(ri, 0, W - 1)).astype(np.int64)
-    own = inside & (seg[q] == ids) & valid[q]
-    for k in np.flatnonzero(own).tolist():
-        r = float(np.sqrt((ri[k] - ci[k]) ** 2 + (rj[k] - cj[k]) ** 2))
-        lo, hi = int(np.floor(cj[k] - r)) - 1, int(np.ceil(cj[k] + r)) + 1
-        a[k], b[k] = vstart[k] + pv[a[k]:b[k]].searchsorted([lo * W, (hi + 1) * W])
-    lens = b - a
-    idx = np.repeat(a - (np.cumsum(lens) - lens), lens) + np.arange(int(lens.sum()))
-    p = pv[idx]
-    vi, vj = (p % W).astype(float), (p // W).astype(float)
-    g = np.repeat(np.arange(G), lens)
-    d2 = (vi - ci[g]) ** 2 + (vj - cj[g]) ** 2
-    mins = np.minimum.reduceat(d2, np.concatenate([[0], np.cumsum(lens)[:-1]]))
-    at = np.flatnonzero(d2 == mins[g])
-    fb = at[np.concatenate([[True], g[at[1:]] != g[at[:-1]]])]
-    return idx[fb], vi[fb], vj[fb]
+    centres = np.asarray(centres, dtype=float)
+    return nearest_valid(np.asarray(pv, dtype=np.int64), np.asarray(vsizes, dtype=np.int64),
+                         np.ascontiguousarray(centres[:, 0]), np.ascontiguousarray(centres[:, 1]), int(W),
+                         int(len(seg) // W), seg, valid, np.asarray(ids, dtype=np.int64))
 
 
 class EnvironmentalLanguageMemory:
