@@ -468,3 +468,17 @@ def test_trimmed_quantiles_are_surface_quantiles_of_the_centroids():
                 want = _quantiles(d[:, :3] / d[:, 3][:, None], t)
                 got = kernels.trimmed_quantiles(d, t, 1.0 - t)
                 assert np.array_equal(bits(got[0]), bits(want[0])) and np.array_equal(bits(got[1]), bits(want[1]))
+
+
+def test_linear_quantile_is_numpys_bit_for_bit():
+    """`linear_quantile` against ``np.quantile`` (linear), with ties, at the ends and between, and the input
+    left as it was."""
+    rng = np.random.default_rng(6)
+    for n in (1, 2, 3, 5, 20, 101, 3000):
+        for trial in range(10):
+            x = rng.normal(size=n)
+            x[rng.integers(0, n, n // 3)] = 0.25
+            x0 = x.copy()
+            for q in (0.0, 0.01, 0.25, 0.5, 0.99, 1.0, 1 / 3):
+                assert np.array_equal(bits(kernels.linear_quantile(x, q)), bits(np.quantile(x, q))), (n, q)
+            assert np.array_equal(x, x0)

@@ -497,10 +497,21 @@ def _clear_glass(glass: np.ndarray, panels: list[np.ndarray], walls: dict | None
     bins[((a - lo) / BIN_M).astype(int)] = True
     for pts in panels:
         if _same_wall(u, n, off, pts, walls=walls):
-            p1, p99 = np.percentile(pts @ u, (1, 99))  # both order statistics from one partition
+            p1, p99 = _span(pts @ u)
             b0, b1 = int(np.floor((p1 - lo) / BIN_M)), int(np.ceil((p99 - lo) / BIN_M))
             bins[max(b0, 0):max(b1 + 1, 0)] = False
     return float(bins.sum()) * BIN_M
+
+
+def _span(a: np.ndarray) -> tuple[float, float]:
+    """``np.percentile(a, (1, 99))`` of positions along a wall, compiled (`kernels.linear_quantile`, the
+    same numbers) when they are finite."""
+    a = np.ascontiguousarray(a, dtype=float)
+    if len(a) == 0 or not np.isfinite(a).all():
+        return tuple(np.percentile(a, (1, 99)).tolist())
+    from meia.perception import kernels as _k  # noqa: PLC0415
+
+    return _k.linear_quantile(a, 1 / 100), _k.linear_quantile(a, 99 / 100)
 
 
 def _longest_run(panels: list[np.ndarray], walls: dict | None = None) -> float:
@@ -516,7 +527,7 @@ def _longest_run(panels: list[np.ndarray], walls: dict | None = None) -> float:
         for m in range(k + 1, len(panels)):
             if any(panels[m] is g for g in group):
                 used[m] = True
-        spans = sorted(tuple(np.percentile(q @ u, (1, 99)).tolist()) for q in group)
+        spans = sorted(_span(q @ u) for q in group)
         run_lo, run_hi = spans[0]
         for lo, hi in spans[1:]:
             if lo - run_hi > MEET_GAP_M:

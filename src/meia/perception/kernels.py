@@ -1269,3 +1269,30 @@ def nearest_valid(pv, vsizes, ci, cj, W, H, seg, valid, ids):
         nj[k] = np.float64(pv[bi] // W)
         start += vsizes[k]
     return first, ni, nj
+
+
+@njit
+def linear_quantile(x, q):
+    """``np.quantile(x, q)`` (linear interpolation, NumPy's rounding: the virtual index ``(n - 1) q``, the
+    order statistics around it, ``a + (b - a) g`` or, where ``g >= 0.5``, ``b - (b - a) (1 - g)``) of a
+    finite float array (`device_state._span`)."""
+    n = x.shape[0]
+    v = (n - 1) * q
+    if v >= n - 1:
+        f = n - 1
+        g = v - (-1.0)  # NumPy measures gamma from the index -1 it takes for the last element; a == b here
+    else:
+        f = np.int64(math.floor(v))
+        g = v - f
+    s = np.partition(x, f)
+    a = s[f]
+    b = a
+    if f + 1 < n:
+        b = s[f + 1]
+        for p in range(f + 2, n):
+            if s[p] < b:
+                b = s[p]
+    diff = b - a
+    if g >= 0.5:
+        return b - diff * (1 - g)
+    return a + diff * g
