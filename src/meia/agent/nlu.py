@@ -143,12 +143,13 @@ _NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t
                   r"|leave (?:the )?[\w ]{1,20}? (?:alone|as (?:it is|they are))\b|(?:not|n't) (?:too|that|so|very|really)\b)")
 _MEASURE = re.compile(r"\b(?:drop|drops|splash|dash|drip)\s+of\b")
 """'a drop of milk in a glass' is an amount, not a mess."""
-_CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|wait|no wait|oh wait|actually|actually no|no actually"
+_CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|nah|wait|no wait|oh wait|actually|actually no|no actually"
                               r"|well|well actually|well no|(?:oh|ah|um|erm)\s+sorry"
                               r"|scratch that|on second thoughts?|or rather|i mean|hang on|sorry no|no sorry|correction)")
 """A clause that only says the next one corrects what came before ("a bagel - no wait, make that a roll")."""
-_CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|wait|no wait|actually|actually no|no actually|scratch that"
-                       r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to)\b(?!.*\b(?:also|too|as well"
+_CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|nah|wait|no wait|actually|actually no|no actually|scratch that"
+                       r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to"
+                       r"|(?:make|change|turn|swap) (?:the|my|our|that) [\w ]{1,25}? (?:a|an|into|to|for)(?= ))\b(?!.*\b(?:also|too|as well"
                        r"|another|more|extra)\b)|\binstead\b|\brather than\b|\bin place of\b")
 """A clause that corrects the order before it ("make that three", "actually, a mocha", "a water instead")."""
 _CANCEL = re.compile(r"\b(?:skip|forget|cancel|scratch|leave out|hold off on|won'?t have|won'?t need)\s+(?:about\s+)?"
@@ -169,7 +170,8 @@ _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|fo
                     r"(?:\s+(?:more|too|as well|also|of (?:those|them|the same)|please))*\s*$")
 _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
            r"|partner|kids?|children|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
-           r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys)")
+           r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
+           r"|gentlemen|man|men|woman|women|people|gang|crew|lads|girls|boys|group)")
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:take|have|get|grab|like|love|want)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
@@ -181,6 +183,11 @@ _PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\
               + r")\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now)\s+)*")
 _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there"
                         r"|too))*(?:\s+(?:because|cos|cause|as|since|so)\b.*)?$")
+_PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?:[\w']+\s+)?" + _PERSON
+                              + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already)\s+)*(?:at|on)\s+table\b")
+"""Someone other than the speaker said to sit at a table, inside a longer clause ("treat the couple at table 9")."""
+_FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her)\b")
+"""The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
 _PERSON_THERE = re.compile(_PERSON_IS + r"(?:over\s+)?there$")
 """Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there"): no goal."""
 _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like|we'?d like|i want|we want|bring (?:me|us)"
@@ -424,8 +431,54 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
     return out
 
 
+_STATE_DEV = rf"(?P<dev>{_LAMP}|{_CURTAIN}|aircon|heating|heater)"
+_STATE_WORD = r"(?:(?:switched|turned|shut|pulled|drawn|left)\s+)?(?P<state>off|out|on|open|shut|closed|drawn|down|up)\b"
+_STATE_SAID = tuple(re.compile(p) for p in (
+    rf"(?P<none>\b(?:not (?:one|a single)|none of the|no)\s+)?\b{_STATE_DEV}\b(?:\s+[\w']+){{0,4}}?\s+(?:(?:is|are|'s|'re|was"
+    rf"|were|has been|have been)|(?P<ncop>isn'?t|aren'?t|wasn'?t|weren'?t|is not|are not))\s+(?:(?:still|all|completely|totally"
+    rf"|fully|already|just|now|both|been|even)\s+)*{_STATE_WORD}",
+    rf"\bwith\s+(?:(?:the|those|these|all the|every|our|my)\s+)?{_STATE_DEV}\s+(?:(?:all|still)\s+)?{_STATE_WORD}"
+    rf"(?!\s+(?:please|pls|now|for|thanks|thank|too|as well)\b)",
+    rf"(?P<none>\b(?:not (?:one|a single)|no|none of the)\s+){_STATE_DEV}\s+{_STATE_WORD}"))
+"""How a device is, said rather than asked ("with those curtains shut", "every light on this side is off", "not one light
+on"): no command; a device said to be off, out or shut is a hint that it should not be (the lights on, the curtains
+open, the aircon on)."""
+_PRONOUN_STATE = re.compile(r"\b(?:it'?s|its|it is|it was|it has been|they'?re|they are)\s+(?:(?:still|all|been)\s+)*"
+                            r"(?:switched|turned)\s+(?P<state>off|on)\b")
+_HINT = {"lights": ("lights", "on", 1), "curtains": ("curtains", "open", 1), "ac": ("ac", "on", 2)}
+
+
+def _states(t: str) -> tuple[str, list[tuple[str, str, int]]]:
+    """The clause without its statements of how a device is, and the hints those statements give (see `_STATE_SAID`)."""
+    hints = []
+
+    def said(m) -> str:
+        dev = m.group("dev")
+        pred = "ac" if dev in ("aircon", "heating", "heater") else "curtains" if re.fullmatch(_CURTAIN, dev) else "lights"
+        off = m.group("state") in ("off", "out", "shut", "closed", "drawn", "down")
+        if "none" in m.re.groupindex and m.group("none") or "ncop" in m.re.groupindex and m.group("ncop"):
+            off = not off  # "not one light on", "the lights aren't on"
+        if off and _HINT[pred] not in hints:
+            hints.append(_HINT[pred])
+        return " "
+
+    for pattern in _STATE_SAID:
+        t = pattern.sub(said, t)
+    found = _DEVICE_WORD.findall(t)
+    if len(set(found)) == 1 and found[0] in ("aircon", "heating", "heater"):  # "stick the aircon on, it's switched off"
+        t = _PRONOUN_STATE.sub(lambda m: (hints.append(_HINT["ac"]) if m.group("state") == "off" else None) or " ", t)
+    return t, hints
+
+
 def _devices(t: str, cold_sentence: bool = False, sunny_sentence: bool = False) -> list[tuple[str, str, int]]:
-    """(predicate, value, strength): 2 for a command naming the device, 1 for a plain complaint."""
+    """(predicate, value, strength): 2 for a command naming the device, 1 for a plain complaint; a device said to be
+    off or shut (`_states`) hints at the other state unless the clause asks for that device anyway."""
+    t, hints = _states(t)
+    out = _devices_asked(t, cold_sentence, sunny_sentence)
+    return out + [h for h in hints if not any(d[0] == h[0] for d in out)]
+
+
+def _devices_asked(t: str, cold_sentence: bool, sunny_sentence: bool) -> list[tuple[str, str, int]]:
     out = []
     curtains = _curtains(t)
     if curtains:
@@ -479,7 +532,8 @@ def _cleaning(t: str) -> list[str]:
     if table and re.search(rf"\b(?:has|have|got|there'?s|there is|with)\s+(?:some\s+)?(?:{_ANY_ITEM})\s+(?:all\s+)?(?:on|over|across)\s+"
                            rf"(?:it|them)\b", t):  # "my table has water on it"
         return ["table_clean"]
-    if re.search(r"\b(?:knock\w*|fell|fall\w*|dropp?\w*|tipp?\w*|push\w*|slid\w*|came|roll\w*|swept)\b.{0,40}\boff\s+(?:(?:the|our|my"
+    if re.search(r"\b(?:knock\w*|fell|fall\w*|dropp?\w*|tipp?\w*|push\w*|slid\w*|came|roll\w*|swept|throw\w*|threw|chuck\w*"
+                 r"|flung|fling\w*|flick\w*|sent|brush\w*|spill\w*|spilt|splash\w*)\b.{0,40}\boff\s+(?:(?:the|our|my"
                  r"|this|that|their|your)\s+)?tables?\b", t):
         return (["chairs_straight"] if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) else []) + ["floor_clean"]
 
@@ -554,8 +608,9 @@ def _repair_counts(t: str) -> str:
 
 _ITEM_WORDS: dict[str, str] = {w: item for item, words in LEXICON["items"].items() for w in words
                                if w.isalpha() and not w.endswith("*") and len(w) >= 5} | {
-    w: "place" for w in LEXICON["cleaning"]["chair_nouns"] + LEXICON["cleaning"]["floor_nouns"] if w.isalpha() and len(w) >= 5}
-"""The words a misspelling is mended to: the menu's words and the chairs' and floor's nouns."""
+    w: "place" for w in LEXICON["cleaning"]["chair_nouns"] + LEXICON["cleaning"]["floor_nouns"] if w.isalpha() and len(w) >= 5} | {
+    w: "device" for w in LEXICON["devices"]["curtain_nouns"] + LEXICON["devices"]["lamp_nouns"] if w.isalpha() and len(w) >= 5}
+"""The words a misspelling is mended to: the menu's words, the chairs', floor's, curtains' and lamps' nouns."""
 _FUZZ: dict[str, str] = {}
 
 
@@ -624,7 +679,7 @@ _COUNT_ONLY = re.compile(r"(?:(?:sorry|no|actually|oh|well|ok|okay|so|wait|er)\s
                          r"|enough|plenty|good|thanks|in total|altogether|total|is fine|will do|actually|sorry))*")
 """A count said alone after an order: it corrects or confirms that order's count."""
 _THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bits (?:chairs|top|floor)\b|\b(?:their|his|her) (?:chairs|table|seats)\b"
-                         r"|\bover there\b|\b(?:at|by|near|under) both\b")
+                         r"|\bover there\b|\b(?:at|by|near|under) both\b|\b(?:at|by|near|under|beside|around|round|next to|on) that one\b")
 """A table said before by another word: "that table", "its chairs", "their chairs", "bring two espressos over there"."""
 _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
                          r"(?:'m| am|'re| are) (?:sitting|sat))")
@@ -661,6 +716,9 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         return a | {"source": "person place", "person_at": True}  # "she's already at table 2": where they sit
     if _PERSON_THERE.match(bare):
         return a | {"source": "person place"}
+    if len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(bare) and not _ITEM_RE.search(bare) and not _MESS.search(bare) and not (
+            re.search(rf"\b(?:{_CHAIR}|{_FLOOR})\b", bare)):  # "I'd like to treat the couple at table 9"
+        return a | {"source": "person place", "person_at": True, "for_them": bool(_FOR_THEM.search(bare))}
     if a["refs"] and _ORDER_FOR.fullmatch(bare):
         return a | {"source": "person place", "person_at": True}  # "could I order for table 1?": "they" sit there
     if _COUNT_ONLY.fullmatch(bare):
@@ -713,6 +771,16 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["source"] = "party size"
     elif len(re.findall(r"[a-z]+", _POLITE.sub("", plain))) >= 3:  # a bare noun ("the menu") is no complaint
         intent, a["score"] = _classify(plain)
+        if intent in ("table_clean", "floor_clean", "chairs_straight") and a["refs"] and not (
+                _MESS.search(plain) or re.search(rf"\b(?:{_TABLE_CUE}|{_FLOOR_CUE}|{_CHAIR_CUE}|off (?:the )?tables?|cups|plates"
+                                                 rf"|dishes|mugs|glasses|crockery)\b", plain)):
+            # "hen party on table 11", "we sit together on table 10": the word "table" alone is no mess; the clause
+            # must still read as that chore without it
+            rest = re.sub(r"\s+", " ", re.sub(r"\b(?:(?:at|on|by|to|for|from)\s+)?(?:the\s+)?tables?\b", " ", plain)).strip()
+            if len(rest.split()) < 2 or _classify(rest)[0] != intent:
+                intent = None
+        elif intent and intent.partition(":")[0] in _DEVICE_PRED and _MESS.search(plain):
+            intent = None  # "it's a bit crumby": a mess, not a complaint about a device
         a["intent"] = intent
         req = _REQ.search(plain)
         if intent == "vague":
@@ -853,7 +921,16 @@ def _correct(a: dict, before: list[dict]) -> None:
         a["source"] = "correction"
     elif a["items"] and named:
         old = re.search(r"\b(?:instead of|rather than|in place of)\s+(.*)", a["text"])
+        swapped = re.search(r"\b(?:make|change|turn|swap) (?:the|my|our|that) ([\w ]{1,25}?) (?:a|an|into|to|for) ", a["text"])
         old_item = next((m.lastgroup for m in _ITEM_RE.finditer(old.group(1))), None) if old else None
+        if swapped:  # "make the water a milk": the water goes, the milk comes
+            old_item = next((m.lastgroup for m in _ITEM_RE.finditer(swapped.group(1))), None)
+            a["items"] = [x for x in a["items"] if x[0] != old_item] or a["items"]
+        elif old_item is None:  # "a latte and a croissant ... make that two lattes": the latte is corrected, not the croissant
+            said = {it for it, _ in a["items"]}
+            prev = next((b for b in reversed(before) if b["sentence"] >= a["sentence"] - 1
+                         and any(x[0] in said for x in b["items"])), prev)
+            old_item = next((x[0] for x in reversed(prev["items"]) if x[0] in said), None)
         idx = next((k for k in range(len(prev["items"]) - 1, -1, -1) if prev["items"][k][0] == old_item),
                    len(prev["items"]) - 1)
         del prev["items"][idx]
@@ -949,7 +1026,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and not a.get("mult") and not a["refs"] and re.fullmatch(r"(?:and\s+|or\s+)?(?:a|an|some|one)\s+[\w' ]+", a["text"])
                 and len(a["text"].split()) <= 6):
             a["mult"] = "party"
-    person = None
+    person, behalf = None, None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
         nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
         if _SPEAKER.search(a["text"]) and not a["refs"] and not _OTHERS.search(a["text"]) and (
@@ -959,12 +1036,15 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             a["self"] = True  # "my mates at table 11 want two waters, and I'll take a milk"
         if a.get("person_at"):
             person = a["refs"][0]
+            behalf = (person, a["sentence"]) if a.get("for_them") else None  # "... asked me to order for them: two lattes"
             before = clauses[i - 1] if i else None  # "an espresso for my husband, he's at table 4"
             if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
                     _OTHERS.search(before["text"])):
                 before["refs"], before["self"] = [person], False
         elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
             a["refs"], a["self"] = [person], False
+        elif behalf and behalf[1] == a["sentence"] and a["items"] and not a["refs"] and not a["self"]:
+            a["refs"] = [behalf[0]]
         if (a["clean"] or a["items"]) and not a["refs"] and _THAT_TABLE.search(a["text"]):
             named = _recent(clauses, i, lambda b: b["refs"])
             if named:  # "clients arrive at table 11. Please wipe that table, straighten its chairs"; "their chairs"
@@ -984,6 +1064,15 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             a["correction"] = "yes"
         if a.get("correction") == "yes":
             _correct(a, clauses[:i])
+    for i, a in enumerate(clauses):  # "I'd like an espresso. My friend will have one too, so two espressos": the total
+        if (a["items"] and not a["refs"] and len({x[0] for x in a["items"]}) == 1 and a.get("correction") != "yes"
+                and re.match(rf"(?:so|so that'?s|that'?s|that makes|which makes|making|makes)\s+(?:{_TNUM})\s", a["text"])):
+            item = a["items"][0][0]
+            had = [b for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1 and any(x[0] == item for x in b["items"])]
+            if had and sum(n for b in had for x, n in b["items"] if x == item) <= a["items"][0][1]:
+                for b in had:
+                    b["items"] = [x for x in b["items"] if x[0] != item]
+                a["refs"], a["self"] = list(had[-1]["refs"]), had[-1]["self"]
     for i, a in enumerate(clauses):  # "please clean my table, it's sticky": the second clause says why, no new goal
         prev = clauses[i - 1] if i else None
         if not (prev and prev["sentence"] == a["sentence"] and not a["refs"] and _ELABORATION.match(a["text"])):
@@ -1015,11 +1104,17 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         targets = list(a["refs"])
         if a["family"] and not targets:
             near = sorted((j for j, b in enumerate(clauses) if b["sentence"] == a["sentence"] and b["family"] == a["family"]
-                           and b["refs"] and not b["self"]), key=lambda j: (abs(j - i), j > i))
+                           and b["refs"] and (not b["self"] or re.search(r"\b(?:me|us)\s+(?:here\s+)?(?:at|on)\s+table\b", b["text"]))),
+                          key=lambda j: (abs(j - i), j > i))  # "... an americano to me at table 12" is a place said
+            scene = next((b for b in reversed(clauses[:i]) if b["sentence"] == a["sentence"] and b["refs"] and not b["family"]
+                          and b["source"] in ("none", "embedding")), None) if a["family"] == "clean" else None
             if a["unk"]:
                 unknown.append(a["unk"])
                 continue
-            targets = [clauses[near[0]]["refs"][0]] if near and not a["self"] else [default] if default else []
+            if not near and scene and not a["self"]:  # "the kids raced round tables 6 and 5 and the chairs are everywhere"
+                targets = list(dict.fromkeys(scene["refs"]))
+            else:
+                targets = [clauses[near[0]]["refs"][0]] if near and not a["self"] else [default] if default else []
             if not targets:
                 unknown.append(f"{a['text']} (which table?)")
                 continue
