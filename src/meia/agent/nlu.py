@@ -129,12 +129,13 @@ _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.ite
                       r"(?!\s+(?:" + _alt(LEXICON["not_item_after"]) + r")\b)")
 _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
-_NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of)\s+"
+_NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of"
+                               r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your))\s+"
                                r"(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
 _SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:great|good|lovely|delicious|cold|going|getting|gone|been)"
                             r"|(?:has|have|had|went|got|keeps?|kept)\s+(?:gone|going|getting|got|cold|warm|spilled|spilt|everywhere)"
-                            r"|(?:all\s+)?(?:on|over|across)\s+(?:it|them|the (?:table|floor)|my table|our table|the top))\b")
+                            r"|(?:all\s+)?(?:on|over|across)\s+(?:it|them|the (?:table|floor)|my table|our table|the top)|everywhere|all over)\b")
 """An item as the subject of a statement ("my coffee's going cold", "water on it"): no order."""
 _MESS = re.compile(r"\b(?:" + _alt(LEXICON["mess_words"]) + r")\b")
 _NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t|you not|please not)(?!\s+forget)(?:\s+[\w']+){0,3}?"
@@ -186,7 +187,8 @@ _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\
 _PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?:[\w']+\s+)?" + _PERSON
                               + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already)\s+)*(?:at|on)\s+table\b")
 """Someone other than the speaker said to sit at a table, inside a longer clause ("treat the couple at table 9")."""
-_FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her)\b")
+_FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our)\s+"
+                       r"(?:\w+\s+)?" + _PERSON + r")\b")
 """The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
 _PERSON_THERE = re.compile(_PERSON_IS + r"(?:over\s+)?there$")
 """Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there"): no goal."""
@@ -315,7 +317,8 @@ def _items(t: str) -> list[tuple[str, int]]:
                 and re.fullmatch(r"\s*(?:(?:yeah|yes|ok|okay|right|so|then|please)\s+)*(?:a|an|one)?\s*", t[m.end():nxt.start()])):
             continue  # "the cappuccino? yeah, a cappuccino": one order, said as asked and confirmed
         n = _COUNT_BEFORE.match(before)
-        out.append((item, 1 if not n else _number(n.group(1))))
+        after = re.match(rf"\s*(?:,\s*)?(?:(?P<n>{_TNUM})\s+(?:pieces?|slices?|portions?|of (?:them|those|it))|x\s*(?P<x>\d+))\b", t[m.end():])
+        out.append((item, _number(n.group(1)) if n else _number(after.group("n") or after.group("x")) if after else 1))
     return out
 
 
@@ -600,14 +603,17 @@ def _repair_counts(t: str) -> str:
     """Keep only the second of a count said twice over the same item (a speaker's self-repair, no comma between)."""
     def fix(m):
         a, b = _ITEM_RE.fullmatch(m.group("w1")), _ITEM_RE.fullmatch(m.group("w2"))
-        if a and b and a.lastgroup == b.lastgroup:
+        repaired = m.group("w1").rstrip("s") == m.group("w2").rstrip("s") or re.search(
+            r"\s(?:no|sorry|i mean|wait|or|actually|make that|make it)\s", m.group(0))  # "1 latte 1 mocha" is two
+        if a and b and a.lastgroup == b.lastgroup and repaired:
             return f"{m.group('n2')} {m.group('w2')}"
         return m.group(0)
     return _REPAIR.sub(fix, t)
 
 
-_ITEM_WORDS: dict[str, str] = {w: item for item, words in LEXICON["items"].items() for w in words
-                               if w.isalpha() and not w.endswith("*") and len(w) >= 5} | {
+_ITEM_WORDS: dict[str, str] = {w: item for item, words in LEXICON["items"].items() for phrase in words for w in phrase.split()
+                               if w.isalpha() and not phrase.endswith("*") and len(w) >= 4 and w not in ("some", "bite", "slice", "good",
+                                                                                                        "cups", "baked")} | {
     w: "place" for w in LEXICON["cleaning"]["chair_nouns"] + LEXICON["cleaning"]["floor_nouns"] if w.isalpha() and len(w) >= 5} | {
     w: "device" for w in LEXICON["devices"]["curtain_nouns"] + LEXICON["devices"]["lamp_nouns"] if w.isalpha() and len(w) >= 5}
 """The words a misspelling is mended to: the menu's words, the chairs', floor's, curtains' and lamps' nouns."""
@@ -622,8 +628,11 @@ def _item_word(w: str) -> str | None:
 
     from meia.agent.spatial import _english
 
-    if len(w) < 5 or not w.isalpha() or w in _ITEM_WORDS or w in _english():
+    if len(w) < 4 or not w.isalpha() or w in _ITEM_WORDS or w in _english():
         return None
+    if len(w) == 4:  # four letters: only two neighbours swapped ("mlik")
+        return next((v for v in _ITEM_WORDS if len(v) == 4 and v[0] == w[0] and sorted(v) == sorted(w)
+                     and sum(x != y for x, y in zip(v, w)) == 2), None)
     if w not in _FUZZ:
         cap = 2 if len(w) >= 8 else 1
         best = min(((OSA.distance(w, v, score_cutoff=cap), v) for v in _ITEM_WORDS
@@ -683,7 +692,7 @@ _THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bits (?:chairs|top|
 """A table said before by another word: "that table", "its chairs", "their chairs", "bring two espressos over there"."""
 _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
                          r"(?:'m| am|'re| are) (?:sitting|sat))")
-_BOTH_TABLES = re.compile(r"\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|those|these) both\b"
+_BOTH_TABLES = re.compile(r"\b(?:each|every|either) table\b|\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|those|these) both\b"
                           r"|\bboth (?:of )?(?:them|those)\b")
 _TIDY_THAT = re.compile(r"(?:(?:so|ok|okay|and|please)\s+)*(?:(?:could|can|would|will)\s+(?:you|somebody|someone|u)\s+)?(?:please\s+)?"
                         r"(?:clean|wipe|mop|sort|tidy|clear|deal with|see to|take care of|line|put|push|tuck|straighten|set)\w*"
@@ -771,7 +780,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["source"] = "party size"
     elif len(re.findall(r"[a-z]+", _POLITE.sub("", plain))) >= 3:  # a bare noun ("the menu") is no complaint
         intent, a["score"] = _classify(plain)
-        if intent in ("table_clean", "floor_clean", "chairs_straight") and a["refs"] and not (
+        if intent in ("table_clean", "floor_clean", "chairs_straight") and (a["refs"] or re.search(
+                r"\b(?:at|by|from)\s+(?:(?:my|our|the|this|that|your)\s+)?table\b", plain)) and not (
                 _MESS.search(plain) or re.search(rf"\b(?:{_TABLE_CUE}|{_FLOOR_CUE}|{_CHAIR_CUE}|off (?:the )?tables?|cups|plates"
                                                  rf"|dishes|mugs|glasses|crockery)\b", plain)):
             # "hen party on table 11", "we sit together on table 10": the word "table" alone is no mess; the clause
@@ -781,6 +791,9 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
                 intent = None
         elif intent and intent.partition(":")[0] in _DEVICE_PRED and _MESS.search(plain):
             intent = None  # "it's a bit crumby": a mess, not a complaint about a device
+        if intent == "chairs_straight" and not re.search(
+                rf"\b(?:{_CHAIR}|{_CHAIR_CUE}|seats?|way|trip\w*|aisle|walk\w*|squeez\w*|pass\w*|through|get by|get past)\b", plain):
+            intent = None  # "there's a couple waiting to sit there": nobody said the chairs are out of place
         a["intent"] = intent
         req = _REQ.search(plain)
         if intent == "vague":
@@ -803,7 +816,7 @@ _DEVICE_WORD = re.compile(r"\b(aircon|heating|heater|lights?|lighting|lamps?|cur
 _PRONOUN_VERB = re.compile(r"\b(?:turn|switch|flick|shut|close|open|dim|put|leave|keep|lower|raise|draw|pull|crank|bump|get"
                            r"|start|stop|kill|make|set)\b")
 _JOINED = re.compile(r"(tblref\d+)\s*(?:\band\b|&|\bor\b|,(?=\s*tblref\d+\s*(?:,|\band\b|&|\bor\b)\s*tblref))\s*"
-                     r"(?:(?:at|" + _alt(LEXICON["cleaning"]["near_words"]) + r")\s+)?(?=tblref\d+)")
+                     r"(?:(?:at|" + _alt(LEXICON["cleaning"]["near_words"]) + r")\s+)?(?=tblref\d+(?!\s*'s\b))")
 _ELABORATION = re.compile(r"(?:it'?s|it is|it was|it looks|it feels|they'?re|they are|that'?s|that is|it'?s got|it has)\b")
 
 
@@ -994,6 +1007,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
         told = _recent(clauses, i, lambda b: b["clean"])
+        if told and not a["items"] and not a["clean"] and a["refs"] and re.fullmatch(
+                r"(?:and\s+)?(?:so\s+(?:does|has|is|do|have|are)\s+table|table\s+(?:(?:is|has|does)\s+)?(?:too|as well|also|same|the same"
+                r"|again|likewise|ditto)|(?:same|ditto|likewise)\s+(?:for|at|with|by)\s+table)(?:\s+(?:too|as well|please|though))?",
+                a["text"]):
+            a.update(clean=list(told["clean"]), source="carry")  # "table 5's top is sticky, and so is table 11's"
         if told and not a["items"] and a["refs"] and re.match(
                 rf"(?:and\s+)?(?:another|one more|the same|same|more|some more)(?:\s+one)?\s+(?:(?:here|again|too)\s+)?"
                 rf"(?:(?:{_NEAR})\s+table\b|(?:with|for|goes for|at)\s+(?:(?:the|those)\s+(?:ones?|chairs|floor)\s+)?(?:(?:at|{_NEAR})\s+)?table\b)",
@@ -1015,6 +1033,14 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             had = _recent(clauses, i, lambda b: any(it == a["cancel"] for it, _ in b["items"]))
             if had:
                 had["items"] = [x for x in had["items"] if x[0] != a["cancel"]]
+    for i, a in enumerate(clauses):  # "the glare is blinding me. Could you do something about the curtains?": the complaint's way
+        dev = _DEVICE_WORD.search(a["text"]) if a["source"] == "vague" else None
+        if dev:
+            pred = "ac" if dev.group(1) in ("aircon", "heating", "heater") else (
+                "curtains" if re.fullmatch(_CURTAIN, dev.group(1)) else "lights")
+            why = [d for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 and b is not a for d in b["devices"] if d[0] == pred]
+            if len({d[1] for d in why}) == 1:
+                a.update(devices=[(pred, why[0][1], 2)], unknown=None, source="vague, the complaint's way")
     for i, a in enumerate(clauses):  # "tables 2 and 12 are sticky ... could you wipe both tables?"
         if (a["clean"] or a["items"]) and not a["refs"] and _BOTH_TABLES.search(a["text"]):
             both = _recent(clauses, i, lambda b: len(set(b["refs"])) >= 2)
@@ -1106,8 +1132,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             near = sorted((j for j, b in enumerate(clauses) if b["sentence"] == a["sentence"] and b["family"] == a["family"]
                            and b["refs"] and (not b["self"] or re.search(r"\b(?:me|us)\s+(?:here\s+)?(?:at|on)\s+table\b", b["text"]))),
                           key=lambda j: (abs(j - i), j > i))  # "... an americano to me at table 12" is a place said
-            scene = next((b for b in reversed(clauses[:i]) if b["sentence"] == a["sentence"] and b["refs"] and not b["family"]
-                          and b["source"] in ("none", "embedding")), None) if a["family"] == "clean" else None
+            scene = next((b for b in reversed(clauses[:i]) if a["sentence"] - b["sentence"] <= 1 and b["refs"] and not b["family"]
+                          and b["source"] in ("none", "embedding", "vague") and not b["self"]), None)
             if a["unk"]:
                 unknown.append(a["unk"])
                 continue
