@@ -129,6 +129,44 @@ def test_bin_groups_is_lexsort_and_reduceat():
     assert (np.diff(np.append(first, len(P))) > 128).any()  # the pairwise sum's halving was exercised
 
 
+def test_radix_order_is_a_stable_argsort_and_key_order_is_argsort():
+    """`radix_order` (the sort behind `unique_inverse` and `bin_groups`) against NumPy's stable argsort on
+    spans of 0 to 62 bits, few and many values, duplicates and negatives; `_key_order` (the binning's
+    order of an object's distinct packed voxel keys) against ``np.argsort`` on small, large and
+    clipped boxes of voxels, and on the recorded route's objects."""
+    rng = np.random.default_rng(11)
+    for n in (0, 1, 2, 47, 48, 49, 300, 5000):
+        for span in (1, 2, 1000, 1 << 21, 1 << 40, 1 << 62):
+            v = rng.integers(-span // 2, span // 2 + 1, n, dtype=np.int64)
+            order = kernels.radix_order(v, n)
+            assert np.array_equal(order, np.argsort(v, kind="stable")), (n, span)
+            assert np.array_equal(v[order], np.sort(v))
+    v = np.array([5, 9, 1, 3, 7], dtype=np.int64)  # only the first n values are sorted
+    assert np.array_equal(kernels.radix_order(v, 3), [2, 0, 1])
+    off, mask = 1 << 20, (1 << 21) - 1
+    lk = np.empty(20000, dtype=np.int64)
+    for n, scale in ((10, 5), (60, 3), (3000, 40), (3000, 400), (200, 1 << 21)):
+        idx = rng.integers(-scale, scale, (n, 3)) + off + rng.integers(-1000, 1000, 3)
+        idx = np.unique(np.clip(idx, 0, mask), axis=0)
+        keys = rng.permutation((idx[:, 0] << 42) | (idx[:, 1] << 21) | idx[:, 2])
+        assert np.array_equal(kernels._key_order(keys, len(keys), lk), np.argsort(keys)), (n, scale)
+    frames, _ = load_frames()
+    seen = 0
+    for o in frames:
+        if o.segmentation is None:
+            continue
+        for p in object_pixels(o.segmentation).values():
+            if len(p) < 20:
+                continue
+            q = np.column_stack([p, np.full(len(p), 7)]).astype(float) * 0.01
+            for voxel in (0.02, 0.04):
+                keys = np.unique(np.floor(q / voxel).astype(np.int64) + off, axis=0)
+                keys = rng.permutation((keys[:, 0] << 42) | (keys[:, 1] << 21) | keys[:, 2])
+                assert np.array_equal(kernels._key_order(keys, len(keys), lk), np.argsort(keys))
+                seen += 1
+    assert seen >= 200, seen
+
+
 def test_merge_voxels_inserts_in_order_and_adds_in_place():
     rng = np.random.default_rng(4)
     sentinel = np.iinfo(np.int64).max

@@ -243,10 +243,91 @@ def _reduce_rows(a, lo, n, col):
     return a[lo, col] + _pairwise(a, lo + 1, n - 1, col)
 
 
+# --- sorting integer keys ----------------------------------------------------------------------
+
+
+@njit
+def radix_order(vals, n):
+    """The indices ``0..n-1`` ordered by ``vals[:n]`` (int64): a stable LSD radix sort of ``vals - min``
+    (at most 11-bit digits, as few passes as the span needs; an insertion sort below 48 values). The
+    same order as ``np.argsort(vals[:n], kind="stable")``, hence as ``np.argsort`` when the values are
+    distinct, and ``vals[order]`` is ``np.sort(vals[:n])``."""
+    order = np.arange(n)
+    if n < 48:
+        for i in range(1, n):
+            o = order[i]
+            v = vals[o]
+            j = i - 1
+            while j >= 0 and vals[order[j]] > v:
+                order[j + 1] = order[j]
+                j -= 1
+            order[j + 1] = o
+        return order
+    lo = vals[0]
+    hi = vals[0]
+    for i in range(1, n):
+        v = vals[i]
+        if v < lo:
+            lo = v
+        elif v > hi:
+            hi = v
+    span = hi - lo
+    bits = 0
+    while bits < 63 and (span >> bits) > 0:
+        bits += 1
+    passes = (bits + 10) // 11
+    if passes == 0:
+        return order
+    w = (bits + passes - 1) // passes
+    mask = (np.int64(1) << w) - 1
+    tmp = np.empty(n, np.int64)
+    hist = np.empty((np.int64(1) << w) + 1, np.int64)
+    shift = 0
+    for _ in range(passes):
+        hist[:] = 0
+        for i in range(n):
+            hist[((vals[order[i]] - lo) >> shift & mask) + 1] += 1
+        for b in range(hist.shape[0] - 1):
+            hist[b + 1] += hist[b]
+        for i in range(n):
+            o = order[i]
+            d = (vals[o] - lo) >> shift & mask
+            tmp[hist[d]] = o
+            hist[d] += 1
+        order, tmp = tmp, order
+        shift += w
+    return order
+
+
 # --- the language memory's surface voxels --------------------------------------------------------
 
 _OFFSET = 1 << 20
 _MASK = (1 << 21) - 1
+
+
+@njit
+def _key_order(ukeys, u, lkeys):
+    """``np.argsort(ukeys[:u])`` for distinct packed voxel keys: the keys order their voxels' (ix, iy, iz)
+    lexicographically, and so does the compact index ``((ix - x0) * ny + (iy - y0)) * nz + (iz - z0)``
+    over their bounding box, which `radix_order` sorts in a few passes (``np.argsort`` itself when
+    the box is too large for that index)."""
+    if u < 48:
+        return radix_order(ukeys, u)
+    x0 = y0 = z0 = _MASK
+    x1 = y1 = z1 = 0
+    for i in range(u):
+        k = ukeys[i]
+        x, y, z = k >> 42, (k >> 21) & _MASK, k & _MASK
+        x0, x1 = min(x0, x), max(x1, x)
+        y0, y1 = min(y0, y), max(y1, y)
+        z0, z1 = min(z0, z), max(z1, z)
+    ny, nz = y1 - y0 + 1, z1 - z0 + 1
+    if (x1 - x0 + 1) * ny * nz > (np.int64(1) << 44):
+        return np.argsort(ukeys[:u])
+    for i in range(u):
+        k = ukeys[i]
+        lkeys[i] = ((k >> 42) - x0) * ny * nz + (((k >> 21) & _MASK) - y0) * nz + ((k & _MASK) - z0)
+    return radix_order(lkeys, u)
 
 
 @njit
@@ -291,6 +372,7 @@ def bin_groups(P, starts, sizes, voxels):
     cnt = np.empty(N + 1, np.int64)
     member = np.empty(N, np.int64)
     pts = np.empty((N, 3))
+    lkeys = np.empty(N, np.int64)
     m = 0
     for g in range(G):
         a, n = starts[g], sizes[g]
@@ -324,8 +406,9 @@ def bin_groups(P, starts, sizes, voxels):
             i = slot[p]
             member[cnt[i]] = p
             cnt[i] += 1
-        # now cnt[i] is the end of voxel i's run; the voxels in key order
-        order = np.argsort(ukeys[:u])
+        # now cnt[i] is the end of voxel i's run; the voxels in key order (`_key_order`: the order
+        # np.argsort gives these distinct keys)
+        order = _key_order(ukeys, u, lkeys)
         for i in order:
             e = cnt[i]
             b0 = cnt[i - 1] if i > 0 else 0
@@ -554,7 +637,7 @@ def unique_inverse(keys, table):
             table[k] = 1
             firsts[m] = k
             m += 1
-    uniq = np.sort(firsts[:m])
+    uniq = firsts[radix_order(firsts, m)]  # np.sort(firsts[:m])
     for t in range(m):
         table[uniq[t]] = t + 1
     inv = np.empty(n, np.int64)
