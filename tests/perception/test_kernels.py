@@ -187,6 +187,25 @@ def test_merge_voxels_inserts_in_order_and_adds_in_place():
     assert nk is k and nd is d and d[1, 0] == 3.0  # nothing new: added in place
 
 
+def test_rebin_voxels_is_unique_and_bincount_of_the_centroids():
+    """`SurfaceVoxels`' re-hash at twice the edge as it was: `surface._keys` of the centroids, ``np.unique``
+    and one ``np.bincount`` per column (sums added from 0 in index order)."""
+    from meia.perception.surface import _keys, _merge
+
+    rng = np.random.default_rng(12)
+    for n, spread in ((9, 0.01), (500, 0.3), (4001, 1.0), (4001, 0.05)):
+        cnt = rng.integers(1, 30, n).astype(float)
+        cen = rng.normal(size=(n, 3)) * spread + rng.uniform(-4, 4, 3)
+        cen[: n // 10] = -cen[: n // 10] * 0.0  # some -0.0 and 0.0 sums
+        d = np.column_stack([cen * cnt[:, None], cnt])
+        for voxel in (0.04, 0.08, 0.32):
+            nk, nd = kernels.rebin_voxels(d, voxel)
+            uk, sums, counts = _merge(_keys(d[:, :3] / d[:, 3:], voxel), d[:, :3], d[:, 3])
+            assert nk[-1] == np.iinfo(np.int64).max and np.array_equal(nk[:-1], uk)
+            assert np.array_equal(bits(nd[:, :3]), bits(sums)) and np.array_equal(bits(nd[:, 3]), bits(counts))
+            assert len(uk) < n or voxel == 0.04
+
+
 def test_merge_top_and_obstacle_cells_are_the_numpy_updates():
     rng = np.random.default_rng(5)
     rows, cols = 40, 60

@@ -434,6 +434,42 @@ def bin_groups(P, starts, sizes, voxels):
 
 
 @njit
+def rebin_voxels(d, voxel):
+    """A voxel set (rows ``(sum x, sum y, sum z, count)``) re-hashed at edge ``voxel``: what
+    `surface.SurfaceVoxels` did with NumPy (the keys of its centroids ``sums / counts`` as `surface._keys`,
+    ``np.unique`` of them and ``np.bincount`` of the sums and counts: the rows of a key added from 0 in
+    index order). Returns ``(keys, rows)``: the distinct keys ascending followed by the sentinel, and
+    their rows."""
+    K = d.shape[0]
+    keys = np.empty(K, np.int64)
+    for q in range(K):
+        k = np.int64(0)
+        for a in range(3):
+            i = np.int64(math.floor((d[q, a] / d[q, 3]) / voxel)) + _OFFSET
+            if i < 0:
+                i = 0
+            elif i > _MASK:
+                i = _MASK
+            k = (k << 21) | i
+        keys[q] = k
+    order = radix_order(keys, K)  # stable: a key's rows in index order
+    nk = np.empty(K + 1, np.int64)
+    nd = np.empty((K, 4))
+    m = -1
+    for t in range(K):
+        q = order[t]
+        if m < 0 or keys[q] != nk[m]:
+            m += 1
+            nk[m] = keys[q]
+            for c in range(4):
+                nd[m, c] = 0.0
+        for c in range(4):
+            nd[m, c] += d[q, c]
+    nk[m + 1] = np.iinfo(np.int64).max
+    return nk[:m + 2].copy(), nd[:m + 1].copy()
+
+
+@njit
 def merge_voxels(k, d, uk, rows):
     """A sorted voxel set (``k``: keys ending in a sentinel above every key, ``d`` (K, 4) rows) after
     adding the voxels ``uk`` (sorted, distinct) with ``rows``: known voxels add their row (in place),

@@ -414,10 +414,26 @@ class EnvironmentalLanguageMemory:
         # within each object, the sums in `np.add.reduceat`'s order: `kernels.bin_groups`)
         uk, ug, rows = bin_groups(P, starts, sizes, np.array([s.voxel for s, _ in sets]))
         bounds = np.searchsorted(ug, np.arange(G + 1)).tolist()
+        # the paper estimates' running means, for all objects together (`_set_entry`'s arithmetic per row)
+        means = self._paper_means([old for _, old in sets], paper)
         for k, (surf, old) in enumerate(sets):
             a, b = bounds[k], bounds[k + 1]
             surf.add_rows(uk[a:b], rows[a:b])
-            self._set_entry(oids[k], labs[k], paper[k], surf, old, frame)
+            self._set_entry(oids[k], labs[k], None, surf, old, frame, paper_t=means[k])
+
+    @staticmethod
+    def _paper_means(olds: list, paper: np.ndarray) -> list:
+        """Per object, ``tuple((old.position_paper * n + paper[k]) / (n + 1))`` with ``n`` its earlier
+        views (``paper[k]`` itself for a new entry): the same float operations row by row."""
+        paper = np.asarray(paper, dtype=float)
+        has = [k for k, o in enumerate(olds) if o is not None]
+        if not has:
+            return [tuple(r) for r in paper.tolist()]
+        out = paper.copy()
+        n = np.array([olds[k].observations for k in has], dtype=np.int64)[:, None]
+        prev = np.array([olds[k].position_paper for k in has], dtype=float)
+        out[has] = (prev * n + paper[has]) / (n + 1)
+        return [tuple(r) for r in out.tolist()]
 
     def _moved_all(self, surfs: list, P: np.ndarray, starts: np.ndarray, sizes: np.ndarray) -> np.ndarray:
         """`_moved` for every object of a view at once (``P``: their points, object ``k`` has ``sizes[k]``
@@ -461,17 +477,18 @@ class EnvironmentalLanguageMemory:
         """Merge one object's view (its paper estimate and surface points)."""
         self._merge_all([(oid, lab, paper, pts)], frame)
 
-    def _set_entry(self, oid: int, lab, paper: np.ndarray, surf: SurfaceVoxels, old, frame: int) -> None:
+    def _set_entry(self, oid: int, lab, paper: np.ndarray | None, surf: SurfaceVoxels, old, frame: int,
+                   paper_t: tuple | None = None) -> None:
         """The entry after one more view: the paper's estimate now, the surface estimate at the next
-        read (`_refresh`; until then it keeps the previous one)."""
+        read (`_refresh`; until then it keeps the previous one). ``paper_t``: the new mean of the paper
+        estimates when already computed (`_paper_means`), else from ``paper``."""
         self._stale.add(oid)
         if old is None:
             n, surface_t, size_t = 0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-            paper_mean = paper
         else:  # the surface estimate and size stay the previous entry's (tuples of floats) until `_refresh`
             n, surface_t, size_t = old.observations, old.position_surface, old.size
-            paper_mean = (np.asarray(old.position_paper) * n + paper) / (n + 1)
-        paper_t = tuple(paper_mean.tolist())
+        if paper_t is None:
+            paper_t = self._paper_means([old], np.asarray(paper, dtype=float).reshape(1, 3))[0]
         self._entries[oid] = ObjectEntry(
             id=oid, name=lab[0], category=lab[1],
             position=surface_t if self.estimator == "surface" else paper_t,

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from meia.perception.kernels import merge_voxels, surely_near_counts, trimmed_quantiles
+from meia.perception.kernels import merge_voxels, rebin_voxels, surely_near_counts, trimmed_quantiles
 
 _OFFSET = 1 << 20  # voxel indices in [-2^20, 2^20) per axis fit 21 bits each
 _MASK = (1 << 21) - 1
@@ -122,9 +122,9 @@ class SurfaceVoxels:
         # (`kernels.merge_voxels`: one compiled walk; the additions are the same float additions)
         self._k, self._d = merge_voxels(self._k, self._d, np.ascontiguousarray(uk, dtype=np.int64),
                                         np.ascontiguousarray(rows, dtype=float))
-        while len(self._d) > self.max_voxels:
-            self.voxel *= 2.0
-            self._set(*_merge(_keys(self.centroids(), self.voxel), self.sums, self.counts))
+        while len(self._d) > self.max_voxels:  # re-hashed at twice the edge (`kernels.rebin_voxels`: what
+            self.voxel *= 2.0                    # `_merge(_keys(centroids, voxel), sums, counts)` gives)
+            self._k, self._d = rebin_voxels(self._d, self.voxel)
 
     def robust_box(self, trim: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
         """Centre and size of the trimmed axis-aligned extent of the voxel centroids.
