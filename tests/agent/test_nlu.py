@@ -583,6 +583,47 @@ def test_spoken_orders_and_places(text, want):
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 
+@pytest.mark.parametrize("text, want", [
+    # how a device is, said rather than asked: a hint at the other state, never that state
+    ("I can't read the menu with the blinds drawn like this", ["curtains:open"]),
+    ("all the lamps on the far side are off and it's gloomy", ["lights:on"]),
+    ("none of the lights are on", ["lights:on"]),
+    ("put the aircon on would you, it's switched off", ["ac:on"]),
+    ("the ac's been off for hours and it's sweltering", ["ac:on"]),
+    ("the lights are on, that's fine", []),
+    ("switch the aircon on and the lights off", ["ac:on", "lights:off"]),  # a command, not a state
+    # corrections and totals
+    ("a muffin... nah, just a plain scone", ["served:bread@3"]),
+    ("a mocha and a bagel please. oh, make that two mochas", ["served:coffee@3"] * 2 + ["served:bread@3"]),
+    ("two waters and a latte. actually, make the latte a milk", ["served:water@3"] * 2 + ["served:milk@3"]),
+    ("a cappuccino for me. my dad wants one too, so two cappuccinos", ["served:coffee@3"] * 2),
+    ("1 flat white 1 americano please", ["served:coffee@3"] * 2),  # two drinks, not a repaired count
+    ("a latte please. and turn the heating to 22", ["served:coffee@3", "ac:cooler"]),  # no count corrected
+    # people at tables, and tables named with no wish
+    ("my cousins at table 8 asked me to get something for them: a water and two rolls",
+     ["served:water@8"] + ["served:bread@8"] * 2),
+    ("we'd like to surprise the old man at table 2: could you take him a mocha?", ["served:coffee@2"]),
+    ("birthday party on table 6! three lattes please", ["served:coffee@6"] * 3),
+    ("my team is meeting at table 10 at noon. please wipe the table and set out two waters",
+     ["table_clean:10"] + ["served:water@10"] * 2),
+    ("table 9 is a disgrace", ["table_clean:9"]),  # the table itself, not people at it
+    ("the children ran round tables 2 and 4 and now the chairs are everywhere", ["chairs_straight:2", "chairs_straight:4"]),
+    ("table 5's top is covered in crumbs, and so is table 7's", ["table_clean:5", "table_clean:7"]),
+    ("chairs all over at table 1, table 11 the same", ["chairs_straight:1", "chairs_straight:11"]),
+    ("we're at tables 3 and 4, could you bring a water to each table", ["served:water@3", "served:water@4"]),
+    # what a mess is, and words mended
+    ("my son flung his toast off the table", ["floor_clean:3"]),
+    ("I nearly tipped salt into my water, it's so dim. the lamps please", ["lights:on"]),
+    ("the sun is glaring in. do something about the blinds would you", ["curtains:closed"]),
+    ("a flat whtie and a mlik please", ["served:coffee@3", "served:milk@3"]),
+    ("open the curtians please, it's grey in here", ["curtains:open"]),
+    ("our table is in a right state", ["table_clean:3"]),
+])
+def test_states_people_and_totals(text, want):
+    """Session 9: device states said, corrections and totals, people at tables, tables named with no wish."""
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
 def test_tidy_that_with_nothing_told_is_asked_about():
     u = understand("Hmm, could you sort that out for me?", HERE)
     assert u.goals == [] and u.unknown, u.trace

@@ -150,7 +150,7 @@ _CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|n
 """A clause that only says the next one corrects what came before ("a bagel - no wait, make that a roll")."""
 _CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|nah|wait|no wait|actually|actually no|no actually|scratch that"
                        r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to"
-                       r"|(?:make|change|turn|swap) (?:the|my|our|that) [\w ]{1,25}? (?:a|an|into|to|for)(?= ))\b(?!.*\b(?:also|too|as well"
+                       r"|(?:make|change|swap) (?:the|my|our|that) (?:\w+ ){0,2}?(?:" + "|".join(_ITEMS.values()) + r") (?:a|an|into|to|for)(?= ))\b(?!.*\b(?:also|too|as well"
                        r"|another|more|extra)\b)|\binstead\b|\brather than\b|\bin place of\b")
 """A clause that corrects the order before it ("make that three", "actually, a mocha", "a water instead")."""
 _CANCEL = re.compile(r"\b(?:skip|forget|cancel|scratch|leave out|hold off on|won'?t have|won'?t need)\s+(?:about\s+)?"
@@ -172,7 +172,8 @@ _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|fo
 _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
            r"|partner|kids?|children|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
-           r"|gentlemen|man|men|woman|women|people|gang|crew|lads|girls|boys|group)")
+           r"|gentlemen|man|men|woman|women|people|gang|crew|lads|girls|boys|group|cousins?|nephews?|nieces?|relatives|in-laws"
+           r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:take|have|get|grab|like|love|want)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
@@ -187,6 +188,10 @@ _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\
 _PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?:[\w']+\s+)?" + _PERSON
                               + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already)\s+)*(?:at|on)\s+table\b")
 """Someone other than the speaker said to sit at a table, inside a longer clause ("treat the couple at table 9")."""
+_PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meeting|birthday|we|i|i'?m|we'?re|us|sit|sat|sitting|seated"
+                              r"|together|treat\w*|join\w*|booked|reserved|waiting)\b(?:\s+[\w']+){0,3}?\s+(?:at|on)\s+(?:(?:my|our|the"
+                              r"|this|that)\s+)?table\b|\b(?:hen|stag) (?:do|party|night)\s+(?:at\s+|on\s+)?table\b")
+"""People said to be at a table ("hen party on table 11", "we sit together on table 10"): where they are, not a chore."""
 _FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our)\s+"
                        r"(?:\w+\s+)?" + _PERSON + r")\b")
 """The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
@@ -437,8 +442,8 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
 _STATE_DEV = rf"(?P<dev>{_LAMP}|{_CURTAIN}|aircon|heating|heater)"
 _STATE_WORD = r"(?:(?:switched|turned|shut|pulled|drawn|left)\s+)?(?P<state>off|out|on|open|shut|closed|drawn|down|up)\b"
 _STATE_SAID = tuple(re.compile(p) for p in (
-    rf"(?P<none>\b(?:not (?:one|a single)|none of the|no)\s+)?\b{_STATE_DEV}\b(?:\s+[\w']+){{0,4}}?\s+(?:(?:is|are|'s|'re|was"
-    rf"|were|has been|have been)|(?P<ncop>isn'?t|aren'?t|wasn'?t|weren'?t|is not|are not))\s+(?:(?:still|all|completely|totally"
+    rf"(?P<none>\b(?:not (?:one|a single)|none of the|no)\s+)?\b{_STATE_DEV}(?:\s+[\w']+){{0,4}}?(?:\s*(?:'s|'re)|\s+(?:is|are|was"
+    rf"|were|has been|have been)|\s+(?P<ncop>isn'?t|aren'?t|wasn'?t|weren'?t|is not|are not))\s+(?:(?:still|all|completely|totally"
     rf"|fully|already|just|now|both|been|even)\s+)*{_STATE_WORD}",
     rf"\bwith\s+(?:(?:the|those|these|all the|every|our|my)\s+)?{_STATE_DEV}\s+(?:(?:all|still)\s+)?{_STATE_WORD}"
     rf"(?!\s+(?:please|pls|now|for|thanks|thank|too|as well)\b)",
@@ -478,6 +483,8 @@ def _devices(t: str, cold_sentence: bool = False, sunny_sentence: bool = False) 
     off or shut (`_states`) hints at the other state unless the clause asks for that device anyway."""
     t, hints = _states(t)
     out = _devices_asked(t, cold_sentence, sunny_sentence)
+    if _HINT["curtains"] in hints and ("lights", "on", 1) in out:  # "I can't read with the blinds drawn": the blinds
+        out.remove(("lights", "on", 1))
     return out + [h for h in hints if not any(d[0] == h[0] for d in out)]
 
 
@@ -780,15 +787,9 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["source"] = "party size"
     elif len(re.findall(r"[a-z]+", _POLITE.sub("", plain))) >= 3:  # a bare noun ("the menu") is no complaint
         intent, a["score"] = _classify(plain)
-        if intent in ("table_clean", "floor_clean", "chairs_straight") and (a["refs"] or re.search(
-                r"\b(?:at|by|from)\s+(?:(?:my|our|the|this|that|your)\s+)?table\b", plain)) and not (
-                _MESS.search(plain) or re.search(rf"\b(?:{_TABLE_CUE}|{_FLOOR_CUE}|{_CHAIR_CUE}|off (?:the )?tables?|cups|plates"
-                                                 rf"|dishes|mugs|glasses|crockery)\b", plain)):
-            # "hen party on table 11", "we sit together on table 10": the word "table" alone is no mess; the clause
-            # must still read as that chore without it
-            rest = re.sub(r"\s+", " ", re.sub(r"\b(?:(?:at|on|by|to|for|from)\s+)?(?:the\s+)?tables?\b", " ", plain)).strip()
-            if len(rest.split()) < 2 or _classify(rest)[0] != intent:
-                intent = None
+        if intent in ("table_clean", "floor_clean", "chairs_straight") and _PEOPLE_AT_TABLE.search(plain) and not (
+                _MESS.search(plain) or re.search(rf"\b(?:{_TABLE_CUE}|{_FLOOR_CUE}|{_CHAIR_CUE}|{_CHAIR}|{_FLOOR})\b", plain)):
+            intent = None  # "hen party on table 11", "we sit together on table 10": people at a table, no chore
         elif intent and intent.partition(":")[0] in _DEVICE_PRED and _MESS.search(plain):
             intent = None  # "it's a bit crumby": a mess, not a complaint about a device
         if intent == "chairs_straight" and not re.search(
@@ -934,7 +935,7 @@ def _correct(a: dict, before: list[dict]) -> None:
         a["source"] = "correction"
     elif a["items"] and named:
         old = re.search(r"\b(?:instead of|rather than|in place of)\s+(.*)", a["text"])
-        swapped = re.search(r"\b(?:make|change|turn|swap) (?:the|my|our|that) ([\w ]{1,25}?) (?:a|an|into|to|for) ", a["text"])
+        swapped = re.search(r"\b(?:make|change|swap) (?:the|my|our|that) ([\w ]{1,25}?) (?:a|an|into|to|for) ", a["text"])
         old_item = next((m.lastgroup for m in _ITEM_RE.finditer(old.group(1))), None) if old else None
         if swapped:  # "make the water a milk": the water goes, the milk comes
             old_item = next((m.lastgroup for m in _ITEM_RE.finditer(swapped.group(1))), None)
@@ -1007,7 +1008,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
         told = _recent(clauses, i, lambda b: b["clean"])
-        if told and not a["items"] and not a["clean"] and a["refs"] and re.fullmatch(
+        if told and not a["items"] and (not a["clean"] or a["source"] == "embedding") and a["refs"] and re.fullmatch(
                 r"(?:and\s+)?(?:so\s+(?:does|has|is|do|have|are)\s+table|table\s+(?:(?:is|has|does)\s+)?(?:too|as well|also|same|the same"
                 r"|again|likewise|ditto)|(?:same|ditto|likewise)\s+(?:for|at|with|by)\s+table)(?:\s+(?:too|as well|please|though))?",
                 a["text"]):
