@@ -206,6 +206,42 @@ def test_rebin_voxels_is_unique_and_bincount_of_the_centroids():
             assert len(uk) < n or voxel == 0.04
 
 
+def test_surely_near_counts_widens_the_centre_test_and_stays_inside_the_box():
+    """The moved test's shortcut (`surely_near_counts`) against NumPy: the view's point nearest the earlier
+    centre, counted against the centroids on each axis; it says yes wherever the earlier rule (some
+    point within ``r`` of the centre, the centre between the trimmed order statistics) did, and only
+    for points inside the box grown by the margin."""
+    from meia.perception.surface import SurfaceVoxels
+
+    rng = np.random.default_rng(13)
+    yes = widened = 0
+    for trial in range(400):
+        s = SurfaceVoxels(0.02, 4000)
+        s.add(rng.normal(0, rng.uniform(0.05, 1.0), (int(rng.integers(3, 400)), 3)) + rng.uniform(-2, 2, 3))
+        m = s.robust_box(0.02)[0][:2] + rng.normal(0, 0.3, 2)
+        s.add(rng.normal(rng.uniform(-1, 1, 3), rng.uniform(0.01, 0.5), (int(rng.integers(1, 300)), 3)))
+        xy = rng.uniform(-3, 3, (int(rng.integers(1, 40)), 2))
+        margin = float(rng.uniform(0.01, 0.6))
+        r = margin - 1e-6
+        d = s._d
+        n, t = len(d), 0.02
+        nb, na = int(np.floor(t * (n - 1))) + 2, n - int(np.floor((1 - t) * (n - 1)))
+        got = kernels.surely_near_counts(xy[:, 0].copy(), xy[:, 1].copy(), m[0], m[1], r, d, nb, na)
+        c = d[:, :2] / d[:, 3:]
+        p = xy[np.argmin(np.abs(xy - m).max(axis=1))]
+        want = all((c[:, a] <= p[a] + r).sum() >= nb and (c[:, a] >= p[a] - r).sum() >= na for a in range(2))
+        assert got == want, trial
+        old = bool((np.abs(xy - m) <= r).all(axis=1).any()) and all(
+            (c[:, a] <= m[a]).sum() >= nb and (c[:, a] >= m[a]).sum() >= na for a in range(2))
+        assert got or not old, trial
+        centre, size = s.robust_box(0.02)
+        lo, hi = centre[:2] - size[:2] / 2 - margin, centre[:2] + size[:2] / 2 + margin
+        assert not got or bool(np.all((p >= lo) & (p <= hi))), trial
+        yes += got
+        widened += got and not old
+    assert yes >= 100 and widened >= 20, (yes, widened)
+
+
 def test_merge_top_and_obstacle_cells_are_the_numpy_updates():
     rng = np.random.default_rng(5)
     rows, cols = 40, 60

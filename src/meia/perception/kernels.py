@@ -521,26 +521,27 @@ def merge_voxels(k, d, uk, rows):
 
 @njit
 def surely_near_counts(x, y, m0, m1, r, d, need_below, need_above):
-    """The counting part of `surface.SurfaceVoxels.surely_near`: some point within ``r`` of ``(m0, m1)``
-    on both axes, and on each axis at least ``need_below`` centroids (``d[:, a] / d[:, 3]``) at or
-    below the centre and ``need_above`` at or above it."""
-    near = False
+    """The counting part of `surface.SurfaceVoxels.surely_near`: the point ``(cx, cy)`` of ``x, y`` nearest
+    ``(m0, m1)`` (largest axis distance; the first of equals), and on each axis at least ``need_below``
+    centroids (``d[:, a] / d[:, 3]``) at or below its coordinate plus ``r`` and ``need_above`` at or
+    above it minus ``r``."""
+    best = np.inf
+    at = 0
     for p in range(x.shape[0]):
-        if abs(x[p] - m0) <= r and abs(y[p] - m1) <= r:
-            near = True
-            break
-    if not near:
-        return False
+        e = max(abs(x[p] - m0), abs(y[p] - m1))
+        if e < best:
+            best = e
+            at = p
     n = d.shape[0]
     for a in range(2):
-        m = m0 if a == 0 else m1
+        v = x[at] if a == 0 else y[at]
         below = 0
         above = 0
         for q in range(n):
             c = d[q, a] / d[q, 3]
-            if c <= m:
+            if c <= v + r:
                 below += 1
-            if c >= m:
+            if c >= v - r:
                 above += 1
         if below < need_below or above < need_above:
             return False

@@ -155,13 +155,15 @@ class SurfaceVoxels:
         """Whether some of the points ``(x, y)`` (two (N,) arrays) certainly lies inside the horizontal
         `robust_box` grown by ``margin`` on every side, decided without computing that box.
 
-        The centre of an earlier box, ``m``, is tested against the current voxels: when at least
-        ``f + 2`` centroids lie at or below it and at least ``n - f_hi`` at or above it on an axis
-        (``f``, ``f_hi``: the floor ranks of the trimmed quantiles), it lies between the two
-        order statistics that bound the trimmed extent on that axis, so any point within
-        ``margin`` of ``m`` (less 1 micrometre for rounding) is inside the grown box. Two counts
-        per axis instead of a partition. ``False`` means "not certain" (the caller computes the
-        box), never "outside".
+        The point ``c`` nearest the centre of an earlier box (``m``, the likeliest to lie inside)
+        is tested against the current voxels: when on an axis at least ``f + 2`` centroids lie at
+        or below ``c + r`` and at least ``n - f_hi`` at or above ``c - r`` (``f``, ``f_hi``: the
+        floor ranks of the trimmed quantiles; ``r``: ``margin`` less 1 micrometre for rounding),
+        the lower trimmed quantile is at most ``c + r`` and the upper at least ``c - r``, so ``c``
+        is inside the box grown by ``margin`` on that axis. Two counts per axis instead of a
+        partition. Whenever some point lies within ``r`` of ``m`` and ``m`` between those order
+        statistics (the test this one widens), it holds. ``False`` means "not certain" (the caller
+        computes the box), never "outside".
         """
         if self._box is not None or self._hint is None or len(self._d) < 2 or len(x) == 0:
             return False
