@@ -306,6 +306,25 @@ _MASK = (1 << 21) - 1
 
 
 @njit
+def _voxel_key(x, y, z, w, v):
+    """`surface._keys` of the point ``(x, y, z) / w`` (``w`` 1 for a point itself, a voxel's count for its
+    centroid ``sums / count``) at voxel edge ``v``: ``floor(p / v)`` per axis, offset, clipped, packed
+    in 63 bits."""
+    k = np.int64(0)
+    for a in range(3):
+        c = x if a == 0 else (y if a == 1 else z)
+        if w != 1.0:
+            c = c / w
+        i = np.int64(math.floor(c / v)) + _OFFSET
+        if i < 0:
+            i = 0
+        elif i > _MASK:
+            i = _MASK
+        k = (k << 21) | i
+    return k
+
+
+@njit
 def _key_order(ukeys, u, lkeys):
     """``np.argsort(ukeys[:u])`` for distinct packed voxel keys: the keys order their voxels' (ix, iy, iz)
     lexicographically, and so does the compact index ``((ix - x0) * ny + (iy - y0)) * nz + (iz - z0)``
@@ -347,15 +366,7 @@ def bin_groups(P, starts, sizes, voxels):
     for g in range(G):
         v = voxels[g]
         for p in range(starts[g], starts[g] + sizes[g]):
-            k = np.int64(0)
-            for a in range(3):
-                i = np.int64(math.floor(P[p, a] / v)) + _OFFSET
-                if i < 0:
-                    i = 0
-                elif i > _MASK:
-                    i = _MASK
-                k = (k << 21) | i
-            keys[p] = k
+            keys[p] = _voxel_key(P[p, 0], P[p, 1], P[p, 2], 1.0, v)
     out_k = np.empty(N, np.int64)
     out_g = np.empty(N, np.int64)
     rows = np.empty((N, 4))
@@ -443,15 +454,7 @@ def rebin_voxels(d, voxel):
     K = d.shape[0]
     keys = np.empty(K, np.int64)
     for q in range(K):
-        k = np.int64(0)
-        for a in range(3):
-            i = np.int64(math.floor((d[q, a] / d[q, 3]) / voxel)) + _OFFSET
-            if i < 0:
-                i = 0
-            elif i > _MASK:
-                i = _MASK
-            k = (k << 21) | i
-        keys[q] = k
+        keys[q] = _voxel_key(d[q, 0], d[q, 1], d[q, 2], d[q, 3], voxel)
     order = radix_order(keys, K)  # stable: a key's rows in index order
     nk = np.empty(K + 1, np.int64)
     nd = np.empty((K, 4))
