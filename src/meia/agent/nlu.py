@@ -456,25 +456,31 @@ _PRONOUN_STATE = re.compile(r"\b(?:it'?s|its|it is|it was|it has been|they'?re|t
 _HINT = {"lights": ("lights", "on", 1), "curtains": ("curtains", "open", 1), "ac": ("ac", "on", 2)}
 
 
+def _device_pred(word: str) -> str:
+    """The predicate a device word names: ``ac`` (aircon, heating), ``curtains`` (blinds, drapes ...) or ``lights``."""
+    return "ac" if word in ("aircon", "heating", "heater") else "curtains" if re.fullmatch(_CURTAIN, word) else "lights"
+
+
 def _states(t: str) -> tuple[str, list[tuple[str, str, int]]]:
     """The clause without its statements of how a device is, and the hints those statements give (see `_STATE_SAID`)."""
     hints = []
 
-    def said(m) -> str:
-        dev = m.group("dev")
-        pred = "ac" if dev in ("aircon", "heating", "heater") else "curtains" if re.fullmatch(_CURTAIN, dev) else "lights"
-        off = m.group("state") in ("off", "out", "shut", "closed", "drawn", "down")
-        if "none" in m.re.groupindex and m.group("none") or "ncop" in m.re.groupindex and m.group("ncop"):
-            off = not off  # "not one light on", "the lights aren't on"
+    def hint(pred: str, off: bool) -> str:
         if off and _HINT[pred] not in hints:
             hints.append(_HINT[pred])
         return " "
 
+    def said(m) -> str:
+        off = m.group("state") in ("off", "out", "shut", "closed", "drawn", "down")
+        if "none" in m.re.groupindex and m.group("none") or "ncop" in m.re.groupindex and m.group("ncop"):
+            off = not off  # "not one light on", "the lights aren't on"
+        return hint(_device_pred(m.group("dev")), off)
+
     for pattern in _STATE_SAID:
         t = pattern.sub(said, t)
     found = _DEVICE_WORD.findall(t)
-    if len(set(found)) == 1 and found[0] in ("aircon", "heating", "heater"):  # "stick the aircon on, it's switched off"
-        t = _PRONOUN_STATE.sub(lambda m: (hints.append(_HINT["ac"]) if m.group("state") == "off" else None) or " ", t)
+    if len(set(found)) == 1 and _device_pred(found[0]) == "ac":  # "stick the aircon on, it's switched off"
+        t = _PRONOUN_STATE.sub(lambda m: hint("ac", m.group("state") == "off"), t)
     return t, hints
 
 
@@ -1037,8 +1043,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     for i, a in enumerate(clauses):  # "the glare is blinding me. Could you do something about the curtains?": the complaint's way
         dev = _DEVICE_WORD.search(a["text"]) if a["source"] == "vague" else None
         if dev:
-            pred = "ac" if dev.group(1) in ("aircon", "heating", "heater") else (
-                "curtains" if re.fullmatch(_CURTAIN, dev.group(1)) else "lights")
+            pred = _device_pred(dev.group(1))
             why = [d for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 and b is not a for d in b["devices"] if d[0] == pred]
             if len({d[1] for d in why}) == 1:
                 a.update(devices=[(pred, why[0][1], 2)], unknown=None, source="vague, the complaint's way")
@@ -1133,8 +1138,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             near = sorted((j for j, b in enumerate(clauses) if b["sentence"] == a["sentence"] and b["family"] == a["family"]
                            and b["refs"] and (not b["self"] or re.search(r"\b(?:me|us)\s+(?:here\s+)?(?:at|on)\s+table\b", b["text"]))),
                           key=lambda j: (abs(j - i), j > i))  # "... an americano to me at table 12" is a place said
-            scene = next((b for b in reversed(clauses[:i]) if a["sentence"] - b["sentence"] <= 1 and b["refs"] and not b["family"]
-                          and b["source"] in ("none", "embedding", "vague") and not b["self"]), None)
+            scene = _recent(clauses, i, lambda b: b["refs"] and not b["family"] and b["source"] in ("none", "embedding", "vague")
+                            and not b["self"])
             if a["unk"]:
                 unknown.append(a["unk"])
                 continue
