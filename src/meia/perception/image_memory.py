@@ -509,17 +509,21 @@ class EnvironmentalImageMemory:
         K = obs.intrinsics
         # only the columns the view may see (most candidates lie beside or behind the camera: none of
         # their points would pass `seen_through`, so leaving them out changes nothing)
-        near = _k.columns_in_view(xy, self.obstacle_band[0], self.obstacle_band[1], M, K.fx, K.fy, K.cx, K.cy,
-                                  float(K.width), float(K.height))
-        if not near.all():
-            lin, xy, todo = lin[near], xy[near], todo[near]
-            if len(lin) == 0:
-                return
+        lin, xy, todo = self._in_view(M, K, xy, lin, xy, todo)
+        if len(lin) == 0:
+            return
         ci, li, pw = self._layer_points(todo, xy)
         ok = np.ones(len(ci), dtype=bool)
         pc = (pw - M[:3, 3]) @ M[:3, :3]
         _k.seen_through(np.ascontiguousarray(pc), np.asarray(obs.depth), K.fx, K.fy, K.cx, K.cy, K.width, K.height, ok)
         _k.or_bits(self.through.reshape(-1), lin[ci], li, ok)
+
+    def _in_view(self, M: np.ndarray, K, xy: np.ndarray, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+        """`arrays` (one row per candidate cell at `xy`) cut to the cells whose obstacle-band column may
+        project into the view of camera-to-world `M` with intrinsics `K` (`kernels.columns_in_view`)."""
+        near = _k.columns_in_view(xy, self.obstacle_band[0], self.obstacle_band[1], M, K.fx, K.fy, K.cx, K.cy,
+                                  float(K.width), float(K.height))
+        return arrays if near.all() else tuple(a[near] for a in arrays)
 
     def _free_seen(self, obs: Observation, view_obstacles: np.ndarray) -> None:
         """Clear the obstacle evidence of cells this view sees empty (a moved chair's old place).
@@ -553,12 +557,9 @@ class EnvironmentalImageMemory:
             return
         K = obs.intrinsics
         # the columns out of the view's sight stay as they are (no test height of theirs would pass)
-        near = _k.columns_in_view(xy, self.obstacle_band[0], self.obstacle_band[1], M, K.fx, K.fy, K.cx, K.cy,
-                                  float(K.width), float(K.height))
-        if not near.all():
-            rows, cols, xy = rows[near], cols[near], xy[near]
-            if len(rows) == 0:
-                return
+        rows, cols, xy = self._in_view(M, K, xy, rows, cols, xy)
+        if len(rows) == 0:
+            return
         depth = np.asarray(obs.depth)
         Rt, t = M[:3, :3].T, M[:3, 3]
         empty = np.ones(len(rows), dtype=bool)

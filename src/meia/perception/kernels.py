@@ -1216,14 +1216,11 @@ def valid_pixels_by_group(seg, depth, max_depth, slot):
         if slot[s] + 1 > G:
             G = slot[s] + 1
     counts = np.zeros(G, np.int64)
-    n = slot.shape[0]
     for r in range(H):
         for c in range(W):
-            i = seg[r, c]
-            if i >= 0 and i < n and slot[i] >= 0:
-                d = depth[r, c]
-                if math.isfinite(d) and d > 0 and d <= max_depth:
-                    counts[slot[i]] += 1
+            g = _pixel_group(seg, depth, max_depth, slot, r, c)
+            if g >= 0:
+                counts[g] += 1
     at = np.empty(G, np.int64)
     a = 0
     for g in range(G):
@@ -1232,14 +1229,22 @@ def valid_pixels_by_group(seg, depth, max_depth, slot):
     lin = np.empty(a, np.int64)
     for r in range(H):
         for c in range(W):
-            i = seg[r, c]
-            if i >= 0 and i < n and slot[i] >= 0:
-                d = depth[r, c]
-                if math.isfinite(d) and d > 0 and d <= max_depth:
-                    g = slot[i]
-                    lin[at[g]] = r * W + c
-                    at[g] += 1
+            g = _pixel_group(seg, depth, max_depth, slot, r, c)
+            if g >= 0:
+                lin[at[g]] = r * W + c
+                at[g] += 1
     return lin, counts
+
+
+@njit
+def _pixel_group(seg, depth, max_depth, slot, r, c):
+    """The group of pixel (r, c) for `valid_pixels_by_group`: ``slot`` of its id if the id is chosen and its
+    depth usable (finite, > 0, <= ``max_depth``), else -1."""
+    i = seg[r, c]
+    if i < 0 or i >= slot.shape[0] or slot[i] < 0:
+        return -1
+    d = depth[r, c]
+    return slot[i] if math.isfinite(d) and d > 0 and d <= max_depth else -1
 
 
 @njit
