@@ -82,7 +82,6 @@ def main() -> None:
         "paper_estimator": score["paper_estimator"],
         "coverage": score["coverage"],
         "occupancy_iou": score["occupancy_iou"],
-        "occupancy_iou_touching": score.get("occupancy_iou_touching"),
         "gym": gym_out,
     }, indent=2))
     world.close()

@@ -173,7 +173,6 @@ def main(argv=None) -> dict:
         "paper_estimator": score["paper_estimator"],
         "coverage": score["coverage"],
         "occupancy_iou": score["occupancy_iou"],
-        "occupancy_iou_touching": score.get("occupancy_iou_touching"),
     }
     print(json.dumps(out, indent=2))
     return out

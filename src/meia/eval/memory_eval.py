@@ -5,8 +5,7 @@
 * coverage: explored share of the reachable floor, i.e. of the truly free cells connected to
   the robot's start through free cells (in the memory's own grid frame);
 * occupancy IoU: occupied cells of the memory vs the true layout (shapes rasterised at their
-  poses), over the explored cells inside the room's bounds; ``occupancy_iou_touching`` against
-  the layout rasterised robustly to floating-point ties on cell boundaries (`true_grid`).
+  poses, a cell's boundary included: `true_grid`), over the explored cells inside the room's bounds.
 """
 
 from __future__ import annotations
@@ -23,31 +22,18 @@ def key_objects(world) -> list[str]:
     return list(world.table_names()) + [s for s in STATIONS]
 
 
-def true_grid(world, eim, touching: bool = False) -> np.ndarray:
+def true_grid(world, eim) -> np.ndarray:
     """The world's occupancy in the EIM's frame (same origin, resolution and shape).
 
-    The layout marks a cell when its centre lies within half a cell of a shape (the cell overlaps
-    the shape). Where a face lies exactly on a cell boundary (the room's walls at x = 0 and y = 0,
-    grid-aligned tables) both cells touch it, and which of them the test keeps is decided by
-    floating-point rounding. ``touching=True`` rasterises with the grid shifted by +-1 um in x and y
-    and takes the union: every cell the shape touches, whatever the rounding.
+    The layout marks a cell when it overlaps a shape, its boundary included (`CafeWorld.occupancy` with
+    ``boundary=True``: a face lying exactly on a cell boundary marks the cells on both sides, whatever
+    the floating-point rounding; the physics' grid leaves that tie to the rounding).
     """
     x0, y0 = eim.origin
     rows, cols = eim.shape
     res = eim.resolution
-
-    def grid(dx, dy):
-        return world.occupancy(res, band=eim.obstacle_band,
-                               bounds=((x0 + dx, x0 + dx + cols * res), (y0 + dy, y0 + dy + rows * res)))
-
-    if not touching:
-        return grid(0.0, 0.0)
-    e = 1e-6
-    out = np.zeros(eim.shape, dtype=bool)
-    for dx in (-e, 0.0, e):
-        for dy in (-e, 0.0, e):
-            out |= grid(dx, dy)
-    return out
+    return world.occupancy(res, band=eim.obstacle_band, bounds=((x0, x0 + cols * res), (y0, y0 + rows * res)),
+                           boundary=True)
 
 
 def inside_bounds(eim) -> np.ndarray:
@@ -93,8 +79,6 @@ def score_memory(world, memory) -> dict:
     seen = explored & inside_bounds(eim)
     inter = (occ_mem & occ_true & seen).sum()
     union = ((occ_mem | occ_true) & seen).sum()
-    touch = true_grid(world, eim, touching=True)
-    inter_t, union_t = (occ_mem & touch & seen).sum(), ((occ_mem | touch) & seen).sum()
 
     def stats(d):
         v = np.array(list(d.values())) if d else np.array([np.nan])
@@ -111,7 +95,6 @@ def score_memory(world, memory) -> dict:
         "paper_estimator": stats(paper),
         "coverage": round(float((explored & reach).sum() / max(reach.sum(), 1)), 4),
         "occupancy_iou": round(float(inter / max(union, 1)), 4),
-        "occupancy_iou_touching": round(float(inter_t / max(union_t, 1)), 4),
     }
 
 

@@ -456,14 +456,27 @@ class CafeWorld:
         return True
 
     # ------------------------------------------------------------------ ground-truth layout (evaluation, sim motion)
+    TIE_TOLERANCE = 1e-6
+    """m: with ``boundary=True`` a shape's face within this of a cell's reach counts as touching the cell."""
+
     def occupancy(self, resolution: float = 0.05, band=(0.05, 1.9), bounds=((-0.5, 20.5), (-0.5, 14.5)),
-                  skip=()) -> "np.ndarray":
+                  skip=(), boundary: bool = False) -> "np.ndarray":
         """True occupancy grid (bool, [row=y, col=x]): the floor-plane footprint of every shape in a height band.
 
         Each part of each body is rasterised as what it is (a turned rectangle for a box,
         a disc for a cylinder or sphere), at the body's current pose. `skip`: names left out
         (e.g. the guests being placed, see `meia.sim.guests`).
+
+        A cell is occupied when it overlaps a shape: its centre lies within half a cell of the shape.
+        A face lying exactly on a cell boundary (the walls at x = 0 and y = 0, grid-aligned tables)
+        touches the cells on both sides. By default which of them is marked is left to the
+        floating-point rounding of the cell centres, which keeps the east and north wall lines and
+        drops the west and south ones: the physics (bumper contacts, guests' and viewpoints' free
+        floor) and the EQA dataset's recorded viewpoints were built on that grid and keep it.
+        ``boundary=True`` decides every tie the same way (both cells touch the face, within
+        `TIE_TOLERANCE`): the layout the memory is scored against (`meia.eval.memory_eval`).
         """
+        tol = self.TIE_TOLERANCE if boundary else 0.0
         (x0, x1), (y0, y1) = bounds
         nx, ny = int(round((x1 - x0) / resolution)), int(round((y1 - y0) / resolution))
         grid = np.zeros((ny, nx), dtype=bool)
@@ -491,9 +504,11 @@ class CafeWorld:
                 X, Y = np.meshgrid(gx, gy)
                 if shape == "box":
                     u, v = c * X + s_ * Y, -s_ * X + c * Y
-                    inside = (np.abs(u) <= w / 2 + resolution / 2) & (np.abs(v) <= d / 2 + resolution / 2)
+                    reach_u = w / 2 + resolution / 2 + tol
+                    reach_v = d / 2 + resolution / 2 + tol
+                    inside = (np.abs(u) <= reach_u) & (np.abs(v) <= reach_v)
                 else:
-                    inside = X ** 2 + Y ** 2 <= (min(w, d) / 2 + resolution / 2) ** 2
+                    inside = X ** 2 + Y ** 2 <= (min(w, d) / 2 + resolution / 2 + tol) ** 2
                 grid[r0:r1, c0:c1] |= inside
         return grid
 
