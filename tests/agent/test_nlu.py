@@ -50,7 +50,8 @@ def _served(u: Understanding, item: str, table: str) -> int:
 
 
 @pytest.mark.parametrize("name, minimum", [("instructions.jsonl", 44), ("heldout.jsonl", 30), ("heldout-v3.jsonl", 40),
-                                           ("heldout-v4.jsonl", 40), ("heldout-v5.jsonl", 40), ("planning-v1.jsonl", 40)])
+                                           ("heldout-v4.jsonl", 40), ("heldout-v5.jsonl", 40), ("heldout-v6.jsonl", 40),
+                                           ("planning-v1.jsonl", 40)])
 def test_case_files_follow_design_format_and_are_plannable(name, minimum):
     cases = _cases(name)
     assert len(cases) >= minimum
@@ -120,7 +121,7 @@ def test_prototypes_are_not_copied_from_the_cases():
     """Held out means held out: no prototype shares a word 5-gram with, or equals a clause of, any case instruction."""
     grams, clauses = {}, {}
     for name in ("instructions.jsonl", "heldout.jsonl", "heldout-v2.jsonl", "heldout-v3.jsonl", "heldout-v4.jsonl",
-                 "heldout-v5.jsonl", "planning-v1.jsonl"):
+                 "heldout-v5.jsonl", "heldout-v6.jsonl", "planning-v1.jsonl"):
         for c in _cases(name):
             for g in _grams(c["instruction"]):
                 grams.setdefault(g, c["id"])
@@ -621,6 +622,51 @@ def test_spoken_orders_and_places(text, want):
 ])
 def test_states_people_and_totals(text, want):
     """Session 9: device states said, corrections and totals, people at tables, tables named with no wish."""
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    # devices: wishes, draughts, settings said, and which remedy answers which complaint
+    ("it's murky in here, could you let the daylight in?", ["curtains:open"]),
+    ("the air condition is broken? make it on please, I'm melting", ["ac:on"]),
+    ("the aircon is blowing straight on me. I'd prefer it was turned off", ["ac:off"]),
+    ("it's boiling, the heating must be set way high", ["ac:cooler"]),
+    ("I'm shivering, the thermostat is on low", ["ac:warmer"]),
+    ("blinds still shut since breakfast and I've been squinting at the paper", ["curtains:open"]),
+    ("the sun is pouring in, and dim those lamps as well", ["curtains:closed", "lights:off"]),
+    ("the lamps are harsh, turn them off please, the sun gives us enough", ["lights:off"]),
+    ("could you draw the curtains, and switch the lights off. actually, leave the lights on", ["curtains:closed"]),
+    ("it's glacial, kill the aircon", ["ac:off"]),
+    # what is and is not an order
+    ("there's a milk ring on my table", ["table_clean:3"]),
+    ("a coffee. well, a cortado", ["served:coffee@3"]),
+    ("one danish pastry please", ["served:bread@3"]),
+    ("my brother doesn't drink coffee so just a water for him and a latte for me", ["served:water@3", "served:coffee@3"]),
+    ("a mocha, no, not the mocha, an espresso", ["served:coffee@3"]),
+    ("three milks for table 6, sorry, two for table 6", ["served:milk@6"] * 2),
+    ("a latte to table 8 no wait make that two lattes", ["served:coffee@8"] * 2),
+    # other people and their tables
+    ("a scone for me please, and would you take a water over to my aunt at table 11", ["served:bread@3", "served:water@11"]),
+    ("two mochas for table 4 and one for my boss at table 9", ["served:coffee@4"] * 2 + ["served:coffee@9"]),
+    ("the chairs at table 6 are a shambles and my friends are about to sit there. bring them a roll each, there are three of them",
+     ["chairs_straight:6"] + ["served:bread@6"] * 3),
+    ("a water at table 1 and one at table 2, and a croissant at each of those tables",
+     ["served:water@1", "served:water@2", "served:bread@1", "served:bread@2"]),
+    ("a bun to each of the two tables, table 7 and table 8", ["served:bread@7", "served:bread@8"]),
+    ("we've pushed tables 5 and 6 together, a latte at each please, and a milk at each too",
+     ["served:coffee@5", "served:coffee@6", "served:milk@5", "served:milk@6"]),
+    ("for my table three lattes please", ["served:coffee@3"] * 3),
+    # messes and where they are
+    ("the floor near table 4 has orange juice all over it", ["floor_clean:4"]),
+    ("the party left table 7 and 8 in a state, could you wipe em both", ["table_clean:7", "table_clean:8"]),
+    ("tables 2 and 9 are sticky, wipe them? oh, not 9, I mean table 10", ["table_clean:2", "table_clean:10"]),
+    ("somebody at table 5 knocked a jug over, there's water on the floor round it", ["floor_clean:5"]),
+    ("the table beside ours, table 12, is covered in sugar", ["table_clean:12"]),
+])
+def test_session10_wording(text, want):
+    """Session 10: daylight wishes, draughts and settings said, a sun complaint kept beside a lamp command, a device
+    left as it is after a correction, item words that are no order, corrections mid-clause, other people's tables,
+    tables said together, a mess told in two clauses."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 

@@ -130,6 +130,7 @@ _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.ite
 _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
 _NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of"
+                               r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never)\s+(?:drink|want|like|have|take|eat|do)"
                                r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your))\s+"
                                r"(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
@@ -149,7 +150,8 @@ _CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|n
                               r"|scratch that|on second thoughts?|or rather|i mean|hang on|sorry no|no sorry|correction)")
 """A clause that only says the next one corrects what came before ("a bagel - no wait, make that a roll")."""
 _CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|nah|wait|no wait|actually|actually no|no actually|scratch that"
-                       r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to"
+                       r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to|well(?= (?:(?:a|an|one)\s+)?(?:"
+                       + _alt(w for ws in LEXICON["items"].values() for w in ws) + r")\b)"
                        r"|(?:make|change|swap) (?:the|my|our|that) (?:\w+ ){0,2}?(?:" + "|".join(_ITEMS.values()) + r") (?:a|an|into|to|for)(?= ))\b(?!.*\b(?:also|too|as well"
                        r"|another|more|extra)\b)|\binstead\b|\brather than\b|\bin place of\b")
 """A clause that corrects the order before it ("make that three", "actually, a mocha", "a water instead")."""
@@ -167,6 +169,7 @@ _GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)
                     + _TNUM + r")\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
                     + r")(?:\s+of\s+(?:us|them))?\s*$")
 _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b"
+                    r"|^\s*(?:and\s+)?(?:a second|a third|another|one more)(?:\s+one)?\s+(?:for|to|at)\b"
                     r"|\b(?:wants?|needs?|would like|'d like|will have|'ll have|takes?|gets?|could use)\s+(" + _NUM + r")"
                     r"(?:\s+(?:more|too|as well|also|of (?:those|them|the same)|please))*\s*$")
 _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
@@ -190,12 +193,17 @@ _PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?
 """Someone other than the speaker said to sit at a table, inside a longer clause ("treat the couple at table 9")."""
 _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meeting|birthday|we|i|i'?m|we'?re|us|sit|sat|sitting|seated"
                               r"|together|treat\w*|join\w*|booked|reserved|waiting)\b(?:\s+[\w']+){0,3}?\s+(?:at|on)\s+(?:(?:my|our|the"
-                              r"|this|that)\s+)?table\b|\b(?:hen|stag) (?:do|party|night)\s+(?:at\s+|on\s+)?table\b")
+                              r"|this|that)\s+)?table\b|\b(?:hen|stag) (?:do|party|night)\s+(?:at\s+|on\s+)?table\b"
+                              r"|\b(?:we|i)(?:'ve| have)?\s+(?:just\s+|already\s+)?(?:taken over|taken|got|grabbed|claimed|nabbed|bagged"
+                              r"|commandeered|booked|reserved|pushed together|joined|moved to|moved over to|pushed|pulled|put)\s+(?:(?:the|our|two"
+                              r"|both)\s+)?table(?:\s*&\s*table)*(?:\s+together)?"
+                              r"|\btable(?:\s*&\s*table)*\s+(?:is|are|'s|'re)\s+(?:ours|mine|us|taken|reserved|booked)\b")
 """People said to be at a table ("hen party on table 11", "we sit together on table 10"): where they are, not a chore."""
 _FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our)\s+"
                        r"(?:\w+\s+)?" + _PERSON + r")\b")
 """The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
-_PERSON_THERE = re.compile(_PERSON_IS + r"(?:over\s+)?there$")
+_PERSON_THERE = re.compile(_PERSON_IS + r"(?:(?:about|going|gonna|coming|due|planning|wanting|hoping) to (?:sit|be)(?:\s+down)?\s+)?"
+                           r"(?:over\s+)?there$")
 """Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there"): no goal."""
 _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like|we'?d like|i want|we want|bring (?:me|us)"
                   r"|get (?:me|us)|i'?ll have|i'?d love|we'?d love)\s+(.+?)(?:\s+(?:please|for|to|thanks)\b|$)")
@@ -308,9 +316,12 @@ def _number(word: str) -> int:
 
 
 def _items(t: str) -> list[tuple[str, int]]:
-    out, start = [], 0
+    out, start, last = [], 0, None
     for m in _ITEM_RE.finditer(t):
         item, before, start = m.lastgroup, t[start:m.start()], m.end()
+        if last and last[0] == item and not before.strip():  # "a danish pastry": two words of one item
+            continue
+        last = (item, m.end())
         wish = re.search(r"\b(?:a|an|some|one|two|three|just)\s+$", before) and re.match(
             r"\s*(?:is|'s)\s+(?:fine|ok|okay|perfect|great|good|lovely)\b", t[m.end():])  # "a water is fine for me"
         if _NOT_ORDER_BEFORE.search(before) or (_SUBJECT_AFTER.match(t[m.end():]) and not wish):
@@ -329,7 +340,7 @@ def _items(t: str) -> list[tuple[str, int]]:
 
 def _switch(t: str, noun: str) -> str | None:
     """``on``/``off`` when the clause switches the device `noun` (or says it is not running), else None."""
-    verb = r"\b(?:turn|switch|flick|flip|put|shut|kill|get|start|have|leave|keep)\w*\s+(?:[\w']+\s+){0,3}?"
+    verb = r"\b(?:turn|switch|flick|flip|put|shut|kill|get|start|have|leave|keep|make)\w*\s+(?:[\w']+\s+){0,3}?"
     if re.search(rf"\b(?:why|how come)\b.*\b(?:{noun})\s+(?:(?:all|still)\s+)?(?:off|out)\b", t):
         return "on"  # "why are the lights off?": a complaint that they are
     if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:{noun})"
@@ -361,10 +372,10 @@ def _curtains(t: str) -> tuple[str, int] | None:
     let_in = _LET_IN.search(t)
     if curt and re.search(r"\b(?:open\w*|raise\w*|lift\w*|up|back|apart|aside)\b", t):
         return "open", 2
-    if curt and re.search(r"\b(?:clos\w*|shut|lower\w*|down|together|across|draw|drawn|pull\w*)\b", t):
+    if curt and re.search(r"\b(?:clos\w*|shut|lower\w*|down|together|across|draw\w*|drew|pull\w*)\b", t):
         return "closed", 2
-    if let_in and not re.search(r"\btoo much\b", t):
-        return "open", 2 if curt else 1
+    if let_in and not re.search(r"\btoo much\b", t):  # "could you let some daylight in?" asks; "no daylight" complains
+        return "open", 2 if curt or let_in.group(0).startswith("let") else 1
     if re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*|screen|laptop)\b|\bglar\w*\b|\btoo much (?:sun|light)\w*"
                  r"|\bsun(?:'s|s|\s+is)?(?:\s+\w+)?\s+(?:baking|beating|blazing|streaming|pouring|cooking|burning|glaring)\b", t):
         return "closed", 1
@@ -397,7 +408,7 @@ def _lights(t: str) -> tuple[str, int] | None:
     if re.search(r"\b(?:brighten\w*|brighter)\b", t) and not re.search(rf"\b(?:{_CURTAIN})\b", t):
         return "on", 2
     if re.search(rf"\b{_DEG}\s+(?:dark|dim|gloomy)\b|\b(?:dark|dim|gloomy) in here\b|\bgloomy\b|\bit'?s (?:dim|dark)\b|\bpitch (?:black|dark)\b"
-                 r"|\b(?:can'?t|cannot|can hardly|can barely|hard to|struggling to)\s+(?:see|read|make out)\b", t):
+                 r"|\b(?:can'?t|cannot|can hardly|can barely|hard to|struggling to)\s+(?:see|read|make out)\b|\bsquinting\b|\bsquint\w*\s+(?:at|to|through|into)\b", t):
         return "on", 1
     return None
 
@@ -427,7 +438,18 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
         return out + [("ac", "warmer", 2)]
     if not power and aircon and re.search(r"\baircon (?:is|'s|has been) (?:off|not on|not running)\b", t):
         out.append(("ac", "on", 2))  # "the air con is off and it's hot": a request to have it on
-    if not power and (aircon or heat):
+    level = re.search(rf"\b(?P<dev>aircon|{_HEAT})\s+(?:(?:must|might|may|could|has to|seems to|appears to|probably)\s+)*(?:be|is|'s|was"
+                      r"|are|been|has been)\s+(?:(?:set|turned|cranked|put|left)\s+)?(?:(?:way|really|too|so|very|on|at|right)\s+)*"
+                      r"(?:up\s+)?(?P<lvl>high|up|low|down|max\w*|full|min\w*)\b", t)
+    if level and not power:  # "the thermostat must be up high": how it is set, not "turn it up"
+        high = level.group("lvl") in ("high", "up", "full") or level.group("lvl").startswith("max")
+        heat_word = level.group("dev") != "aircon"
+        return out + [("ac", "cooler" if high == heat_word else "warmer", 1)] if not (hot or cold) else out + [
+            ("ac", "cooler" if hot else "warmer", 1)]
+    draught = aircon and re.search(r"\bblow\w*\s+(?:[\w']+\s+){0,2}?(?:down|on|at|onto|into|in)\s+(?:my|our|me|us|the back of)\b", t)
+    if draught:  # "the aircon is blowing right down my neck": a draught, not "turn it down"
+        cold = cold or draught
+    elif not power and (aircon or heat):
         if re.search(_UP, t):
             return out + [("ac", "cooler" if aircon and not heat else "warmer", 2)]
         if re.search(_DOWN, t):
@@ -447,7 +469,8 @@ _STATE_SAID = tuple(re.compile(p) for p in (
     rf"|fully|already|just|now|both|been|even)\s+)*{_STATE_WORD}",
     rf"\bwith\s+(?:(?:the|those|these|all the|every|our|my)\s+)?{_STATE_DEV}\s+(?:(?:all|still)\s+)?{_STATE_WORD}"
     rf"(?!\s+(?:please|pls|now|for|thanks|thank|too|as well)\b)",
-    rf"(?P<none>\b(?:not (?:one|a single)|no|none of the)\s+){_STATE_DEV}\s+{_STATE_WORD}"))
+    rf"(?P<none>\b(?:not (?:one|a single)|no|none of the)\s+){_STATE_DEV}\s+{_STATE_WORD}",
+    rf"^(?:(?:the|my|our|those|these)\s+)?{_STATE_DEV}\s+(?:still|all|already)\s+{_STATE_WORD}"))
 """How a device is, said rather than asked ("with those curtains shut", "every light on this side is off", "not one light
 on"): no command; a device said to be off, out or shut is a hint that it should not be (the lights on, the curtains
 open, the aircon on)."""
@@ -471,6 +494,8 @@ def _states(t: str) -> tuple[str, list[tuple[str, str, int]]]:
         return " "
 
     def said(m) -> str:
+        if re.search(r"\b(?:rather|prefer\w*|wish|if only)\b", t[:m.start()]):
+            return m.group(0)  # "I'd rather it was switched off": a wish, not how it is
         off = m.group("state") in ("off", "out", "shut", "closed", "drawn", "down")
         if "none" in m.re.groupindex and m.group("none") or "ncop" in m.re.groupindex and m.group("ncop"):
             off = not off  # "not one light on", "the lights aren't on"
@@ -519,7 +544,7 @@ def _table_places(t: str) -> tuple[bool, bool, bool]:
     """Where a clause puts a mess relative to the word ``table``: (near it, on its top, the table as the subject)."""
     det = r"(?:(?:the|our|my|this|that|your|own|their|same)\s+){0,2}"
     near = re.search(rf"\b(?:{_NEAR})\s+{det}(?:tables?|us|me|here)\b", t)
-    top = re.search(rf"\b(?:on|onto|on top of|all over|across|over)\s+{det}tables?\b|\btable\s*tops?\b|\btops? of {det}tables?"
+    top = re.search(rf"\b(?:on|onto|on top of|all over|across|over)\s+{det}tables?\b|\b(?:on|all over|across|over)\s+the\s+top\b|\btable\s*tops?\b|\btops? of {det}tables?"
                     rf"|\bsurface\b|\b(?:wip\w*|clean\w*|wash\w*|scrub\w*|clear\w*|tidy\w*|sort\w*)\s+(?:down\s+|off\s+"
                     rf"|up\s+|over\s+)?{det}tables?\b", t)
     subject = False
@@ -545,7 +570,7 @@ def _cleaning(t: str) -> list[str]:
     mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b|\b(?:it'?s|it is|they'?re|they are)\s+all over\b", t) or (
         re.search(r"\b(?:all over|everywhere)\b", t) and (_ITEM_RE.search(t) or _OFF_MENU.search(t)))
     things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
-    if table and re.search(rf"\b(?:has|have|got|there'?s|there is|with)\s+(?:some\s+)?(?:{_ANY_ITEM})\s+(?:all\s+)?(?:on|over|across)\s+"
+    if table and not floor and re.search(rf"\b(?:has|have|got|there'?s|there is|with)\s+(?:some\s+)?(?:{_ANY_ITEM})\s+(?:all\s+)?(?:on|over|across)\s+"
                            rf"(?:it|them)\b", t):  # "my table has water on it"
         return ["table_clean"]
     if re.search(r"\b(?:knock\w*|fell|fall\w*|dropp?\w*|tipp?\w*|push\w*|slid\w*|came|roll\w*|swept|throw\w*|threw|chuck\w*"
@@ -606,6 +631,8 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
 _FILLER = re.compile(r"\b(?:u+h+m*|u+m+|e+r+m+|e+r+|h+m+|m+h*m+|you know)\b,?")
 """Hesitation sounds of speech ("uh", "um", "erm", "hmm") carry nothing: dropped before anything else."""
 _ANY_ITEM = "|".join(f"(?:{v})" for v in _ITEMS.values())
+_ITEM_WORD = re.compile(r"\b(?:" + _ANY_ITEM + r")\b")
+"""A menu word wherever it stands, also where `_ITEM_RE` refuses it ("a coffee ring", "the water station")."""
 _REPAIR = re.compile(r"\b(?P<n1>" + _NUM + r")\s+(?P<w1>" + _ANY_ITEM + r")\s+(?:(?:no|sorry|no sorry|sorry no|i mean|wait|"
                      r"no wait|or|actually|make that|make it)\s+)?(?P<n2>" + _TNUM + r")\s+(?P<w2>" + _ANY_ITEM + r")"
                      r"(?:\s+(?:actually|sorry|i mean))?\b")
@@ -643,9 +670,10 @@ def _item_word(w: str) -> str | None:
 
     if len(w) < 4 or not w.isalpha() or w in _ITEM_WORDS or w in _english():
         return None
-    if len(w) == 4:  # four letters: only two neighbours swapped ("mlik")
+    if len(w) == 4:  # four letters: only two neighbours swapped ("mlik") or one letter left out ("watr")
         return next((v for v in _ITEM_WORDS if len(v) == 4 and v[0] == w[0] and sorted(v) == sorted(w)
-                     and sum(x != y for x, y in zip(v, w)) == 2), None)
+                     and sum(x != y for x, y in zip(v, w)) == 2), None) or next(
+            (v for v in _ITEM_WORDS if len(v) == 5 and v[0] == w[0] and any(v[:k] + v[k + 1:] == w for k in range(1, 5))), None)
     if w not in _FUZZ:
         cap = 2 if len(w) >= 8 else 1
         best = min(((OSA.distance(w, v, score_cutoff=cap), v) for v in _ITEM_WORDS
@@ -680,13 +708,19 @@ def _mend_items(t: str) -> str:
 
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
+    t = re.sub(r"\baff\b", "off", t)  # Scots
+    t = re.sub(r"\ban\b(?=\s+(?:the|a|an|my|our|some|then|i|we|me)\b)", "and", t)  # "an' a roll", "an the chairs"
     t = re.sub(r"\bn\b(?!')", "and", re.sub(r"\br\b(?!')", "are", re.sub(r"\bu\b(?!')", "you", re.sub(r"\bur\b", "your", t))))
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
-    t = _repair_counts(t)
+    t = re.sub(r"(?<=\w)\s+(?=(?:actually no|no wait|oh wait|wait no|no sorry|sorry no|scratch that|no make (?:that|it))\b)", ", ", t)
+    t = _repair_counts(re.sub(r"\b(?:actualy|actully|acutally|acually|actualley)\b", "actually", t))
     t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
-    t = re.sub(r"\bair[\s-]*condition(?:ing|ers?)\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
+    t = re.sub(r"\bair[\s-]*condition(?:ing|ers?|ed)?\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
                r"|boss|boyfriend|girlfriend))\b|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
+    t = re.sub(rf"\b((?:my|our|this) table) ({_TNUM}) (?=(?:[\w-]+ )?(?:{_ANY_ITEM})\b)", r"\1, \2 ", t)  # "for my table two coffees"
+    t = re.sub(rf"\b(table\s+(?:{_TNUM}))\s+(and|&|or)\s+(?!one\b)({_TNUM})(?=\s*(?:$|[,.!?;:]|(?:are|is|were|have|has|need|needs"
+               r"|both|too|please|pls|as well|in)\b))", r"\1 \2 table \3", t)  # "table 11 and 12 in a right state"
     return re.sub(r"\s+", " ", t).strip()
 
 
@@ -705,7 +739,7 @@ _THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bits (?:chairs|top|
 """A table said before by another word: "that table", "its chairs", "their chairs", "bring two espressos over there"."""
 _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
                          r"(?:'m| am|'re| are) (?:sitting|sat))")
-_BOTH_TABLES = re.compile(r"\b(?:each|every|either) table\b|\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|those|these) both\b"
+_BOTH_TABLES = re.compile(r"\b(?:each|every|either) table\b|\bat each\b(?!\s+of\s+(?:us|you|them)\b)|\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|em|those|these) both\b"
                           r"|\bboth (?:of )?(?:them|those)\b")
 _TIDY_THAT = re.compile(r"(?:(?:so|ok|okay|and|please)\s+)*(?:(?:could|can|would|will)\s+(?:you|somebody|someone|u)\s+)?(?:please\s+)?"
                         r"(?:clean|wipe|mop|sort|tidy|clear|deal with|see to|take care of|line|put|push|tuck|straighten|set)\w*"
@@ -719,6 +753,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     unk = re.search(r"tblunk (.*?) tblunk", c)
     plain = re.sub(r"\s+", " ", re.sub(r"tblunk (.*?) tblunk", r"\1", re.sub(r"tblref\d+", "table", c))).strip()
     plain = re.sub(r"\btable '", "table'", plain)  # "table 4's floor"
+    if _MESS.search(plain) or re.search(rf"\b(?:{_TABLE_CUE})\b", plain):  # "we pulled tables 9 and 10 together, both are sticky"
+        plain = re.sub(r"^((?:and\s+|but\s+)?both)\s+(?=(?:are|were|have|'re|look|need)\b)", r"\1 tables ", plain)
     a = {"text": plain, "refs": [names[int(i)] for i in re.findall(r"tblref(\d+)", c)], "unk": unk and unk.group(1),
          "self": bool(_SELF.search(plain) or (re.search(_MY_PERSON, plain) and "tblref" not in c)), "items": [], "clean": [], "devices": [], "source": "none", "bare": False,
          "group": None, "unknown": None}
@@ -728,26 +764,32 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["group"] = _number(n)
     elif re.search(r"\btwins\b", plain):
         a["group"] = 2
-    elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b", plain):  # "a milk for each of my three kids"
+    elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain):  # "a milk for each of my three kids"
         a["group"] = _number(each.group(1))
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
+    if re.fullmatch(rf"(?:(?:no|oh|sorry)\s+)*not\s+(?:the|a|an|that|my)\s+(?:{_ANY_ITEM})", plain):
+        a["cancel"] = _ITEM_RE.search(plain).lastgroup  # "a cappuccino, no, not the cappuccino, a mocha"
     if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
         return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
     bare = _POLITE.sub("", plain).strip(" ,'")
     if a["refs"] and _PERSON_AT.match(bare):
         return a | {"source": "person place", "person_at": True}  # "she's already at table 2": where they sit
     if _PERSON_THERE.match(bare):
-        return a | {"source": "person place"}
-    if len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(bare) and not _ITEM_RE.search(bare) and not _MESS.search(bare) and not (
+        return a | {"source": "person place", "person_there": True}
+    if len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(bare) and not _ITEM_RE.search(bare) and not _MESS.search(bare) and not _CARRY.search(
+            bare) and not _devices(plain, cold_sentence, sunny_sentence) and not (
             re.search(rf"\b(?:{_CHAIR}|{_FLOOR})\b", bare)):  # "I'd like to treat the couple at table 9"
-        return a | {"source": "person place", "person_at": True, "for_them": bool(_FOR_THEM.search(bare))}
+        return a | {"source": "person place", "person_at": True, "for_them": bool(_FOR_THEM.search(bare) or bare.startswith("for "))}
     if a["refs"] and _ORDER_FOR.fullmatch(bare):
         return a | {"source": "person place", "person_at": True}  # "could I order for table 1?": "they" sit there
     if _COUNT_ONLY.fullmatch(bare):
         return a | {"source": "count", "correction": "yes"}  # "three croissants - sorry, two"; "that's two glasses"
-    a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) or _CORRECTION_MARK.fullmatch(plain) else "yes" if _CORRECTS.search(bare) else None
+    a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) or _CORRECTION_MARK.fullmatch(plain) else "yes" if _CORRECTS.search(bare) or (
+        plain.startswith("well ") and _CORRECTS.match(plain)) else None
     if a["correction"] == "mark":
         return a | {"source": "correction"}
+    if plain in ("sorry", "sorry sorry", "soz"):  # "two for table 4, sorry, three for table 4": a count said again
+        return a | {"source": "correction", "correction": "soft"}
     if a["refs"] and re.fullmatch(r"(?:(?:sorry|no|oh|i mean|i meant|actually|wait|or rather|make (?:it|that)|not)\s+)+table", bare):
         return a | {"source": "correction", "correction": "yes"}  # "sorry, I mean table 7": the place said before is wrong
     if re.search(rf"\b(?:leave|keep)\s+(?:the\s+|my\s+|our\s+)?(?:{_LAMP}|{_CURTAIN}|aircon|heating)\b|\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:can|should|may|could)\s+"
@@ -760,12 +802,17 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         return a | {"source": "destination"}  # "..., all for our table": where the order goes, the speaker's table
     a["tidy_that"] = bool(_TIDY_THAT.fullmatch(bare))  # "could you clean that up?": the mess just told, if one was
     a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence, sunny_sentence)
+    a["shut"] = _HINT["curtains"] in _states(plain)[1]  # "the curtains are still shut": why it is dark
+    a["sun"] = ("curtains", "closed", 1) in a["devices"] and bool(re.search(r"\bsun\w*\b", plain))  # the sun itself, told
+    if a["devices"] and a["clean"] == ["floor_clean"] and not _MESS.search(plain) and not re.search(
+            rf"\b(?:{_FLOOR}|{_NEAR})\b", plain):
+        a["clean"] = []  # "the sun is glaring off the paper": the paper is no litter
     a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|table\s*tops?|tops?|surface|here|ours|mine)\b", plain))
     if not a["devices"] and not a["clean"] and re.search(
             rf"\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:is|are|'s|'re)\s+(?:\w+\s+)?(?:on|open|up|back|running|working)\b", plain):
         return a | {"source": "statement"}  # "the lights are on but ...": how things are, no request
     if not a["devices"] and not a["clean"] and re.search(
-            r"\b(?:is|are|'s|'re|seems?|looks?|feels?)\s+(?:\w+\s+)?(?:fine|ok|okay|alright|all right|perfect|good)\b", plain
+            r"\b(?:is|are|'s|'re|seems?|looks?|feels?)\s+(?!not\b|no\b)(?:\w+\s+)?(?:fine|ok|okay|alright|all right|perfect|good)\b", plain
     ) and not _ITEM_RE.search(plain):
         return a | {"source": "statement"}  # "the lights are fine but ..."
     if not a["devices"] and not a["clean"] and _vague(plain):  # a wish with no direction is reported, not guessed
@@ -782,7 +829,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         n = carry.group(1) or carry.group(2) or "1"
         a["source"], a["carry"] = "carry", _number(n)
     elif a["refs"] and not re.sub(r"\b(?:table|here|we'?re|we are|i'?m|i am|at|sitting|sat|this is|is|on|we|i|are|am"
-                                  r"|the|all|everything|it all|them all|to|for|thx|ta|pls)\b", "", _POLITE.sub("", plain)).strip(" ,'"):
+                                  r"|the|all|everything|it all|them all|to|for|thx|ta|pls)\b|&", "", _POLITE.sub("", plain)).strip(" ,'"):
         a["bare"], a["source"] = True, "table"
     elif a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|it was|right|just|over|down|somewhere|all)\s+)*"
                                     rf"(?:{_NEAR})\s+table(?:\s*&\s*table)*", _POLITE.sub("", plain).strip(" ,'")):
@@ -793,22 +840,29 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["source"] = "party size"
     elif len(re.findall(r"[a-z]+", _POLITE.sub("", plain))) >= 3:  # a bare noun ("the menu") is no complaint
         intent, a["score"] = _classify(plain)
+        rest = re.sub(r"\b(?:taken|took|take|moved|move)\s+over\b", "took", plain)  # "we've taken over tables 3 and 4"
         if intent in ("table_clean", "floor_clean", "chairs_straight") and _PEOPLE_AT_TABLE.search(plain) and not (
-                _MESS.search(plain) or re.search(rf"\b(?:{_TABLE_CUE}|{_FLOOR_CUE}|{_CHAIR_CUE}|{_CHAIR}|{_FLOOR})\b", plain)):
+                _MESS.search(rest) or re.search(rf"\b(?:{_TABLE_CUE}|{_FLOOR_CUE}|{_CHAIR_CUE}|{_CHAIR}|{_FLOOR})\b", rest)):
             intent = None  # "hen party on table 11", "we sit together on table 10": people at a table, no chore
         elif intent and intent.partition(":")[0] in _DEVICE_PRED and _MESS.search(plain):
             intent = None  # "it's a bit crumby": a mess, not a complaint about a device
+        elif intent == "lights:on" and sunny_sentence:
+            intent = None  # "I'm trying to read and there's a glare": the sun, not the dark
         if intent == "chairs_straight" and not re.search(
                 rf"\b(?:{_CHAIR}|{_CHAIR_CUE}|seats?|way|trip\w*|aisle|walk\w*|squeez\w*|pass\w*|through|get by|get past)\b", plain):
             intent = None  # "there's a couple waiting to sit there": nobody said the chairs are out of place
         a["intent"] = intent
         req = _REQ.search(plain)
-        if intent == "vague":
+        if intent == "vague" and a["refs"] and _PEOPLE_AT_TABLE.search(plain):
+            a["intent"] = None  # "we've pulled tables 9 and 10 together": where the party is
+        elif intent == "vague":
             a["source"], a["unknown"] = "vague", f"{plain} (what should change?)"
         elif intent is None and (req or re.match(r"(?:could|can|would|will) you\b", plain)):
             a["unknown"] = req.group(1).strip() if req else plain
         elif intent and intent.startswith("served:") and _MESS.search(plain):
             a["source"] = "mess, not an order"  # "my kid knocked his milk off the table"
+        elif intent and intent.startswith("served:") and _ITEM_WORD.search(plain):
+            a["source"] = "not an order"  # "someone left a coffee ring": the grammar read the item word as no order
         elif intent:
             kind, _, value = intent.partition(":")
             a["source"] = "embedding"
@@ -821,7 +875,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
 
 _DEVICE_WORD = re.compile(r"\b(aircon|heating|heater|lights?|lighting|lamps?|curtains?|blinds?|drapes?|shades?)\b")
 _PRONOUN_VERB = re.compile(r"\b(?:turn|switch|flick|shut|close|open|dim|put|leave|keep|lower|raise|draw|pull|crank|bump|get"
-                           r"|start|stop|kill|make|set)\b")
+                           r"|start|stop|kill|make|set)(?:s|ed|d|ing|ped|ping|ting)?\b")
 _JOINED = re.compile(r"(tblref\d+)\s*(?:\band\b|&|\bor\b|,(?=\s*tblref\d+\s*(?:,|\band\b|&|\bor\b)\s*tblref))\s*"
                      r"(?:(?:at|" + _alt(LEXICON["cleaning"]["near_words"]) + r")\s+)?(?=tblref\d+(?!\s*'s\b))")
 _ELABORATION = re.compile(r"(?:it'?s|it is|it was|it looks|it feels|they'?re|they are|that'?s|that is|it'?s got|it has)\b")
@@ -865,6 +919,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
     """Sentences, then clauses; two tables joined by "and" stay in one clause ("wipe table 3 and table 5")."""
     clauses, device = [], None
     t = _JOINED.sub(r"\1 & ", t)
+    t = re.sub(r"\bthe (?:other |next |)table\b[^,.!?;]{0,25},\s*(tblref\d+)\s*,\s*", r"\1 ", t)  # "the table next to mine, table 10, is ..."
     t = re.sub(r"\b((?:to|for|at)\s+tblref\d+)\s+(?=(?:a|an|one|two|three|four|five|some|another)\s)", r"\1, ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
         sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*", sentence)) and not re.search(
@@ -897,13 +952,15 @@ _REMEDY = {("lights", "on"): "dark", ("curtains", "open"): "dark", ("lights", "o
 """Device goals that answer the same complaint: a command of a group makes the complaints of that group its reason."""
 
 
-def _keep_devices(devices: list[tuple[int, str, str, int]]) -> set[int]:
+def _keep_devices(devices: list[tuple[int, str, str, int]], sun: bool = False) -> set[int]:
     """Positions of the device goals kept: a complaint gives way to any command answering the same need ("it's so dark,
     open the curtains" -> curtains only; "it's stuffy, start the aircon" -> on); then per device the strongest (then
     latest) wins; AC changes must not clash."""
     keep, chosen = set(), {}
     commanded = {_REMEDY[(p, v)] for _, p, v, s in devices if s >= 2}
-    devices = [d for d in devices if d[3] >= 2 or _REMEDY[(d[1], d[2])] not in commanded]
+    curtains_asked = any(p == "curtains" and s >= 2 for _, p, v, s in devices)
+    devices = [d for d in devices if d[3] >= 2 or _REMEDY[(d[1], d[2])] not in commanded
+               or (d[1:3] == ("curtains", "closed") and sun and not curtains_asked)]  # the lamps do not stop the sun
     for pos, pred, value, _ in sorted(devices, key=lambda d: (d[3], d[0]), reverse=True):
         have = chosen.setdefault(pred, [])
         if not (value in have or (pred != "ac" and have) or any(frozenset((value, h)) in _AC_CLASH for h in have)):
@@ -925,7 +982,13 @@ def _correct(a: dict, before: list[dict]) -> None:
         placed = next((b for b in reversed(before) if b["refs"] and (b["items"] or b["clean"])
                        and b["sentence"] >= a["sentence"] - 1), None)
         if placed:
-            placed["refs"] = list(a["refs"])
+            wrong = next((f"table_{_number(m.group(1))}" for b in before if b["sentence"] == a["sentence"]
+                          for m in [re.fullmatch(rf"(?:(?:oh|sorry|no)\s+)*not\s+(?:table\s+)?({_TNUM})", b["text"])] if m), None)
+            old = list(placed["refs"])
+            new = [a["refs"][0] if r == wrong else r for r in old] if wrong in old and len(old) > 1 else list(a["refs"])
+            for b in before:  # "tables 5 and 6 are sticky, wipe them? not 6, I mean table 7": only 6 moves, in both clauses
+                if b["refs"] == old and (b["items"] or b["clean"]) and b["sentence"] >= a["sentence"] - 1:
+                    b["refs"] = list(new)
             a.update(source="correction", bare=False)
         return
     prev = next((b for b in reversed(before) if b["items"] and b["sentence"] >= a["sentence"] - 1), None)
@@ -1050,8 +1113,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     for i, a in enumerate(clauses):  # "tables 2 and 12 are sticky ... could you wipe both tables?"
         if (a["clean"] or a["items"]) and not a["refs"] and _BOTH_TABLES.search(a["text"]):
             both = _recent(clauses, i, lambda b: len(set(b["refs"])) >= 2)
+            spread = list(dict.fromkeys(r for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1 for r in b["refs"]))
             if both:
                 a["refs"], a["self"] = list(dict.fromkeys(both["refs"])), False
+            elif len(spread) >= 2:  # "a milk at table 10 and one at table 11, and a roll at each of those tables"
+                a["refs"], a["self"] = spread, False
     for i, a in enumerate(clauses):  # "they'd each like a milk and a roll": the roll is each too
         prev = clauses[i - 1] if i else None
         if (a["items"] and prev and prev["items"] and prev["sentence"] == a["sentence"] and prev.get("mult") == "party"
@@ -1073,6 +1139,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
                     _OTHERS.search(before["text"])):
                 before["refs"], before["self"] = [person], False
+        elif a.get("person_there") and (named := _recent(clauses, i, lambda b: b["refs"])):
+            person, behalf = named["refs"][0], None  # "the chairs at table 2 are a mess, my friends are about to sit there"
         elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
             a["refs"], a["self"] = [person], False
         elif behalf and behalf[1] == a["sentence"] and a["items"] and not a["refs"] and not a["self"]:
@@ -1094,6 +1162,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     for i, a in enumerate(clauses):
         if i and clauses[i - 1].get("correction") == "mark" and a["source"] != "correction":
             a["correction"] = "yes"
+        elif i and clauses[i - 1].get("correction") == "soft" and a["source"] == "carry" and a["refs"] and _count(a["text"]):
+            a["correction"] = "yes"  # a bare "sorry" corrects only a count said again for a table
         if a.get("correction") == "yes":
             _correct(a, clauses[:i])
     for i, a in enumerate(clauses):  # "I'd like an espresso. My friend will have one too, so two espressos": the total
@@ -1122,12 +1192,34 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 (a["clean"] and prev["clean"] and _same_mess(a, prev) and not a.get("placed") and not a["self"])
                 or prev["source"] in ("statement", "negated")):
             a.update(clean=[], items=[], devices=[], source="reason")
+    for i, a in enumerate(clauses):  # "someone at table 11 dropped a tray, there's tea on the floor all around it": one mess
+        nxt = next((b for b in clauses[i + 1:] if b["clean"] or b["items"] or b["devices"]), None)
+        if a["source"] == "embedding" and a["clean"] and nxt and nxt["sentence"] == a["sentence"] and nxt["clean"] and nxt.get(
+                "placed") and not nxt["refs"] and not re.search(rf"\b(?:{_TABLE_CUE}|{_CHAIR}|{_FLOOR})\b", a["text"]) and not any(
+                _table_places(a["text"])):
+            nxt["refs"], nxt["self"] = list(a["refs"]) or nxt["refs"], nxt["self"] and not a["refs"]
+            a.update(clean=[], source="same mess")
     for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
         if a["clean"] and not a.get("placed") and not a["refs"] and "chairs_straight" not in a["clean"]:
             near = [b for b in clauses if b is not a and abs(b["sentence"] - a["sentence"]) <= 1 and b["clean"]
                     and b.get("placed")]
             if near:
                 a.update(clean=[], source="same mess")
+    for i, a in enumerate(clauses):  # "could you kill the lights? ... Actually, leave the lights on": the last word on that device
+        kept = re.search(rf"\b(?:leave|keep)\s+(?:the\s+|my\s+|our\s+)?({_LAMP}|{_CURTAIN}|aircon|heating)\b", a["text"])
+        if kept and a["source"] == "statement" and a.get("correction") == "yes":
+            pred = _device_pred(kept.group(1).rstrip("s") if kept.group(1) in ("lamps", "lights") else kept.group(1))
+            for b in clauses:
+                if b is not a:
+                    b["devices"] = [d for d in b["devices"] if d[0] != pred]
+    for a in clauses:  # "I've been sitting in the gloom, the curtains are still shut": the curtains, not the lamps
+        if any(b.get("shut") and abs(b["sentence"] - a["sentence"]) <= 1 for b in clauses) and not re.search(
+                rf"\b(?:{_LAMP})\b", a["text"]):
+            a["devices"] = [d for d in a["devices"] if not (d[:2] == ("lights", "on") and d[2] <= 1)]
+    for a in clauses:  # "it's murky in here, could you let the daylight in?": a guess gives way to a need the words name
+        if a["source"] == "embedding" and a["devices"] and any(
+                b is not a and b["sentence"] == a["sentence"] and any(d[2] >= 2 for d in b["devices"]) for b in clauses):
+            a.update(devices=[], source="same need")
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
     goals: list[tuple[int, dict, int, bool]] = []  # (clause, goal, strength, item inferred by the embeddings)
@@ -1136,7 +1228,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         targets = list(a["refs"])
         if a["family"] and not targets:
             near = sorted((j for j, b in enumerate(clauses) if b["sentence"] == a["sentence"] and b["family"] == a["family"]
-                           and b["refs"] and (not b["self"] or re.search(r"\b(?:me|us)\s+(?:here\s+)?(?:at|on)\s+table\b", b["text"]))),
+                           and b["refs"] and (not b["self"] or re.search(r"\b(?:me|us)\s+(?:here\s+)?(?:at|on)\s+table\b", b["text"]))
+                           and not (j > i and not _OTHERS.search(a["text"]) and re.search(
+                               _MY_PERSON + r"\s+(?:(?:who'?s|who is|sitting|sat|seated|over)\s+)*(?:at|on)\s+table\b", b["text"]))),
                           key=lambda j: (abs(j - i), j > i))  # "... an americano to me at table 12" is a place said
             scene = _recent(clauses, i, lambda b: b["refs"] and not b["family"] and b["source"] in ("none", "embedding", "vague")
                             and not b["self"])
@@ -1145,6 +1239,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 continue
             if not near and scene and not a["self"]:  # "the kids raced round tables 6 and 5 and the chairs are everywhere"
                 targets = list(dict.fromkeys(scene["refs"]))
+                if a["family"] == "served" and len(targets) > 1:  # "we've pulled tables 9 and 10 together ... two espressos":
+                    targets = [guest if guest in targets else targets[0]]  # one order, not one at each table
             else:
                 targets = [clauses[near[0]]["refs"][0]] if near and not a["self"] else [default] if default else []
             if not targets:
@@ -1160,7 +1256,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     named = {(g["item"], g["target"]) for _, g, _, inf in goals if g["predicate"] == "served" and not inf}
     named_in = {clauses[i]["sentence"] for i, g, _, inf in goals if g["predicate"] == "served" and not inf}
     keep = _keep_devices([(k, g["predicate"], g.get("state") or g.get("change"), s)
-                          for k, (_, g, s, _) in enumerate(goals) if g["predicate"] in _DEVICE_PRED])
+                          for k, (_, g, s, _) in enumerate(goals) if g["predicate"] in _DEVICE_PRED],
+                         sun=any(a.get("sun") for a in clauses))
     out, seen = [], set()
     for k, (i, g, _, inferred) in enumerate(goals):
         if g["predicate"] == "served":
