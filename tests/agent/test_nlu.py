@@ -662,6 +662,23 @@ def test_states_people_and_totals(text, want):
     ("tables 2 and 9 are sticky, wipe them? oh, not 9, I mean table 10", ["table_clean:2", "table_clean:10"]),
     ("somebody at table 5 knocked a jug over, there's water on the floor round it", ["floor_clean:5"]),
     ("the table beside ours, table 12, is covered in sugar", ["table_clean:12"]),
+    # round 2
+    ("light off the window is reflecting on my tablet and I can't see a thing", ["curtains:closed"]),
+    ("there's jam on the table beside the door, table 6, and the floor under it too", ["table_clean:6", "floor_clean:6"]),
+    ("aircons off and it's boiling, switch it on please", ["ac:on"]),
+    ("she never drinks coffee at night, so a milk for her and a mocha for me", ["served:milk@3", "served:coffee@3"]),
+    ("a team lunch run: five flat whites, no wait, Ann is off sick, so four flat whites. bring it all to table 9",
+     ["served:coffee@9"] * 4),
+    ("could I send a little something to table 10? it's my nan's birthday. a scone and a latte", ["served:bread@10", "served:coffee@10"]),
+    ("with these three kids it's mayhem, a water for each of them and an espresso for me",
+     ["served:water@3"] * 3 + ["served:coffee@3"]),
+    ("two milks and some cocoa... you don't have cocoa? ok just the milks then", ["served:milk@3"] * 2),
+    ("she'll only eat it toasted, so a toasted bun for my girl", ["served:bread@3"]),
+    ("hes over at table 2 with his brother. a roll and a mocha for me and same again for table 2",
+     ["served:bread@3", "served:coffee@3", "served:bread@2", "served:coffee@2"]),
+    ("it's a lovely bright day and the daylight is plenty, turn the lamps off", ["lights:off"]),
+    ("the blinds are wide open and the sun is frying us", ["curtains:closed"]),
+    ("we've parked the buggy at table 4, its chairs are all over the place", ["chairs_straight:4"]),
 ])
 def test_session10_wording(text, want):
     """Session 10: daylight wishes, draughts and settings said, a sun complaint kept beside a lamp command, a device

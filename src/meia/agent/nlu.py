@@ -130,7 +130,7 @@ _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.ite
 _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
 _NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of"
-                               r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never)\s+(?:drink|want|like|have|take|eat|do)"
+                               r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never)\s+(?:drink|want|like|have|take|eat|do)\w*"
                                r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your))\s+"
                                r"(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
@@ -145,7 +145,7 @@ _NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t
                   r"|leave (?:the )?[\w ]{1,20}? (?:alone|as (?:it is|they are))\b|(?:not|n't) (?:too|that|so|very|really)\b)")
 _MEASURE = re.compile(r"\b(?:drop|drops|splash|dash|drip)\s+of\b")
 """'a drop of milk in a glass' is an amount, not a mess."""
-_CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|nah|wait|no wait|oh wait|actually|actually no|no actually"
+_CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|nah|wait|no wait|wait no|oh wait|actually|actually no|no actually"
                               r"|well|well actually|well no|(?:oh|ah|um|erm)\s+sorry"
                               r"|scratch that|on second thoughts?|or rather|i mean|hang on|sorry no|no sorry|correction)")
 """A clause that only says the next one corrects what came before ("a bagel - no wait, make that a roll")."""
@@ -173,7 +173,7 @@ _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|fo
                     r"|\b(?:wants?|needs?|would like|'d like|will have|'ll have|takes?|gets?|could use)\s+(" + _NUM + r")"
                     r"(?:\s+(?:more|too|as well|also|of (?:those|them|the same)|please))*\s*$")
 _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
-           r"|partner|kids?|children|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
+           r"|partner|kids?|children|toddlers?|bab(?:y|ies)|little ones|grandkids|grandchildren|teens|teenagers|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
            r"|gentlemen|man|men|woman|women|people|gang|crew|lads|girls|boys|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
@@ -187,7 +187,7 @@ _PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\
               + r"\s*(?:is|are|'s|'re)|(?:that'?s|that is|those are|these are)\s+(?:my|our)\s+(?:\w+\s+)?" + _PERSON
               + r")\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now)\s+)*")
 _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there"
-                        r"|too))*(?:\s+(?:because|cos|cause|as|since|so)\b.*)?$")
+                        r"|too))*(?:\s+with\s+(?:her|his|their|the|some|a)\s+[\w' ]{1,20})?(?:\s+(?:because|cos|cause|as|since|so)\b.*)?$")
 _PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?:[\w']+\s+)?" + _PERSON
                               + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already)\s+)*(?:at|on)\s+table\b")
 """Someone other than the speaker said to sit at a table, inside a longer clause ("treat the couple at table 9")."""
@@ -195,7 +195,8 @@ _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meetin
                               r"|together|treat\w*|join\w*|booked|reserved|waiting)\b(?:\s+[\w']+){0,3}?\s+(?:at|on)\s+(?:(?:my|our|the"
                               r"|this|that)\s+)?table\b|\b(?:hen|stag) (?:do|party|night)\s+(?:at\s+|on\s+)?table\b"
                               r"|\b(?:we|i)(?:'ve| have)?\s+(?:just\s+|already\s+)?(?:taken over|taken|got|grabbed|claimed|nabbed|bagged"
-                              r"|commandeered|booked|reserved|pushed together|joined|moved to|moved over to|pushed|pulled|put)\s+(?:(?:the|our|two"
+                              r"|commandeered|booked|reserved|pushed together|joined|moved to|moved over to|pushed|pulled|put|parked|settled|set up|sat down"
+                              r"|plonked|camped|landed)\s+(?:(?:at|on|by|to)\s+)?(?:(?:the|our|two"
                               r"|both)\s+)?table(?:\s*&\s*table)*(?:\s+together)?"
                               r"|\btable(?:\s*&\s*table)*\s+(?:is|are|'s|'re)\s+(?:ours|mine|us|taken|reserved|booked)\b")
 """People said to be at a table ("hen party on table 11", "we sit together on table 10"): where they are, not a chore."""
@@ -343,7 +344,7 @@ def _switch(t: str, noun: str) -> str | None:
     verb = r"\b(?:turn|switch|flick|flip|put|shut|kill|get|start|have|leave|keep|make)\w*\s+(?:[\w']+\s+){0,3}?"
     if re.search(rf"\b(?:why|how come)\b.*\b(?:{noun})\s+(?:(?:all|still)\s+)?(?:off|out)\b", t):
         return "on"  # "why are the lights off?": a complaint that they are
-    if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:{noun})"
+    if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b(?!\s+(?:the|my|our|your|a|an)\b)|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:{noun})"
                  rf"|\bstop\w*\s+(?:the\s+)?(?:{noun})\b", t) or (
             re.search(rf"\b(?:{noun})\s+out\b", t) and not re.search(r"\b(?:sort|figur|check|work|find)\w*\b", t)):
         return "off"
@@ -362,7 +363,8 @@ _DOWN = r"\b(?:down|lower\w*|reduc\w*|decreas\w*|drop\w*|less)\b"
 
 
 _LET_IN = re.compile(r"\blet\w*\b.{0,25}\b(?:day)?light\b.{0,12}\bin\b|\blet\b.{0,25}\bsun\w*\b.{0,12}\bin\b"
-                     r"|\bdaylight\b|\b(?:natural|outside) light\b")
+                     r"|\b(?:no|some|more|any|need|want|get|bit of|little|without|miss\w*)\s+(?:(?:natural|real|proper)\s+)?daylight\b"
+                     r"|\b(?:no|some|more|any|need|want|get|bit of|little|without|miss\w*)\s+(?:natural|outside) light\b")
 
 
 def _curtains(t: str) -> tuple[str, int] | None:
@@ -465,7 +467,7 @@ _STATE_DEV = rf"(?P<dev>{_LAMP}|{_CURTAIN}|aircon|heating|heater)"
 _STATE_WORD = r"(?:(?:switched|turned|shut|pulled|drawn|left)\s+)?(?P<state>off|out|on|open|shut|closed|drawn|down|up)\b"
 _STATE_SAID = tuple(re.compile(p) for p in (
     rf"(?P<none>\b(?:not (?:one|a single)|none of the|no)\s+)?\b{_STATE_DEV}(?:\s+[\w']+){{0,4}}?(?:\s*(?:'s|'re)|\s+(?:is|are|was"
-    rf"|were|has been|have been)|\s+(?P<ncop>isn'?t|aren'?t|wasn'?t|weren'?t|is not|are not))\s+(?:(?:still|all|completely|totally"
+    rf"|were|has been|have been)|\s+(?P<ncop>isn'?t|aren'?t|wasn'?t|weren'?t|is not|are not))\s+(?:(?:still|all|completely|totally|wide"
     rf"|fully|already|just|now|both|been|even)\s+)*{_STATE_WORD}",
     rf"\bwith\s+(?:(?:the|those|these|all the|every|our|my)\s+)?{_STATE_DEV}\s+(?:(?:all|still)\s+)?{_STATE_WORD}"
     rf"(?!\s+(?:please|pls|now|for|thanks|thank|too|as well)\b)",
@@ -709,6 +711,8 @@ def _mend_items(t: str) -> str:
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
     t = re.sub(r"\baff\b", "off", t)  # Scots
+    t = re.sub(r"\baircons\b", "aircon's", t)
+    t = re.sub(r"\b(she|he|they|there)s\b", r"\1's", re.sub(r"\btheyre\b", "they're", t)).replace("they's", "they're")
     t = re.sub(r"\ban\b(?=\s+(?:the|a|an|my|our|some|then|i|we|me)\b)", "and", t)  # "an' a roll", "an the chairs"
     t = re.sub(r"\bn\b(?!')", "and", re.sub(r"\br\b(?!')", "are", re.sub(r"\bu\b(?!')", "you", re.sub(r"\bur\b", "your", t))))
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
@@ -718,7 +722,7 @@ def _normalise(text: str) -> str:
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?|ed)?\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
                r"|boss|boyfriend|girlfriend))\b|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
-    t = re.sub(rf"\b((?:my|our|this) table) ({_TNUM}) (?=(?:[\w-]+ )?(?:{_ANY_ITEM})\b)", r"\1, \2 ", t)  # "for my table two coffees"
+    t = re.sub(rf"\b((?:my|our|this) table) ({_TNUM}) (?=(?:[\w-]+ ){{0,2}}(?:{_ANY_ITEM})\b)", r"\1, \2 ", t)  # "for my table two coffees"
     t = re.sub(rf"\b(table\s+(?:{_TNUM}))\s+(and|&|or)\s+(?!one\b)({_TNUM})(?=\s*(?:$|[,.!?;:]|(?:are|is|were|have|has|need|needs"
                r"|both|too|please|pls|as well|in)\b))", r"\1 \2 table \3", t)  # "table 11 and 12 in a right state"
     return re.sub(r"\s+", " ", t).strip()
@@ -728,8 +732,13 @@ _DESTINATION = re.compile(r"(?:(?:yeah|yes|ok|okay|so|and|right|just)\s+)*(?:(?:
                           r"|that|those|these|it|them)\s+)?(?:for|to|at|on)\s+(?:(?:our|my|this|the same)\s+table|us|me|here|mine"
                           r"|ours)(?:\s+(?:please|thanks|thank you|ta|pls))?")
 """A clause that only says the order is for the speaker's table ("all for our table", "yeah both to this table")."""
-_ORDER_FOR = re.compile(r"(?:(?:could|can|may)\s+(?:i|we)\s+)?(?:order|ordering|place an order|put in an order|get (?:some )?(?:things|drinks|stuff))"
-                        r"\s+for\s+table(?:\s+please)?")
+_ORDER_FOR = re.compile(r"(?:(?:could|can|may)\s+(?:i|we)\s+)?(?:(?:order|ordering|place an order|put in an order|get (?:some )?(?:things|drinks|stuff))"
+                        r"\s+for|send\s+(?:something|some things|a few things|a little something|some drinks|a treat)(?:\s+over)?\s+to)"
+                        r"\s+table(?:\s+please)?")
+_BRING_IT = re.compile(r"(?:(?:so|and|then)\s+)?(?:(?:can|could|would|will)\s+(?:you|u)\s+)?(?:just\s+)?(?:bring|take|send|carry|deliver|put)\s+"
+                       r"(?:it|them|everything|it all|them all|all of it|all of them|the lot|all that|that|those|all|both)(?:\s+all)?"
+                       r"\s+(?:over\s+)?(?:to|at|on)\s+table")
+"""Where an order said before goes ("can you bring it all to table three?")."""
 _COUNT_ONLY = re.compile(r"(?:(?:sorry|no|actually|oh|well|ok|okay|so|wait|er)\s+)*(?:that'?s\s+|make (?:it|that)\s+)?(?:" + _TNUM + r")"
                          r"(?:'s| is| are| will| would)?(?:\s+(?:then|please|instead|only|of them|glasses|cups|mugs|fine|do|be fine|be good"
                          r"|enough|plenty|good|thanks|in total|altogether|total|is fine|will do|actually|sorry))*")
@@ -764,7 +773,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["group"] = _number(n)
     elif re.search(r"\btwins\b", plain):
         a["group"] = 2
-    elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain):  # "a milk for each of my three kids"
+    elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
+            rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain):  # "chaos with these two toddlers"  # "a milk for each of my three kids"
         a["group"] = _number(each.group(1))
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
     if re.fullmatch(rf"(?:(?:no|oh|sorry)\s+)*not\s+(?:the|a|an|that|my)\s+(?:{_ANY_ITEM})", plain):
@@ -781,7 +791,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
             re.search(rf"\b(?:{_CHAIR}|{_FLOOR})\b", bare)):  # "I'd like to treat the couple at table 9"
         return a | {"source": "person place", "person_at": True, "for_them": bool(_FOR_THEM.search(bare) or bare.startswith("for "))}
     if a["refs"] and _ORDER_FOR.fullmatch(bare):
-        return a | {"source": "person place", "person_at": True}  # "could I order for table 1?": "they" sit there
+        return a | {"source": "person place", "person_at": True,  # "could I order for table 1?": "they" sit there
+                    "send_to": bare.startswith(("send", "can i send", "could i send", "may i send", "can we send", "could we send"))}
     if _COUNT_ONLY.fullmatch(bare):
         return a | {"source": "count", "correction": "yes"}  # "three croissants - sorry, two"; "that's two glasses"
     a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) or _CORRECTION_MARK.fullmatch(plain) else "yes" if _CORRECTS.search(bare) or (
@@ -800,6 +811,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         return a | {"source": "place"}  # "..., under the table": where the previous mess is, at the speaker's table
     if not a["refs"] and _DESTINATION.fullmatch(bare):
         return a | {"source": "destination"}  # "..., all for our table": where the order goes, the speaker's table
+    if a["refs"] and _BRING_IT.fullmatch(bare):
+        return a | {"source": "destination", "bring_it": True}  # "... a glass of milk. Can you bring it all to table 3?"
     a["tidy_that"] = bool(_TIDY_THAT.fullmatch(bare))  # "could you clean that up?": the mess just told, if one was
     a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence, sunny_sentence)
     a["shut"] = _HINT["curtains"] in _states(plain)[1]  # "the curtains are still shut": why it is dark
@@ -810,7 +823,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     a["placed"] = bool(re.search(rf"\b(?:{_FLOOR}|{_NEAR}|tables?|table\s*tops?|tops?|surface|here|ours|mine)\b", plain))
     if not a["devices"] and not a["clean"] and re.search(
             rf"\b(?:{_LAMP}|{_CURTAIN}|aircon)\s+(?:is|are|'s|'re)\s+(?:\w+\s+)?(?:on|open|up|back|running|working)\b", plain):
-        return a | {"source": "statement"}  # "the lights are on but ...": how things are, no request
+        return a | {"source": "state"}  # "the lights are on but ...": how things are, no request
     if not a["devices"] and not a["clean"] and re.search(
             r"\b(?:is|are|'s|'re|seems?|looks?|feels?)\s+(?!not\b|no\b)(?:\w+\s+)?(?:fine|ok|okay|alright|all right|perfect|good)\b", plain
     ) and not _ITEM_RE.search(plain):
@@ -846,6 +859,10 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
             intent = None  # "hen party on table 11", "we sit together on table 10": people at a table, no chore
         elif intent and intent.partition(":")[0] in _DEVICE_PRED and _MESS.search(plain):
             intent = None  # "it's a bit crumby": a mess, not a complaint about a device
+        elif intent and intent.partition(":")[0] in _DEVICE_PRED and re.search(r"\b(?:drink\w*|eat\w*|sip\w*)\b", plain):
+            intent = None  # "she'll only drink it warm": the milk, not the room
+        elif intent and intent.startswith("served:") and re.search(r"\b(?:clean\w*|wip\w*|mop\w*|tidy\w*)\b", plain):
+            intent = None  # "maybe you clean?": no order
         elif intent == "lights:on" and sunny_sentence:
             intent = None  # "I'm trying to read and there's a glare": the sun, not the dark
         if intent == "chairs_straight" and not re.search(
@@ -919,10 +936,11 @@ def _split(t: str, names: list[str]) -> list[dict]:
     """Sentences, then clauses; two tables joined by "and" stay in one clause ("wipe table 3 and table 5")."""
     clauses, device = [], None
     t = _JOINED.sub(r"\1 & ", t)
+    t = re.sub(r"tblunk [^,.!?;]{0,40}? tblunk\s*,\s*(tblref\d+)\s*,\s*", r"\1 ", t)  # "the table by the door, table 6, is ..."
     t = re.sub(r"\bthe (?:other |next |)table\b[^,.!?;]{0,25},\s*(tblref\d+)\s*,\s*", r"\1 ", t)  # "the table next to mine, table 10, is ..."
     t = re.sub(r"\b((?:to|for|at)\s+tblref\d+)\s+(?=(?:a|an|one|two|three|four|five|some|another)\s)", r"\1, ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
-        sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*", sentence)) and not re.search(
+        sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*|\breflect\w*|\bbounc\w*\b.{0,30}\b(?:screen|laptop|eyes?|off)\b", sentence)) and not re.search(
             r"\bsun(?:'s|\s+has|\s+is)?\s+(?:gone|going|went|set|setting)\b|\bsun(?:set|down)\b|\bno sun\b", sentence)
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         for piece in _pieces(sentence):
@@ -1076,6 +1094,13 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         last = next((b["items"] for b in reversed(clauses[:i]) if b["items"]), [])
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
+            if re.search(r"\bsame again\b", a["text"]):  # "a croissant and a cappuccino for me, and same again for table 8"
+                run = []
+                for b in reversed(clauses[:i]):
+                    if not b["items"] or b["sentence"] != a["sentence"]:
+                        break
+                    run = list(b["items"]) + run
+                a["items"] = run or a["items"]
         told = _recent(clauses, i, lambda b: b["clean"])
         if told and not a["items"] and (not a["clean"] or a["source"] == "embedding") and a["refs"] and re.fullmatch(
                 r"(?:and\s+)?(?:so\s+(?:does|has|is|do|have|are)\s+table|table\s+(?:(?:is|has|does)\s+)?(?:too|as well|also|same|the same"
@@ -1096,7 +1121,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             said = [m.lastgroup for b in clauses[max(0, i - 4):i] for m in _ITEM_RE.finditer(b["text"])]
             if said:  # "he tipped his water over ... bring him a fresh one"
                 a.update(items=[(said[-1], 1)], source="carry", mult=None)
-        if a["items"] and a.get("correction") != "yes" and re.match(r"(?:and\s+)?(?:just|only)\s+the\s+(?!one\b)", a["text"]) and all(
+        if a["items"] and a.get("correction") != "yes" and re.match(r"(?:(?:and|ok|okay|so|fine|right|then)\s+)*(?:just|only)\s+the\s+(?!one\b)", a["text"]) and all(
                 any(x[0] == it for b in clauses[:i] for x in b["items"]) for it, _ in a["items"]):
             a.update(items=[], source="restated")  # "forget the espresso, just the water": the water said before
         if a.get("cancel"):  # "a cappuccino and... actually no, I'll skip the coffee"
@@ -1118,10 +1143,15 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 a["refs"], a["self"] = list(dict.fromkeys(both["refs"])), False
             elif len(spread) >= 2:  # "a milk at table 10 and one at table 11, and a roll at each of those tables"
                 a["refs"], a["self"] = spread, False
+    for i, a in enumerate(clauses):  # "four lattes and a milk. Can you bring it all to table 3?": where they go
+        if a.get("bring_it"):
+            for b in clauses[:i]:
+                if b["items"] and not b["refs"] and not b["self"] and a["sentence"] - b["sentence"] <= 2:
+                    b["refs"] = list(a["refs"])
     for i, a in enumerate(clauses):  # "they'd each like a milk and a roll": the roll is each too
         prev = clauses[i - 1] if i else None
         if (a["items"] and prev and prev["items"] and prev["sentence"] == a["sentence"] and prev.get("mult") == "party"
-                and not a.get("mult") and not a["refs"] and re.fullmatch(r"(?:and\s+|or\s+)?(?:a|an|some|one)\s+[\w' ]+", a["text"])
+                and not a.get("mult") and not a["refs"] and not a["self"] and re.fullmatch(r"(?:and\s+|or\s+)?(?:a|an|some|one)\s+[\w' ]+", a["text"])
                 and len(a["text"].split()) <= 6):
             a["mult"] = "party"
     person, behalf = None, None
@@ -1134,7 +1164,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             a["self"] = True  # "my mates at table 11 want two waters, and I'll take a milk"
         if a.get("person_at"):
             person = a["refs"][0]
-            behalf = (person, a["sentence"]) if a.get("for_them") else None  # "... asked me to order for them: two lattes"
+            nxt1 = clauses[i + 1] if i + 1 < len(clauses) else None
+            subjectless = nxt1 and nxt1["sentence"] == a["sentence"] and re.match(
+                r"(?:and\s+)?(?:would|wants?|needs?|'d|will|is having|fancies|fancy|likes?|loves?|could (?:do with|use))\b", nxt1["text"])
+            behalf = (person, a["sentence"], 2 if a.get("send_to") else 0) if a.get("for_them") or subjectless or a.get(
+                "send_to") else None  # "can I send something over to table 1? ... a latte"; "... asked me to order for them:
+            # two lattes"; "my mother is sitting at table 12 and would love a milk"
             before = clauses[i - 1] if i else None  # "an espresso for my husband, he's at table 4"
             if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
                     _OTHERS.search(before["text"])):
@@ -1143,13 +1178,14 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             person, behalf = named["refs"][0], None  # "the chairs at table 2 are a mess, my friends are about to sit there"
         elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
             a["refs"], a["self"] = [person], False
-        elif behalf and behalf[1] == a["sentence"] and a["items"] and not a["refs"] and not a["self"]:
+        elif behalf and behalf[1] <= a["sentence"] <= behalf[1] + behalf[2] and a["items"] and not a["refs"] and not a["self"]:
             a["refs"] = [behalf[0]]
         if (a["clean"] or a["items"]) and not a["refs"] and _THAT_TABLE.search(a["text"]):
             named = _recent(clauses, i, lambda b: b["refs"])
             if named:  # "clients arrive at table 11. Please wipe that table, straighten its chairs"; "their chairs"
                 a["refs"], a["self"] = list(named["refs"]), False
-        if a["clean"] and not a["refs"] and re.search(r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)", a["text"]):
+        if a["clean"] and not a["refs"] and (re.search(r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)", a["text"]) or re.search(
+                rf"\b(?:{_NEAR})\s+it\b", a["text"])):  # "... and the floor under it too"
             there = _recent(clauses, i, lambda b: b["refs"] and b["clean"])
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
@@ -1160,7 +1196,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 a.update(clean=list(told["clean"]), refs=list(told["refs"]), self=told["self"], items=[], devices=[],
                          unknown=None, source="same mess")
     for i, a in enumerate(clauses):
-        if i and clauses[i - 1].get("correction") == "mark" and a["source"] != "correction":
+        j = i - 1  # "four lattes, no wait, Tom's gone home, so three lattes": the mark reaches past a clause that says why
+        if j > 0 and clauses[j]["source"] == "none" and not clauses[j].get("correction") and a["items"]:
+            j -= 1
+        idle = a["source"] == "none" and not (a["items"] or a["clean"] or a["devices"] or a["refs"] or _count(a["text"]))
+        if i and clauses[j].get("correction") == "mark" and a["source"] != "correction" and not idle and (j == i - 1 or a["items"]):
             a["correction"] = "yes"
         elif i and clauses[i - 1].get("correction") == "soft" and a["source"] == "carry" and a["refs"] and _count(a["text"]):
             a["correction"] = "yes"  # a bare "sorry" corrects only a count said again for a table
@@ -1195,8 +1235,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     for i, a in enumerate(clauses):  # "someone at table 11 dropped a tray, there's tea on the floor all around it": one mess
         nxt = next((b for b in clauses[i + 1:] if b["clean"] or b["items"] or b["devices"]), None)
         if a["source"] == "embedding" and a["clean"] and nxt and nxt["sentence"] == a["sentence"] and nxt["clean"] and nxt.get(
-                "placed") and not nxt["refs"] and not re.search(rf"\b(?:{_TABLE_CUE}|{_CHAIR}|{_FLOOR})\b", a["text"]) and not any(
-                _table_places(a["text"])):
+                "placed") and nxt["refs"] in ([], a["refs"]) and not re.search(rf"\b(?:{_TABLE_CUE}|{_CHAIR}|{_FLOOR})\b", a["text"]) and not any(
+                _table_places(a["text"])[:2]):
             nxt["refs"], nxt["self"] = list(a["refs"]) or nxt["refs"], nxt["self"] and not a["refs"]
             a.update(clean=[], source="same mess")
     for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
@@ -1229,6 +1269,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if a["family"] and not targets:
             near = sorted((j for j, b in enumerate(clauses) if b["sentence"] == a["sentence"] and b["family"] == a["family"]
                            and b["refs"] and (not b["self"] or re.search(r"\b(?:me|us)\s+(?:here\s+)?(?:at|on)\s+table\b", b["text"]))
+                           and not (j > i and b["source"] == "carry")
                            and not (j > i and not _OTHERS.search(a["text"]) and re.search(
                                _MY_PERSON + r"\s+(?:(?:who'?s|who is|sitting|sat|seated|over)\s+)*(?:at|on)\s+table\b", b["text"]))),
                           key=lambda j: (abs(j - i), j > i))  # "... an americano to me at table 12" is a place said
