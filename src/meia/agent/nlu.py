@@ -60,6 +60,19 @@ the table" is shared (one); "the twins", "each of my three kids" are a party; a 
 table 1" says where "they" sit, and "he's at table 4" also places the order just before it; the sun with "can't see my
 screen" is the curtains, not the lights (unless the sun has gone down).
 
+Session 10: "let some daylight in" is a command (daylight merely said is not); a draught ("blowing down my neck") is
+a complaint of cold; a setting said ("the thermostat must be up high") hints the other way; "I'd rather it was off" is a
+wish, not a state; curtains said to be shut answer a darkness complaint nearby; a sun complaint stays beside a lamp
+command; "actually, leave the lights on" takes the lamp command back; an embedding guess about a device gives way to a
+command in its sentence and is never about a drink; a menu word the grammar refused is no order for the embeddings
+("a coffee ring", "a coffee run"); "doesn't drink coffee"; "well, an espresso" and "not the cappuccino" correct; a
+correction mark reaches past a clause that says why; "same again for table 8" repeats the whole order; another
+guest's table ("a water to my colleague at table 3") is not lent to the speaker's order before it; "send something
+over to table 1", "bring it all to table 3", "my mother is sitting at table 12 and would love ..." place the order;
+people at tables ("we've taken over / pulled together / parked at ...") are no chore, and a party at tables pushed
+together gets one order; "table 11 and 12", "each of those tables", "at each", "both are covered", "the table next to
+mine, table 10, is ...", "the floor under it"; "not 6, I mean table 7" moves only table 6.
+
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
 read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
@@ -712,7 +725,7 @@ def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
     t = re.sub(r"\baff\b", "off", t)  # Scots
     t = re.sub(r"\baircons\b", "aircon's", t)
-    t = re.sub(r"\b(she|he|they|there)s\b", r"\1's", re.sub(r"\btheyre\b", "they're", t)).replace("they's", "they're")
+    t = re.sub(r"\b(she|he|there)s\b", r"\1's", re.sub(r"\btheyr?e\b|\btheys\b", "they're", t))  # "shes over at table 8"
     t = re.sub(r"\ban\b(?=\s+(?:the|a|an|my|our|some|then|i|we|me)\b)", "and", t)  # "an' a roll", "an the chairs"
     t = re.sub(r"\bn\b(?!')", "and", re.sub(r"\br\b(?!')", "are", re.sub(r"\bu\b(?!')", "you", re.sub(r"\bur\b", "your", t))))
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
@@ -774,7 +787,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     elif re.search(r"\btwins\b", plain):
         a["group"] = 2
     elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
-            rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain):  # "chaos with these two toddlers"  # "a milk for each of my three kids"
+            rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain):  # "a milk for each of my three kids", "these two toddlers"
         a["group"] = _number(each.group(1))
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
     if re.fullmatch(rf"(?:(?:no|oh|sorry)\s+)*not\s+(?:the|a|an|that|my)\s+(?:{_ANY_ITEM})", plain):
