@@ -524,10 +524,10 @@ def _states(t: str) -> tuple[str, list[tuple[str, str, int]]]:
     return t, hints
 
 
-def _devices(t: str, cold_sentence: bool = False, sunny_sentence: bool = False) -> list[tuple[str, str, int]]:
+def _devices(t: str, cold_sentence: bool = False, sunny_sentence: bool = False, said=None) -> list[tuple[str, str, int]]:
     """(predicate, value, strength): 2 for a command naming the device, 1 for a plain complaint; a device said to be
     off or shut (`_states`) hints at the other state unless the clause asks for that device anyway."""
-    t, hints = _states(t)
+    t, hints = said or _states(t)  # `said`: `_states(t)` when the caller has it already
     out = _devices_asked(t, cold_sentence, sunny_sentence)
     if _HINT["curtains"] in hints and ("lights", "on", 1) in out:  # "I can't read with the blinds drawn": the blinds
         out.remove(("lights", "on", 1))
@@ -795,17 +795,18 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
         return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
     bare = _POLITE.sub("", plain).strip(" ,'")
+    said = _states(plain)  # how the devices are said to be, and the hints that gives (`_devices`)
     if a["refs"] and _PERSON_AT.match(bare):
         return a | {"source": "person place", "person_at": True}  # "she's already at table 2": where they sit
     if _PERSON_THERE.match(bare):
         return a | {"source": "person place", "person_there": True}
     if len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(bare) and not _ITEM_RE.search(bare) and not _MESS.search(bare) and not _CARRY.search(
-            bare) and not _devices(plain, cold_sentence, sunny_sentence) and not (
+            bare) and not _devices(plain, cold_sentence, sunny_sentence, said) and not (
             re.search(rf"\b(?:{_CHAIR}|{_FLOOR})\b", bare)):  # "I'd like to treat the couple at table 9"
         return a | {"source": "person place", "person_at": True, "for_them": bool(_FOR_THEM.search(bare) or bare.startswith("for "))}
     if a["refs"] and _ORDER_FOR.fullmatch(bare):
         return a | {"source": "person place", "person_at": True,  # "could I order for table 1?": "they" sit there
-                    "send_to": bare.startswith(("send", "can i send", "could i send", "may i send", "can we send", "could we send"))}
+                    "send_to": bool(re.match(r"(?:(?:could|can|may)\s+(?:i|we)\s+)?send\b", bare))}
     if _COUNT_ONLY.fullmatch(bare):
         return a | {"source": "count", "correction": "yes"}  # "three croissants - sorry, two"; "that's two glasses"
     a["correction"] = "mark" if _CORRECTION_MARK.fullmatch(bare) or _CORRECTION_MARK.fullmatch(plain) else "yes" if _CORRECTS.search(bare) or (
@@ -827,8 +828,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     if a["refs"] and _BRING_IT.fullmatch(bare):
         return a | {"source": "destination", "bring_it": True}  # "... a glass of milk. Can you bring it all to table 3?"
     a["tidy_that"] = bool(_TIDY_THAT.fullmatch(bare))  # "could you clean that up?": the mess just told, if one was
-    a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence, sunny_sentence)
-    a["shut"] = _HINT["curtains"] in _states(plain)[1]  # "the curtains are still shut": why it is dark
+    a["clean"], a["devices"] = _cleaning(plain), _devices(plain, cold_sentence, sunny_sentence, said)
+    a["shut"] = _HINT["curtains"] in said[1]  # "the curtains are still shut": why it is dark
     a["sun"] = ("curtains", "closed", 1) in a["devices"] and bool(re.search(r"\bsun\w*\b", plain))  # the sun itself, told
     if a["devices"] and a["clean"] == ["floor_clean"] and not _MESS.search(plain) and not re.search(
             rf"\b(?:{_FLOOR}|{_NEAR})\b", plain):
