@@ -51,7 +51,7 @@ def _served(u: Understanding, item: str, table: str) -> int:
 
 @pytest.mark.parametrize("name, minimum", [("instructions.jsonl", 44), ("heldout.jsonl", 30), ("heldout-v3.jsonl", 40),
                                            ("heldout-v4.jsonl", 40), ("heldout-v5.jsonl", 40), ("heldout-v6.jsonl", 40),
-                                           ("planning-v1.jsonl", 40)])
+                                           ("heldout-v7.jsonl", 40), ("planning-v1.jsonl", 40)])
 def test_case_files_follow_design_format_and_are_plannable(name, minimum):
     cases = _cases(name)
     assert len(cases) >= minimum
@@ -120,8 +120,9 @@ def test_lexicon_file_is_versioned_and_loaded():
 def test_prototypes_are_not_copied_from_the_cases():
     """Held out means held out: no prototype shares a word 5-gram with, or equals a clause of, any case instruction."""
     grams, clauses = {}, {}
-    for name in ("instructions.jsonl", "heldout.jsonl", "heldout-v2.jsonl", "heldout-v3.jsonl", "heldout-v4.jsonl",
-                 "heldout-v5.jsonl", "heldout-v6.jsonl", "planning-v1.jsonl"):
+    names = sorted(p.name for p in files("meia.data").joinpath("cases").iterdir() if p.name.endswith(".jsonl"))
+    assert {"instructions.jsonl", "heldout.jsonl", "heldout-v7.jsonl", "planning-v1.jsonl"} <= set(names)
+    for name in names:
         for c in _cases(name):
             for g in _grams(c["instruction"]):
                 grams.setdefault(g, c["id"])
