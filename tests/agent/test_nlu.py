@@ -600,7 +600,7 @@ def test_spoken_orders_and_places(text, want):
     ("two waters and a latte. actually, make the latte a milk", ["served:water@3"] * 2 + ["served:milk@3"]),
     ("a cappuccino for me. my dad wants one too, so two cappuccinos", ["served:coffee@3"] * 2),
     ("1 flat white 1 americano please", ["served:coffee@3"] * 2),  # two drinks, not a repaired count
-    ("a latte please. and turn the heating to 22", ["served:coffee@3", "ac:cooler"]),  # no count corrected
+    ("a latte please. and turn the heating down to 22", ["served:coffee@3", "ac:cooler"]),  # no count corrected (a set point alone names no direction)
     # people at tables, and tables named with no wish
     ("my cousins at table 8 asked me to get something for them: a water and two rolls",
      ["served:water@8"] + ["served:bread@8"] * 2),

@@ -162,6 +162,7 @@ _MESS = re.compile(r"\b(?:" + _alt(LEXICON["mess_words"]) + r")\b")
 _NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t|you not|please not)(?!\s+forget)(?:\s+[\w']+){0,3}?"
                   r"\s+(?:turn|switch|touch|close|open|shut|clean|wipe|mop|bring|get|make|change|adjust|need|want|bother|worry"
                   r"|dim|put|straighten|fix|serve|do)\b|no need\b|never ?mind\b|not necessary\b|forget about\b"
+                  r"|\bnothing\s+(?:to eat|to drink|for (?:me|us|now|him|her|them))\b"
                   r"|leave (?:the )?[\w ]{1,20}? (?:alone|as (?:it is|they are))\b|(?:not|n't) (?:too|that|so|very|really)\b)")
 _MEASURE = re.compile(r"\b(?:drop|drops|splash|dash|drip)\s+of\b")
 """'a drop of milk in a glass' is an amount, not a mess."""
@@ -358,7 +359,10 @@ def _classify(text: str) -> tuple[str | None, float, float | None]:
         return None, scores[intent], None
     proba = intent_proba(text)
     p = round(proba[intent], 4)
-    small_talk = max(sorted(proba), key=proba.get) in ("noise", "vague")
+    top = max(sorted(proba), key=proba.get)
+    small_talk = top in ("noise", "vague")
+    if top.partition(":")[0] == intent.partition(":")[0] != top and p < CLASSIFIER_MIN_P and proba[top] >= 0.5:
+        return top, scores[intent], round(proba[top], 4)  # "the light in this corner is rather poor": on, not off
     # the nearest prototype proposes, the classifier trained on the clause bank disposes: "what a morning it has
     # been" is near a coffee prototype, but the classifier, which has seen a thousand clauses of small talk, calls it
     # small talk and gives coffee little chance; "i'm parched", which it takes for heat, keeps the prototypes' water
@@ -398,6 +402,7 @@ def _switch(t: str, noun: str) -> str | None:
     verb = r"\b(?:turn|switch|flick|flip|put|shut|kill|get|start|have|leave|keep|make)\w*\s+(?:[\w']+\s+){0,3}?"
     if re.search(rf"\b(?:why|how come)\b.*\b(?:{noun})\s+(?:(?:all|still)\s+)?(?:off|out)\b", t):
         return "on"  # "why are the lights off?": a complaint that they are
+    t = re.sub(rf"\b({noun})\s+(?:go|goes|going|to go|come|be)\s+(?=(?:on|off|out)\b)", r"\1 ", t)  # "can the lights go off?"
     if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b(?!\s+(?:the|my|our|your|a|an)\b)|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:{noun})"
                  rf"|\bstop\w*\s+(?:the\s+)?(?:{noun})\b", t) or (
             re.search(rf"\b(?:{noun})\s+out\b", t) and not re.search(r"\b(?:sort|figur|check|work|find)\w*\b", t)):
@@ -452,6 +457,8 @@ def _lights(t: str) -> tuple[str, int] | None:
         if re.search(rf"\b(?:dim|lower|turn down|tone down)\w*\s+(?:[\w']+\s+){{0,2}}?(?:{_LAMP})\b"
                      rf"|\b(?:{_LAMP})\s+(?:[\w']+\s+)?(?:down|dimmer|lower|softer)\b", t):
             return "off", 2
+        if re.search(rf"\b(?:won'?t|will not|wouldn'?t|would not|don'?t|do not)\s+(?:really\s+)?need\s+(?:the\s+|those\s+|any\s+)?(?:{_LAMP})\b", t):
+            return "off", 1  # "we won't need the lamps with the sun up"
         if re.search(r"\b(?:bright\w*|harsh|strong|glaring|blinding|intense|dazzling)\b", t) and not re.search(
                 r"\b(?:brighter|brighten\w*|not bright|more)\b", t):
             return "off", 1
@@ -772,6 +779,10 @@ def _normalise(text: str) -> str:
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
     t = re.sub(r"(?<=\w)\s+(?=(?:actually no|no wait|oh wait|wait no|no sorry|sorry no|scratch that|no make (?:that|it))\b)", ", ", t)
     t = _repair_counts(re.sub(r"\b(?:actualy|actully|acutally|acually|actualley)\b", "actually", t))
+    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke|tabel)(s?)\b", r"table\1", t)  # a slip of the keys in the word, not the number
+    t = re.sub(r"\b(tables?)\s+(?:number|num|no\.|#)\s*(?=\w)", r"\1 ", t)  # "table number twelve"
+    if len(re.findall(r"(?:^|\s)[1-9]\)\s", t)) >= 2:  # "1) table 7's top is sticky 2) there's a puddle ...": a list
+        t = re.sub(r"(?:^|\s)[1-9]\)\s+", ". ", t)
     t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?|ed)?\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
