@@ -688,6 +688,40 @@ def test_session10_wording(text, want):
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 
+@pytest.mark.parametrize("text, want", [
+    # the classifier turns a device guess round within its family, and drops small talk
+    ("the light over this table is really poor, could you open the blinds", ["curtains:open"]),
+    ("what a week it has been. an americano please", ["served:coffee@3"]),
+    # switches and wishes
+    ("could the lamps go off for a bit, we're showing photos on the wall", ["lights:off"]),
+    ("draw the curtains back please, we won't need the lights with all this sun", ["curtains:open", "lights:off"]),
+    ("nothing to drink for me thanks, just a croissant", ["served:bread@3"]),
+    # how tables are said
+    ("could you take a latte to tabel 6", ["served:coffee@6"]),
+    ("table number nine has chairs all over the place", ["chairs_straight:9"]),
+    ("complaints: 1) table 4 is sticky 2) the floor by table 5 is wet", ["table_clean:4", "floor_clean:5"]),
+    ("a scone for my son at table 2, we're at 3", ["served:bread@2"]),
+    ("the floor by table 8 is soaked. the chairs there are in a heap too", ["floor_clean:8", "chairs_straight:8"]),
+    ("table 10's top is filthy and so is table 11's", ["table_clean:10", "table_clean:11"]),
+    # the same order said again
+    ("four coffees for table 5 please: three cappuccinos and a mocha", ["served:coffee@5"] * 4),
+    ("two mochas and a milk. oh actually make that one mocha and two milks", ["served:coffee@3"] + ["served:milk@3"] * 2),
+    ("the kids just want milk, three milks", ["served:milk@3"] * 3),
+    ("a big frothy coffee, a cappuccino I think it's called", ["served:coffee@3"]),
+    ("a water and a bun for me. my dad at table 7 will have the same", ["served:water@3", "served:bread@3", "served:water@7",
+                                                                      "served:bread@7"]),
+    # a menu thing lying about is a mess, not an order
+    ("there's spilt milk all over the top of table 2", ["table_clean:2"]),
+    ("there's coffee under table 6, someone knocked a cup", ["floor_clean:6"]),
+])
+def test_session11_wording(text, want):
+    """Session 11: the classifier's veto and turn, lamps that go off or are not needed, a list of complaints, tables
+    mistyped or numbered, the speaker's own table said after another's, "there" for a table, an order said again (a
+    total broken down, a correction's list, a count after an uncounted item, a name for it, "the same" for another
+    table), and a menu thing lying on a table or the floor."""
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
 def test_tidy_that_with_nothing_told_is_asked_about():
     u = understand("Hmm, could you sort that out for me?", HERE)
     assert u.goals == [] and u.unknown, u.trace

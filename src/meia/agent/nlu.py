@@ -190,6 +190,7 @@ _GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)
                     + _TNUM + r")\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
                     + r")(?:\s+of\s+(?:us|them))?\s*$")
 _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b"
+                    r"|\b(?:'ll|will|would|'d|wants?|gets?)\s+(?:(?:have|take|like|want|get)\s+)?the\s+same(?:\s+(?:thing|order|again))?\s*(?:too|as well|please)?\s*$"
                     r"|^\s*(?:and\s+)?(?:a second|a third|another|one more)(?:\s+one)?\s+(?:for|to|at)\b"
                     r"|\b(?:wants?|needs?|would like|'d like|will have|'ll have|takes?|gets?|could use)\s+(" + _NUM + r")"
                     r"(?:\s+(?:more|too|as well|also|of (?:those|them|the same)|please))*\s*$")
@@ -809,7 +810,7 @@ _COUNT_ONLY = re.compile(r"(?:(?:sorry|no|actually|oh|well|ok|okay|so|wait|er)\s
                          r"|enough|plenty|good|thanks|in total|altogether|total|is fine|will do|actually|sorry))*")
 """A count said alone after an order: it corrects or confirms that order's count."""
 _THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bits (?:chairs|top|floor)\b|\b(?:their|his|her) (?:chairs|table|seats)\b"
-                         r"|\bover there\b|\b(?:at|by|near|under) both\b|\b(?:at|by|near|under|beside|around|round|next to|on) that one\b")
+                         r"|\bover there\b|\b(?:chairs|floor|seats|stools)\s+(?:over\s+|right\s+|round\s+|around\s+)?there\b|\b(?:at|by|near|under) both\b|\b(?:at|by|near|under|beside|around|round|next to|on) that one\b")
 """A table said before by another word: "that table", "its chairs", "their chairs", "bring two espressos over there"."""
 _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
                          r"(?:'m| am|'re| are) (?:sitting|sat))")
@@ -820,6 +821,12 @@ _TIDY_THAT = re.compile(r"(?:(?:so|ok|okay|and|please)\s+)*(?:(?:could|can|would
                         r"\s+(?:that|it|this|them|those|these)(?:\s+(?:up|off|away|out|back|straight|in|right|properly))?"
                         r"(?:\s+(?:please|for me|for us|thanks|before .*|when .*|if .*))?")
 """A tidying request whose object is the mess or the chairs just told ("could you clean that up", "line them up")."""
+
+
+_LEFT_ON = re.compile(rf"\b(?:there'?s|there is|there are|there was|there were|someone'?s left|somebody'?s left|left)\s+"
+                      rf"(?:(?:some|loads of|lots of|a lot of|a bit of|a load of)\s+)?(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})\s+"
+                      r"(?:all\s+)?(?:on|over|across|under|underneath|beneath|by|near|round|around)\b")
+"""A menu thing lying somewhere ("there's paint water on the tops of tables 9 and 10"): a mess when nobody asks for it."""
 
 
 def _plain(c: str) -> str:
@@ -902,6 +909,11 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     if not a["devices"] and not a["clean"] and _vague(plain):  # a wish with no direction is reported, not guessed
         return a | {"source": "vague", "unknown": f"{plain} (which way?)"}
     a["items"] = [] if a["clean"] or _MESS.search(_MEASURE.sub(" ", plain)) else _items(plain)
+    if a["items"] and not a["devices"] and _LEFT_ON.search(plain) and not _REQ.search(plain) and not re.search(
+            r"\b(?:can|could|would|may|please|pls|bring|get|send|want|like|order|need|have)\b", plain):
+        near, top, _ = _table_places(plain)  # "there's paint water on the tops of tables 9 and 10": a mess, not two waters
+        if top or near or re.search(rf"\b(?:{_FLOOR})\b", plain):
+            a["items"], a["clean"] = [], ["table_clean" if top else "floor_clean"]
     if a["cancel"]:  # "forget the espresso" orders no espresso and corrects nothing else
         a["items"], a["correction"] = [x for x in a["items"] if x[0] != a["cancel"]], None
     carry = _CARRY.search(plain)
@@ -1116,6 +1128,63 @@ def _correct(a: dict, before: list[dict]) -> None:
         a.update(items=[], devices=[], clean=[], source="correction")
 
 
+_BARE_ITEMS = re.compile(rf"(?:(?:and|plus|&|so|then)\s+)*(?:just\s+)?(?:{_TNUM}|a|an)\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})"
+                         r"(?:\s+(?:please|pls|too|thanks|then|for (?:me|us|her|him|them)))*")
+"""A clause that is only a count and a menu word ("two lattes", "and an americano please")."""
+_NAMING = re.compile(r"\b(?:(?:you'?d|you would|you|they|people|i'?d|i would|we'?d)\s+(?:probably\s+)?call (?:it|them|that|those)"
+                     r"|(?:it'?s|is it|that'?s|they'?re)\s+called|whatever (?:you|it'?s|they)\s+call|or whatever)\b")
+"""A speaker naming what they just asked for ("a cup of milky coffee, a latte I suppose you'd call it")."""
+
+
+def _restatements(clauses: list[dict]) -> None:
+    """The same order said again is not a second order:
+    - a total broken down ("three coffees for table 8: two lattes and an americano") is the total;
+    - the list after a correction or a total goes on correcting ("actually make that 2 lattes and 2 waters"; "she'd
+      rather have a water, so one espresso and one water"): an item ordered before and said again there replaces it;
+    - an item said without a count and then counted ("just water, 2 waters") is the counted one;
+    - an item named again ("a latte I suppose you'd call it") is the item before."""
+    for i, a in enumerate(clauses):
+        if not a["items"] or len(a["items"]) != 1:
+            continue
+        item, n = a["items"][0]
+        after = []
+        for b in clauses[i + 1:]:
+            if b["sentence"] == a["sentence"] and not after and not b["items"] and not _POLITE.sub("", b["text"]).strip(" ,'"):
+                continue  # "three coffees, please: two lattes and an americano"
+            if b["sentence"] != a["sentence"] or not _BARE_ITEMS.fullmatch(b["text"]) or not b["items"] or b.get("correction") == "yes":
+                break
+            after.append(b)
+        words = {w for w in re.findall(rf"\b(?:{_ANY_ITEM})\b", a["text"])}
+        if (n >= 2 and _count(a["text"]) == n and after and all(x[0] == item for b in after for x in b["items"])
+                and sum(m for b in after for _, m in b["items"]) == n
+                and not words & {w for b in after for w in re.findall(rf"\b(?:{_ANY_ITEM})\b", b["text"])}):
+            for b in after:  # the breakdown of a total
+                b.update(items=[], source="restated")
+            continue
+        nxt = clauses[i + 1] if i + 1 < len(clauses) else None
+        if (nxt and n == 1 and nxt["sentence"] == a["sentence"] and len(nxt["items"]) == 1 and nxt["items"][0][0] == item
+                and _count(nxt["text"]) and _BARE_ITEMS.fullmatch(nxt["text"]) and not nxt["refs"]
+                and not re.search(rf"\b(?:{_TNUM}|a|an|another|some more)\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})\b", a["text"])):
+            nxt.update(refs=list(a["refs"]), self=a["self"])  # "the rest of us just want water, 2 waters"
+            a.update(items=[], source="restated")
+            continue
+        if nxt and nxt["sentence"] == a["sentence"] and nxt["items"] == [(item, 1)] and n == 1 and _NAMING.search(nxt["text"]):
+            nxt.update(items=[], source="restated")  # "a latte I suppose you'd call it"
+    for i, a in enumerate(clauses):
+        if not (a.get("restated") or a.get("correction") == "yes" and a["items"] and a["source"] == "correction"):
+            continue
+        for b in clauses[i + 1:]:  # the rest of the corrected list
+            if b["sentence"] != a["sentence"] or not b["items"] or not _BARE_ITEMS.fullmatch(b["text"]) or b["refs"]:
+                break
+            said = {x[0] for x in b["items"]}
+            had = [c for c in clauses[:i] if a["sentence"] - c["sentence"] <= 1 and any(x[0] in said for x in c["items"])]
+            if not had:
+                break
+            for c in had:
+                c["items"] = [x for x in c["items"] if x[0] not in said]
+            b.update(refs=list(had[-1]["refs"]), self=had[-1]["self"], source="restated")
+
+
 def _recent(clauses: list[dict], i: int, wanted) -> dict | None:
     """The latest clause before clause `i`, in its sentence or the one before, for which `wanted(clause)` holds."""
     return next((b for b in reversed(clauses[:i]) if wanted(b) and clauses[i]["sentence"] - b["sentence"] <= 1), None)
@@ -1157,6 +1226,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 prev["refs"] or prev["self"]) and not re.search(r"\b(?:here|i'?m|we'?re|i am|we are|sitting|sat)\b", a["text"]):
             # "a latte for me, and table 6": one more there (but "a croissant for me, here at table 12" says where "me" is)
             a.update(items=prev["items"], clean=prev["clean"], source="carry", mult=prev.get("mult"))
+        elif a["bare"] and prev and prev["refs"] and re.search(r"\b(?:here|i'?m|we'?re|i am|we are|sitting|sat)\b", a["text"]):
+            default = a["refs"][0]  # "two milks for the kids at table 5, we're at 4": where the speaker is, not the milks
         elif a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]):
             prev["refs"], default = a["refs"], a["refs"][0]  # "two coffees, table 4": where they go, not two more
         elif a["bare"]:
@@ -1166,10 +1237,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         last = next((b["items"] for b in reversed(clauses[:i]) if b["items"]), [])
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
-            if re.search(r"\bsame again\b", a["text"]):  # "a croissant and a cappuccino for me, and same again for table 8"
-                run = []
+            if re.search(r"\bsame again\b|\bthe same\b", a["text"]):  # "a croissant and a cappuccino for me, and same again for
+                run, where = [], None  # table 8"; "my mate at table 1 reckons he'll have the same": the whole order said last
                 for b in reversed(clauses[:i]):
-                    if not b["items"] or b["sentence"] != a["sentence"]:
+                    if b["items"] and where is None:
+                        where = b["sentence"]
+                    if where is not None and (b["sentence"] != where or not b["items"] and b["source"] != "none"):
                         break
                     run = list(b["items"]) + run
                 a["items"] = run or a["items"]
@@ -1287,6 +1360,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 for b in had:
                     b["items"] = [x for x in b["items"] if x[0] != item]
                 a["refs"], a["self"] = list(had[-1]["refs"]), had[-1]["self"]
+                a["restated"] = True
+    _restatements(clauses)
     for i, a in enumerate(clauses):  # "please clean my table, it's sticky": the second clause says why, no new goal
         prev = clauses[i - 1] if i else None
         if not (prev and prev["sentence"] == a["sentence"] and not a["refs"] and _ELABORATION.match(a["text"])):
