@@ -689,7 +689,7 @@ def test_session10_wording(text, want):
 
 
 @pytest.mark.parametrize("text, want", [
-    # the classifier turns a device guess round within its family, and drops small talk
+    # a complaint near a command, and small talk the classifier drops
     ("the light over this table is really poor, could you open the blinds", ["curtains:open"]),
     ("what a week it has been. an americano please", ["served:coffee@3"]),
     # switches and wishes
@@ -715,7 +715,7 @@ def test_session10_wording(text, want):
     ("there's coffee under table 6, someone knocked a cup", ["floor_clean:6"]),
 ])
 def test_session11_wording(text, want):
-    """Session 11: the classifier's veto and turn, lamps that go off or are not needed, a list of complaints, tables
+    """Session 11: the classifier's veto, lamps that go off or are not needed, a list of complaints, tables
     mistyped or numbered, the speaker's own table said after another's, "there" for a table, an order said again (a
     total broken down, a correction's list, a count after an uncounted item, a name for it, "the same" for another
     table), and a menu thing lying on a table or the floor."""

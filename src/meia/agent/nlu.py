@@ -77,6 +77,13 @@ people at tables ("we've taken over / pulled together / parked at ...") are no c
 together gets one order; "table 11 and 12", "each of those tables", "at each", "both are covered", "the table next to
 mine, table 10, is ...", "the floor under it"; "not 6, I mean table 7" moves only table 6.
 
+Session 11: the clause classifier checks the prototypes' guess (stage 2); "the lamps go off"; "we won't need
+the lamps" = off; "nothing to eat for me" declines; "tabel", "table number twelve"; a "1) ... 2) ..." list is clauses;
+an order said again is not a second order ("three coffees: two lattes and an americano"; "actually make that 2 lattes
+and 2 waters"; "just water, 2 waters"; "a latte I suppose you'd call it"); "my mate at table 1 will have the same"
+repeats the order there; "we're at 4" after an order for table 5 says where the speaker is; "the chairs there" is the
+table just named; "so is table 7's" repeats the chore; "there's paint water on the tops of tables 9 and 10" is a mess.
+
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
 read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
@@ -362,8 +369,6 @@ def _classify(text: str) -> tuple[str | None, float, float | None]:
     p = round(proba[intent], 4)
     top = max(sorted(proba), key=proba.get)
     small_talk = top in ("noise", "vague")
-    if top.partition(":")[0] == intent.partition(":")[0] != top and p < CLASSIFIER_MIN_P and proba[top] >= 0.5:
-        return top, scores[intent], round(proba[top], 4)  # "the light in this corner is rather poor": on, not off
     # the nearest prototype proposes, the classifier trained on the clause bank disposes: "what a morning it has
     # been" is near a coffee prototype, but the classifier, which has seen a thousand clauses of small talk, calls it
     # small talk and gives coffee little chance; "i'm parched", which it takes for heat, keeps the prototypes' water
