@@ -96,6 +96,6 @@ def test_classifier_vetoes_small_talk_the_prototypes_take_for_a_request():
         (clause,) = u.trace
         assert u.goals == [] and clause["score"] >= nlu.THRESHOLD and clause["p"] < nlu.CLASSIFIER_MIN_P, clause
     for text, goal in (("I'm parched.", {"predicate": "served", "item": "water", "target": "table_3"}),
-                       ("Ready for a big lunch now.", {"predicate": "served", "item": "bread", "target": "table_3"})):
+                       ("My stomach keeps rumbling.", {"predicate": "served", "item": "bread", "target": "table_3"})):
         u = nlu.understand(text, {"guest_table": "table_3"})
         assert u.goals == [goal] and u.trace[0]["source"] == "embedding", u.trace
