@@ -86,11 +86,11 @@ def test_retraining_reproduces_the_shipped_weights():
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
     report = json.loads(done.stdout.strip().splitlines()[-1])
-    assert report["same_sources"] and report["max_abs_diff"] <= 1e-4
+    assert report["same_sources"] and report["max_proba_diff"] <= 1e-3
 
 
 def test_classifier_vetoes_small_talk_the_prototypes_take_for_a_request():
-    """Our own sentences: near a request prototype, but small talk to a classifier that has read a thousand clauses of it."""
+    """Our own sentences: near a request prototype, but small talk to a classifier that has read thousands of clauses of it."""
     for text in ("What a morning it has been.", "My cousin is joining us at table 2 later."):
         u = nlu.understand(text, {"guest_table": "table_3"})
         (clause,) = u.trace

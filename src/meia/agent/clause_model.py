@@ -61,11 +61,13 @@ def digest(bank: dict[str, Iterable[str]], prototypes: dict[str, Iterable[str]])
 
 
 def fit(rows: list[tuple[str, str]], vectors: np.ndarray, c: float, sources_sha256: str) -> dict:
-    """Multinomial logistic regression (scikit-learn, lbfgs; deterministic) on unit embedding vectors."""
+    """Multinomial logistic regression (scikit-learn, lbfgs; deterministic) on unit embedding vectors, solved to a tight
+    tolerance (1e-8): at lbfgs's default (1e-4) it stops short of the optimum, and an input that differs by float
+    rounding (another machine's BLAS) moves the probabilities by up to 0.05; at 1e-8, by under 1e-4."""
     from sklearn.linear_model import LogisticRegression
 
     labels = [intent for intent, _ in rows]
-    model = LogisticRegression(C=c, max_iter=5000, class_weight="balanced")
+    model = LogisticRegression(C=c, max_iter=50_000, tol=1e-8, class_weight="balanced")
     model.fit(np.asarray(vectors, dtype=np.float64), labels)
     return {"version": VERSION, "embedder": EMBEDDER, "sources_sha256": sources_sha256, "n_rows": len(rows), "C": c,
             "classes": [str(k) for k in model.classes_], "coef": np.round(model.coef_, 7).tolist(),

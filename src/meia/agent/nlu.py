@@ -30,7 +30,7 @@ stages:
    when its best prototype scores >= `THRESHOLD` and beats the best noise prototype by `MARGIN`, unless the best
    vague prototype beats it by `VAGUE_MARGIN` (then, as when nothing counts, the clause is reported in ``unknown``).
    The intent the prototypes propose then goes to the clause classifier (`meia.agent.clause_model`: logistic
-   regression over the same embeddings, trained offline on ~2,200 clauses of our own, a thousand of them small talk):
+   regression over the same embeddings, trained offline on ~5,800 clauses of our own, ~2,700 of them small talk):
    when it takes the clause for small talk or a vague wish and gives the proposed intent less than
    `CLASSIFIER_MIN_P`, the guess is dropped ("what a morning it has been" is no coffee order).
    An item inferred this way ("I'm parched" -> water) is dropped
@@ -370,7 +370,7 @@ def _classify(text: str) -> tuple[str | None, float, float | None]:
     top = max(sorted(proba), key=proba.get)
     small_talk = top in ("noise", "vague")
     # the nearest prototype proposes, the classifier trained on the clause bank disposes: "what a morning it has
-    # been" is near a coffee prototype, but the classifier, which has seen a thousand clauses of small talk, calls it
+    # been" is near a coffee prototype, but the classifier, which has seen thousands of clauses of small talk, calls it
     # small talk and gives coffee little chance; "i'm parched", which it takes for heat, keeps the prototypes' water
     return (None if small_talk and p < CLASSIFIER_MIN_P else intent), scores[intent], p
 
