@@ -30,7 +30,7 @@ stages:
    when its best prototype scores >= `THRESHOLD` and beats the best noise prototype by `MARGIN`, unless the best
    vague prototype beats it by `VAGUE_MARGIN` (then, as when nothing counts, the clause is reported in ``unknown``).
    The intent the prototypes propose then goes to the clause classifier (`meia.agent.clause_model`: logistic
-   regression over the same embeddings, trained offline on ~5,800 clauses of our own, ~2,700 of them small talk):
+   regression over the same embeddings, trained offline on ~6,200 clauses of our own, ~2,900 of them small talk):
    when it takes the clause for small talk or a vague wish and gives the proposed intent less than
    `CLASSIFIER_MIN_P`, the guess is dropped ("what a morning it has been" is no coffee order).
    An item inferred this way ("I'm parched" -> water) is dropped
