@@ -785,7 +785,7 @@ def _normalise(text: str) -> str:
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
     t = re.sub(r"(?<=\w)\s+(?=(?:actually no|no wait|oh wait|wait no|no sorry|sorry no|scratch that|no make (?:that|it))\b)", ", ", t)
     t = _repair_counts(re.sub(r"\b(?:actualy|actully|acutally|acually|actualley)\b", "actually", t))
-    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke|tabel)(s?)\b", r"table\1", t)  # a slip of the keys in the word, not the number
+    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke)(s?)\b", r"table\1", t)  # a slip of the keys in the word, not the number
     t = re.sub(r"\b(tables?)\s+(?:number|num|no\.|#)\s*(?=\w)", r"\1 ", t)  # "table number twelve"
     if len(re.findall(r"(?:^|\s)[1-9]\)\s", t)) >= 2:  # "1) table 7's top is sticky 2) there's a puddle ...": a list
         t = re.sub(r"(?:^|\s)[1-9]\)\s+", ". ", t)
@@ -1159,10 +1159,10 @@ def _restatements(clauses: list[dict]) -> None:
             if b["sentence"] != a["sentence"] or not _BARE_ITEMS.fullmatch(b["text"]) or not b["items"] or b.get("correction") == "yes":
                 break
             after.append(b)
-        words = {w for w in re.findall(rf"\b(?:{_ANY_ITEM})\b", a["text"])}
+        words = set(_ITEM_WORD.findall(a["text"]))
         if (n >= 2 and _count(a["text"]) == n and after and all(x[0] == item for b in after for x in b["items"])
                 and sum(m for b in after for _, m in b["items"]) == n
-                and not words & {w for b in after for w in re.findall(rf"\b(?:{_ANY_ITEM})\b", b["text"])}):
+                and not words & {w for b in after for w in _ITEM_WORD.findall(b["text"])}):
             for b in after:  # the breakdown of a total
                 b.update(items=[], source="restated")
             continue
@@ -1461,7 +1461,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         seen.add(tuple(g.items()))
         out.append(g)
     out = [g.to_dict() for g in parse_goals(domain, out)]
-    trace = [{k: a[k] for k in ("text", "source", "intent", "score", "p") if a.get(k) is not None or k in ("intent", "score") and k in a}
+    trace = [{k: a[k] for k in ("text", "source", "intent", "score") if k in a} | ({"p": a["p"]} if a.get("p") is not None else {})
              for a in clauses]
     return Understanding(out, [_request(g) for g in out], unknown, trace)
 
