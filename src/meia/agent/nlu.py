@@ -666,6 +666,21 @@ _BARE_NUMBER = re.compile(r"\b((?:at|" + _alt(LEXICON["cleaning"]["near_words"])
                           r"minutes?|mins?|hours?|seconds?|people|persons?|of|more|degrees?|%|percent|or so|ish|p\.m|a\.m)\b)")
 
 
+_NOT_TIME = (r"\b(?!\s*(?:o'?clock|pm|am|minutes?|mins?|hours?|seconds?|people|persons?|of|more|degrees?|%|percent|or so|ish"
+             r"|p\.m|a\.m|sharp|tonight|today|tomorrow|this (?:morning|evening|afternoon))\b)")
+_ANCHORED_BARE = re.compile(r"(\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)\s+"
+                            r"(?:(?:who(?:'s| is| are)|sitting|sat|seated|over|waiting|just|all)\s+)*(?:at|on|by|near|next to|under)\s+)("
+                            + _TNUM + r")" + _NOT_TIME)
+"""A bare number after people or a place ("the couple at 11 want two croissants", "the chairs at 2"): a table, also when
+no table was named with the word."""
+_BARE_TO = re.compile(r"(\b(?:" + "|".join(f"(?:{v})" for v in _ITEMS.values()) + r"|them|it|those|these|ones?|over|across|round)"
+                      r"\s+to\s+)(" + _TNUM + r")" + _NOT_TIME)
+_BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
+                        r"(?:,|\band\b|&|\bor\b)\s*)(" + _TNUM + r")" + _NOT_TIME
+                        + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|are|is|were|was|need|needs|have|has|look|looks|too|as well|please|both"
+                          r"|'s|'re)\b))")
+
+
 def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, list[str]]:
     """Replace table mentions with ``tblrefN`` (N indexes the returned names) or ``tblunk``; raise on bad tables."""
     names: list[str] = []
@@ -688,12 +703,20 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
     for name in tables:
         text = re.sub(r"\b" + re.escape(name.lower()) + r"\b", lambda m, n=name: ref(n), text)
     text = _TABLE_REF.sub(spoken, text)
-    if names:  # "the chairs at 6", "the floor by eight": a bare number where a table was named is a table
-        def bare(m) -> str:
-            name = f"table_{_number(m.group(2))}"
-            return m.group(1) + (ref(name) if name in tables else m.group(2))
+    def bare(m) -> str:
+        name = f"table_{_number(m.group(2))}"
+        return m.group(1) + (ref(name) if name in tables else m.group(2))
 
+    if names:  # "the chairs at 6", "the floor by eight": a bare number where a table was named is a table
         text = _BARE_NUMBER.sub(bare, text)
+        text = _BARE_TO.sub(bare, text)  # "two fresh waters to 6"
+    else:  # "the couple at 11", "the chairs at 2": a bare number said of people or a place is a table anyway
+        text = _ANCHORED_BARE.sub(bare, text)
+    if names:  # "the chairs at 2 and 3", "by 4, 5 or 6": the rest of a list of tables
+        for _ in range(4):
+            text, n = _BARE_LIST.subn(bare, text)
+            if not n:
+                break
     return _UNGROUNDED.sub(lambda m: f" tblunk {m.group(0)} tblunk ", text), names
 
 
