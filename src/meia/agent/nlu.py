@@ -158,10 +158,12 @@ _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["o
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
 _NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of"
                                r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never)\s+(?:drink|want|like|have|take|eat|do)\w*"
-                               r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your))\s+"
+                               r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your)"
+                               r"|(?:fine|ok|okay|good|sorted|set|alright|all right|covered)\s+(?:for|on|with)(?:\s+the)?)\s+"
                                r"(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
-_SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:great|good|lovely|delicious|cold|going|getting|gone|been)"
+_SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:(?:stone|so|really|very|too|a bit|bit|totally|completely"
+                            r"|gone|gone all|all)\s+)?(?:great|good|lovely|delicious|cold|lukewarm|tepid|going|getting|gone|been|burnt|bitter|weak|awful)"
                             r"|(?:has|have|had|went|got|keeps?|kept)\s+(?:gone|going|getting|got|cold|warm|spilled|spilt|everywhere)"
                             r"|(?:all\s+)?(?:on|over|across)\s+(?:it|them|the (?:table|floor)|my table|our table|the top)|everywhere|all over)\b")
 """An item as the subject of a statement ("my coffee's going cold", "water on it"): no order."""
@@ -409,7 +411,7 @@ def _switch(t: str, noun: str) -> str | None:
     if re.search(rf"\b(?:why|how come)\b.*\b(?:{noun})\s+(?:(?:all|still)\s+)?(?:off|out)\b", t):
         return "on"  # "why are the lights off?": a complaint that they are
     t = re.sub(rf"\b({noun})\s+(?:go|goes|going|to go|come|be)\s+(?=(?:on|off|out)\b)", r"\1 ", t)  # "can the lights go off?"
-    if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b(?!\s+(?:the|my|our|your|a|an)\b)|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:{noun})"
+    if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b(?!\s+(?:the|my|our|your|a|an)\b)|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:[\w']+\s+){{0,2}}?(?:{noun})\b"
                  rf"|\bstop\w*\s+(?:the\s+)?(?:{noun})\b", t) or (
             re.search(rf"\b(?:{noun})\s+out\b", t) and not re.search(r"\b(?:sort|figur|check|work|find)\w*\b", t)):
         return "off"
@@ -443,7 +445,7 @@ def _curtains(t: str) -> tuple[str, int] | None:
         return "closed", 2
     if let_in and not re.search(r"\btoo much\b", t):  # "could you let some daylight in?" asks; "no daylight" complains
         return "open", 2 if curt or let_in.group(0).startswith("let") else 1
-    if re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*|screen|laptop)\b|\bglar\w*\b|\btoo much (?:sun|light)\w*"
+    if re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*|screen|laptop)\b|\bglar\w*\b(?!\s+at\b)|\btoo much (?:sun|light)\w*"
                  r"|\bsun(?:'s|s|\s+is)?(?:\s+\w+)?\s+(?:baking|beating|blazing|streaming|pouring|cooking|burning|glaring)\b", t):
         return "closed", 1
     return None
@@ -519,8 +521,9 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
     if draught:  # "the aircon is blowing right down my neck": a draught, not "turn it down"
         cold = cold or draught
     elif not power and (aircon or heat):
-        if re.search(_UP, t):
-            return out + [("ac", "cooler" if aircon and not heat else "warmer", 2)]
+        if re.search(_UP, t):  # up on the aircon is more cooling, unless it is a degree up or said against the cold
+            warm = heat or cold or cold_sentence or re.search(r"\b(?:a|one|two|few|couple of)\s+(?:of\s+)?degrees?\b|\bdegrees?\b", t)
+            return out + [("ac", "cooler" if aircon and not warm else "warmer", 2)]
         if re.search(_DOWN, t):
             return out + [("ac", "warmer" if aircon and not heat and (cold or cold_sentence) else "cooler", 2)]
     if hot:
@@ -1052,7 +1055,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
     t = re.sub(r"\bthe (?:other |next |)table\b[^,.!?;]{0,25},\s*(tblref\d+)\s*,\s*", r"\1 ", t)  # "the table next to mine, table 10, is ..."
     t = re.sub(r"\b((?:to|for|at)\s+tblref\d+)\s+(?=(?:a|an|one|two|three|four|five|some|another)\s)", r"\1, ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
-        sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*|\breflect\w*|\bbounc\w*\b.{0,30}\b(?:screen|laptop|eyes?|off)\b", sentence)) and not re.search(
+        sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*(?!\s+at\b)|\breflect\w*|\bbounc\w*\b.{0,30}\b(?:screen|laptop|eyes?|off)\b", sentence)) and not re.search(
             r"\bsun(?:'s|\s+has|\s+is)?\s+(?:gone|going|went|set|setting)\b|\bsun(?:set|down)\b|\bno sun\b", sentence)
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         for piece in _pieces(sentence):
@@ -1068,7 +1071,8 @@ def _split(t: str, names: list[str]) -> list[dict]:
                 piece = f"{subject.group(0)} {piece}" if subject else piece  # "i'm parched and hungry"
             if piece:
                 a = dict(_analyse(piece, names, cold, sunny), sentence=si)
-                if a.get("correction") and re.search(r"\b(?:also|too|as well|another|more|extra)\b", sentence) and not re.search(
+                rest = sentence[max(0, sentence.find(piece)):]  # "also two coffees, no wait, three": "also" said before it
+                if a.get("correction") and re.search(r"\b(?:also|too|as well|another|more|extra)\b", rest) and not re.search(
                         r"\binstead\b|\brather than\b|\bin place of\b", piece):
                     a["correction"] = None  # "actually, could you also bring a roll": one more, not instead
                     if a["source"] == "correction":
@@ -1198,6 +1202,12 @@ def _restatements(clauses: list[dict]) -> None:
             continue
         if nxt and nxt["sentence"] == a["sentence"] and nxt["items"] == [(item, 1)] and n == 1 and _NAMING.search(nxt["text"]):
             nxt.update(items=[], source="restated")  # "a latte I suppose you'd call it"
+        elif (nxt and nxt["sentence"] == a["sentence"] and nxt["items"] == [(item, 1)] and n == 1 and not nxt["refs"]
+              and not _OTHERS.search(nxt["text"]) and not re.search(r"\b(?:for|to|too|also|as well|and)\b", nxt["text"])
+              and re.match(rf"(?:(?:i mean|like|so|um|er|you know|proper|real|normal)\s+)*(?:{_ANY_ITEM})\b", nxt["text"])
+              and re.search(r"\b(?:like|i mean|not|you know|proper|real)\b", nxt["text"])
+              and not set(_ITEM_WORD.findall(nxt["text"])) & set(_ITEM_WORD.findall(a["text"]))):
+            nxt.update(items=[], source="restated")  # "a brew, coffee like, not tea": the same thing named again
     for i, a in enumerate(clauses):
         if not (a.get("restated") or a.get("correction") == "yes" and a["items"] and a["source"] == "correction"):
             continue
