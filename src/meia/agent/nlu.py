@@ -684,6 +684,12 @@ _BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around)\s+tblr
                           r"|'s|'re)\b))")
 
 
+_APPOSED = re.compile(r"\b(?:the\s+)?(?:other\s+|next\s+)?table\s+(?:(?:right\s+)?(?:next to|beside|by|near|behind|opposite|across from"
+                      r"|in front of)\s+(?:us|me|ours|mine|our table|my table|the (?:door|window|counter))|(?:over\s+)?there)\s*,\s*"
+                      r"(?:(?:number|no\.?|#|table)\s*)?(" + _TNUM + r")\s*,\s*")
+"""A table described and then numbered ("the table next to us, 7, ..."): the number is the table."""
+
+
 def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, list[str]]:
     """Replace table mentions with ``tblrefN`` (N indexes the returned names) or ``tblunk``; raise on bad tables."""
     names: list[str] = []
@@ -705,7 +711,9 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
     text = _TABLE_LIST.sub(lambda m: " and ".join(f"table {n}" for n in re.findall(_TNUM, m.group(0))), text)
     for name in tables:
         text = re.sub(r"\b" + re.escape(name.lower()) + r"\b", lambda m, n=name: ref(n), text)
+    text = _APPOSED.sub(lambda m: f"table {m.group(1)} ", text)  # "the table next to us, number 7, is covered in crumbs"
     text = _TABLE_REF.sub(spoken, text)
+
     def bare(m) -> str:
         name = f"table_{_number(m.group(2))}"
         return m.group(1) + (ref(name) if name in tables else m.group(2))
@@ -1312,7 +1320,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             if had:
                 had["items"] = [x for x in had["items"] if x[0] != a["cancel"]]
     for i, a in enumerate(clauses):  # "the glare is blinding me. Could you do something about the curtains?": the complaint's way
-        dev = _DEVICE_WORD.search(a["text"]) if a["source"] == "vague" else None
+        dev = _DEVICE_WORD.search(a["text"]) if a["source"] == "vague" or (  # "bit dark in here. lights please"
+            a["source"] == "none" and _BARE_DEVICE.fullmatch(_POLITE.sub("", a["text"]).strip(" ,'"))) else None
         if dev:
             pred = _device_pred(dev.group(1))
             why = [d for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 and b is not a for d in b["devices"] if d[0] == pred]
@@ -1337,6 +1346,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and not a.get("mult") and not a["refs"] and not a["self"] and re.fullmatch(r"(?:and\s+|or\s+)?(?:a|an|some|one)\s+[\w' ]+", a["text"])
                 and len(a["text"].split()) <= 6):
             a["mult"] = "party"
+        elif (a["items"] and prev and prev["source"] == "party size" and prev["group"] and prev["sentence"] == a["sentence"]
+              and _DISTRIB.search(prev["text"]) and not a.get("mult") and not a["refs"] and _count(a["text"]) is None
+              and len(a["items"]) == 1 and a["items"][0][1] == 1):
+            a["mult"] = prev["group"]  # "one each for the three of us, lattes"
     person, behalf = None, None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
         nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
