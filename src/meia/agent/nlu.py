@@ -159,7 +159,8 @@ _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
 _NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of"
                                r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never)\s+(?:drink|want|like|have|take|eat|do)\w*"
                                r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your)"
-                               r"|(?:fine|ok|okay|good|sorted|set|alright|all right|covered)\s+(?:for|on|with)(?:\s+the)?)\s+"
+                               r"|(?:fine|ok|okay|good|sorted|set|alright|all right|covered)\s+(?:for|on|with)(?:\s+the)?"
+                               r"|(?:'s|'re|'m|is|are|am|gone|been|going|stay\w*|keep\w*)\s+off)\s+"
                                r"(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
 _SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:(?:stone|so|really|very|too|a bit|bit|totally|completely"
@@ -1133,13 +1134,23 @@ def _correct(a: dict, before: list[dict]) -> None:
                     b["refs"] = list(new)
             a.update(source="correction", bare=False)
         return
-    prev = next((b for b in reversed(before) if b["items"] and b["sentence"] >= a["sentence"] - 1), None)
+    busy = {b["sentence"] for b in before if b["items"] or b["clean"] or b["devices"] or b["refs"] or b["unknown"]
+            or b["source"] not in ("none", "correction")}
+    reach = a["sentence"] - 1  # "a water and a roll? No rush. Actually make that two waters": past a sentence that asks nothing
+    while reach - 1 >= 0 and reach not in busy and any(b["sentence"] == reach for b in before):
+        reach -= 1
+    prev = next((b for b in reversed(before) if b["items"] and b["sentence"] >= reach), None)
     if prev is None:
         return
     named = bool(_ITEM_RE.search(a["text"]))
     swap = _SWAP.search(a["text"])
     if a["items"] and named and swap:
         k, (item, n) = _count(swap.group(0)) or 1, prev["items"][-1]
+        size = prev.get("mult") if isinstance(prev.get("mult"), int) else next(
+            (b["group"] for b in before if b["group"]), None) if prev.get("mult") == "party" else None
+        if n == 1 and size:  # "a coffee each, there's three of us. actually make one of them a milk": of the three
+            n, prev["mult"] = size, None
+            prev["items"][-1] = (item, n)
         if n > k:
             prev["items"][-1] = (item, n - k)
             a["items"], a["mult"] = [(a["items"][0][0], k)], None
@@ -1153,7 +1164,7 @@ def _correct(a: dict, before: list[dict]) -> None:
             a["items"] = [x for x in a["items"] if x[0] != old_item] or a["items"]
         elif old_item is None:  # "a latte and a croissant ... make that two lattes": the latte is corrected, not the croissant
             said = {it for it, _ in a["items"]}
-            prev = next((b for b in reversed(before) if b["sentence"] >= a["sentence"] - 1
+            prev = next((b for b in reversed(before) if b["sentence"] >= reach
                          and any(x[0] in said for x in b["items"])), prev)
             old_item = next((x[0] for x in reversed(prev["items"]) if x[0] in said), None)
         idx = next((k for k in range(len(prev["items"]) - 1, -1, -1) if prev["items"][k][0] == old_item),
