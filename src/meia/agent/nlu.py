@@ -209,6 +209,9 @@ _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
            r"|gentlemen|man|men|woman|women|people|gang|crew|lads|girls|boys|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
+_ME_AND = re.compile(r"\bfor\s+(?:me|myself)\s+and\s+(?:my\s+|our\s+|the\s+)?" + _PERSON + r"\b(?!\s+(?:at|on|by)\b)"
+                     r"|\bfor\s+(?:my\s+|our\s+|the\s+)?" + _PERSON + r"\s+and\s+(?:me|myself)\b")
+"""One each for the speaker and someone else ("coffee for me and gran")."""
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:take|have|get|grab|like|love|want)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
@@ -396,6 +399,12 @@ def _items(t: str) -> list[tuple[str, int]]:
             continue
         if item == "milk" and _WITH_BEFORE.search(before):  # "a latte with a splash of milk"
             continue
+        if item == "milk" and re.search(r"(?:^|[^\w\s]|\b(?:with|and|but|or|in it|if)\s+)\s*(?:oat|soy|soya|almond|coconut|skimmed|skim|semi"
+                                        r"|semi-skimmed|whole|full fat|full-fat|lactose free|lactose-free|dairy free|dairy-free)\s+$", before):
+            continue  # "a latte, oat milk if you have it": how the coffee is made
+        if re.search(r"\b(?:for|in|into|to go with|to go in)\s+(?:my|his|her|our|their|your|the)\s+$", before) and any(
+                x[0] != item for x in out):
+            continue  # "a milk for my coffee": the coffee is what the milk is for
         nxt = _ITEM_RE.search(t, m.end())
         if (nxt and nxt.lastgroup == item and re.search(r"\bthe\s+(?:\w+\s+)?$", before)
                 and re.fullmatch(r"\s*(?:(?:yeah|yes|ok|okay|right|so|then|please)\s+)*(?:a|an|one)?\s*", t[m.end():nxt.start()])):
@@ -1010,7 +1019,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
             a["items" if kind == "served" else "devices" if value else "clean"] = (
                 [(value, 1)] if kind == "served" else [(kind, value, 0)] if value else [kind])
     if a["items"]:
-        a["mult"] = a["group"] or (2 if _BOTH.search(plain) else "party" if _DISTRIB.search(plain) else None)
+        a["mult"] = a["group"] or (2 if _BOTH.search(plain) or _ME_AND.search(plain) else "party" if _DISTRIB.search(plain) else None)
     return a
 
 
@@ -1361,6 +1370,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
               and _DISTRIB.search(prev["text"]) and not a.get("mult") and not a["refs"] and _count(a["text"]) is None
               and len(a["items"]) == 1 and a["items"][0][1] == 1):
             a["mult"] = prev["group"]  # "one each for the three of us, lattes"
+        nxt = clauses[i + 1] if i + 1 < len(clauses) else None
+        if (a["items"] and nxt and nxt["sentence"] == a["sentence"] and not a.get("mult") and len(a["items"]) == 1
+                and a["items"][0][1] == 1 and re.search(r"\bfor\s+(?:me|myself)$", a["text"])
+                and re.fullmatch(rf"(?:my\s+|our\s+|the\s+)?{_PERSON}", nxt["text"])):
+            a["mult"] = 2  # "coffee for me and gran"
     person, behalf = None, None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
         nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
