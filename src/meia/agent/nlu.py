@@ -165,7 +165,7 @@ _NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|ins
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
 _SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:(?:stone|so|really|very|too|a bit|bit|totally|completely"
                             r"|gone|gone all|all)\s+)?(?:great|good|lovely|delicious|cold|lukewarm|tepid|going|getting|gone|been|burnt|bitter|weak|awful)"
-                            r"|(?:has|have|had|went|got|keeps?|kept)\s+(?:gone|going|getting|got|cold|warm|spilled|spilt|everywhere)"
+                            r"|(?:has|have|had|went|got|keeps?|kept)\s+(?:gone|going|getting|got|cold|warm|spilled|spilt|everywhere)|flying"
                             r"|(?:all\s+)?(?:on|over|across)\s+(?:it|them|the (?:table|floor)|my table|our table|the top)|everywhere|all over)\b")
 """An item as the subject of a statement ("my coffee's going cold", "water on it"): no order."""
 _MESS = re.compile(r"\b(?:" + _alt(LEXICON["mess_words"]) + r")\b")
@@ -209,9 +209,6 @@ _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
            r"|gentlemen|man|men|woman|women|people|gang|crew|lads|girls|boys|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
-_ME_AND = re.compile(r"\bfor\s+(?:me|myself)\s+and\s+(?:my\s+|our\s+|the\s+)?" + _PERSON + r"\b(?!\s+(?:at|on|by)\b)"
-                     r"|\bfor\s+(?:my\s+|our\s+|the\s+)?" + _PERSON + r"\s+and\s+(?:me|myself)\b")
-"""One each for the speaker and someone else ("coffee for me and gran")."""
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:take|have|get|grab|like|love|want)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
@@ -489,7 +486,7 @@ def _lights(t: str) -> tuple[str, int] | None:
     if re.search(r"\b(?:brighten\w*|brighter)\b", t) and not re.search(rf"\b(?:{_CURTAIN})\b", t):
         return "on", 2
     if re.search(rf"\b{_DEG}\s+(?:dark|dim|gloomy)\b|\b(?:dark|dim|gloomy) in here\b|\bgloomy\b|\bit'?s (?:dim|dark)\b|\bpitch (?:black|dark)\b"
-                 r"|\b(?:can'?t|cannot|can hardly|can barely|hard to|struggling to)\s+(?:see|read|make out)\b|\bsquinting\b|\bsquint\w*\s+(?:at|to|through|into)\b", t):
+                 r"|(?<!\bshe )(?<!\bhe )(?<!\bthey )(?<!nobody )(?<!no one )\b(?:can'?t|cannot|can hardly|can barely|hard to|struggling to)\s+(?:see|read|make out)\b(?!\s+(?:us|me|him|her|them)\b)|\bsquinting\b|\bsquint\w*\s+(?:at|to|through|into)\b", t):
         return "on", 1
     return None
 
@@ -822,6 +819,8 @@ def _mend_items(t: str) -> str:
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
     t = re.sub(r"\baff\b", "off", t)  # Scots
+    t = re.sub(r"\b(is|are|was|were|'s|so|pretty|absolutely|totally|utterly|bit|really|just|proper)\s+rubbish\b(?!\s+(?:on|under|by|near"
+               r"|all|everywhere|bins?|lying|left|in|round|around|behind|beside|next))", r"\1 awful", t)  # "the wifi is rubbish"
     t = re.sub(r"\baircons\b", "aircon's", t)
     t = re.sub(r"\b(she|he|there)s\b", r"\1's", re.sub(r"\btheyr?e\b|\btheys\b", "they're", t))  # "shes over at table 8"
     t = re.sub(r"\ban\b(?=\s+(?:the|a|an|my|our|some|then|i|we|me)\b)", "and", t)  # "an' a roll", "an the chairs"
@@ -836,7 +835,8 @@ def _normalise(text: str) -> str:
     t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?|ed)?\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
-               r"|boss|boyfriend|girlfriend))\b|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
+               r"|boss|boyfriend|girlfriend)|gran|granny|grandma|grandad|grandpa|nan|nana|mum|mom|dad|hubby|wifey)\b(?!\s+(?:at|on|by|over)\b)"
+               r"|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
     t = re.sub(rf"\b((?:my|our|this) table) ({_TNUM}) (?=(?:[\w-]+ ){{0,2}}(?:{_ANY_ITEM})\b)", r"\1, \2 ", t)  # "for my table two coffees"
     t = re.sub(rf"\b(table\s+(?:{_TNUM}))\s+(and|&|or)\s+(?!one\b)({_TNUM})(?=\s*(?:$|[,.!?;:]|(?:are|is|were|have|has|need|needs"
                r"|both|too|please|pls|as well|in)\b))", r"\1 \2 table \3", t)  # "table 11 and 12 in a right state"
@@ -1019,7 +1019,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
             a["items" if kind == "served" else "devices" if value else "clean"] = (
                 [(value, 1)] if kind == "served" else [(kind, value, 0)] if value else [kind])
     if a["items"]:
-        a["mult"] = a["group"] or (2 if _BOTH.search(plain) or _ME_AND.search(plain) else "party" if _DISTRIB.search(plain) else None)
+        a["mult"] = a["group"] or (2 if _BOTH.search(plain) else "party" if _DISTRIB.search(plain) else None)
     return a
 
 
@@ -1077,7 +1077,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
             r"\bsun(?:'s|\s+has|\s+is)?\s+(?:gone|going|went|set|setting)\b|\bsun(?:set|down)\b|\bno sun\b", sentence)
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         for piece in _pieces(sentence):
-            if device and _PRONOUN_VERB.search(piece):
+            if device and _PRONOUN_VERB.search(piece) and not _ITEM_WORD.search(piece):
                 piece = re.sub(r"\b(?:it|them|em)\b|'em\b", device, piece)  # "the AC is blasting, turn it off"
             found = _DEVICE_WORD.findall(piece)
             if not found and re.search(rf"\b(?:{_CHAIR}|{_FLOOR}|tblref\d+|table)\b", piece):
@@ -1178,6 +1178,9 @@ def _correct(a: dict, before: list[dict]) -> None:
             old_item = next((x[0] for x in reversed(prev["items"]) if x[0] in said), None)
         idx = next((k for k in range(len(prev["items"]) - 1, -1, -1) if prev["items"][k][0] == old_item),
                    len(prev["items"]) - 1)
+        if (len(a["items"]) == 1 and a["items"][0][1] == 1 and _count(a["text"]) is None
+                and re.search(r"\bmake\s+(?:them|those|these|them both|both|them all|all of them)\b", a["text"])):
+            a["items"] = [(a["items"][0][0], prev["items"][idx][1])]  # "two milky coffees, actually make them lattes": both
         del prev["items"][idx]
         if not a["refs"] and not a["self"]:
             a["refs"], a["self"] = list(prev["refs"]), prev["self"]
@@ -1211,7 +1214,10 @@ def _restatements(clauses: list[dict]) -> None:
         for b in clauses[i + 1:]:
             if b["sentence"] == a["sentence"] and not after and not b["items"] and not _POLITE.sub("", b["text"]).strip(" ,'"):
                 continue  # "three coffees, please: two lattes and an americano"
-            if b["sentence"] != a["sentence"] or not _BARE_ITEMS.fullmatch(b["text"]) or not b["items"] or b.get("correction") == "yes":
+            split = b["source"] == "carry" and not b["refs"] and re.fullmatch(
+                r"(?:and\s+)?(?:one|a)\s+(?:each\s+)?for\s+(?:me|myself|him|her|the\s+\w+|my\s+\w+|\w+)", b["text"])
+            if (b["sentence"] != a["sentence"] or not (_BARE_ITEMS.fullmatch(b["text"]) or split) or not b["items"]
+                    or b.get("correction") == "yes"):
                 break
             after.append(b)
         words = set(_ITEM_WORD.findall(a["text"]))
@@ -1370,11 +1376,6 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
               and _DISTRIB.search(prev["text"]) and not a.get("mult") and not a["refs"] and _count(a["text"]) is None
               and len(a["items"]) == 1 and a["items"][0][1] == 1):
             a["mult"] = prev["group"]  # "one each for the three of us, lattes"
-        nxt = clauses[i + 1] if i + 1 < len(clauses) else None
-        if (a["items"] and nxt and nxt["sentence"] == a["sentence"] and not a.get("mult") and len(a["items"]) == 1
-                and a["items"][0][1] == 1 and re.search(r"\bfor\s+(?:me|myself)$", a["text"])
-                and re.fullmatch(rf"(?:my\s+|our\s+|the\s+)?{_PERSON}", nxt["text"])):
-            a["mult"] = 2  # "coffee for me and gran"
     person, behalf = None, None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
         nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
