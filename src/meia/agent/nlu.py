@@ -1376,6 +1376,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
               and _DISTRIB.search(prev["text"]) and not a.get("mult") and not a["refs"] and _count(a["text"]) is None
               and len(a["items"]) == 1 and a["items"][0][1] == 1):
             a["mult"] = prev["group"]  # "one each for the three of us, lattes"
+        word = _ITEM_RE.search(a["text"]) if a["items"] and len(a["items"]) == 1 and a["items"][0][1] == 1 else None
+        group = next((b["group"] for b in clauses if b["group"] and b["sentence"] == a["sentence"] and b["source"] == "party size"), None)
+        if (word and group and not a.get("mult") and _count(a["text"]) is None and a["source"] == "lexicon"
+                and (word.group(0).endswith("s") or re.search(r"\b(?:cups|glasses|mugs|pots|jugs|bottles|rounds)\s+of\s+$", a["text"][:word.start()]))
+                and not re.search(r"\b(?:a|an|one|another)\s+(?:[\w'-]+\s+)?$", a["text"][:word.start()])):
+            a["mult"] = group  # "lattes for table 4, there's three of them": one each
     person, behalf = None, None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
         nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
@@ -1460,7 +1466,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         nxt = next((b for b in clauses[i + 1:] if b["clean"] or b["items"] or b["devices"]), None)
         if a["source"] == "embedding" and a["clean"] and nxt and nxt["sentence"] == a["sentence"] and nxt["clean"] and nxt.get(
                 "placed") and nxt["refs"] in ([], a["refs"]) and not re.search(rf"\b(?:{_TABLE_CUE}|{_CHAIR}|{_FLOOR})\b", a["text"]) and not any(
-                _table_places(a["text"])[:2]):
+                _table_places(a["text"])[:2]) and not (a["clean"] == ["table_clean"] and re.match(
+                r"(?:tblref\d+|table)\s*(?:'s|is|has)\b.*\b(?:on|all over|across)\s+(?:it|its top|the top)\b", a["text"])):
             nxt["refs"], nxt["self"] = list(a["refs"]) or nxt["refs"], nxt["self"] and not a["refs"]
             a.update(clean=[], source="same mess")
     for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
