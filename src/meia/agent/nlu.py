@@ -232,7 +232,7 @@ _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meetin
                               r"|both)\s+)?table(?:\s*&\s*table)*(?:\s+together)?"
                               r"|\btable(?:\s*&\s*table)*\s+(?:is|are|'s|'re)\s+(?:ours|mine|us|taken|reserved|booked)\b")
 """People said to be at a table ("hen party on table 11", "we sit together on table 10"): where they are, not a chore."""
-_FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our)\s+"
+_FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our|the|those|these)\s+"
                        r"(?:\w+\s+)?" + _PERSON + r")\b")
 """The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
 _PERSON_THERE = re.compile(_PERSON_IS + r"(?:(?:about|going|gonna|coming|due|planning|wanting|hoping) to (?:sit|be)(?:\s+down)?\s+)?"
@@ -444,6 +444,12 @@ _LET_IN = re.compile(r"\blet\w*\b.{0,25}\b(?:day)?light\b.{0,12}\bin\b|\blet\b.{
 def _curtains(t: str) -> tuple[str, int] | None:
     """The curtain state a clause asks for: opening words (open, raise, back, apart, aside) beat closing ones."""
     t = re.sub(rf"\b(?:{_CURTAIN})\s+(?:is|are|'s|'re|were|was)\s+(?:still\s+|all\s+)?(?:up|open|back)\b", " ", t)
+    had = re.search(rf"\b(?:having|with|leaving|keeping)\s+(?:the\s+|those\s+|these\s+)?(?:{_CURTAIN})\s+(?:all\s+)?(?P<s>shut|closed|drawn|down|open|up)\b"
+                    r".{0,40}?\b(?:is|are|'s|feels?|makes?(?: it)?|seems?)\s+(?:(?:so|really|a bit|bit|pretty|quite|too|kind of|kinda|just)\s+)*"
+                    r"(?:depressing|gloomy|grim|dark|miserable|sad|awful|horrible|weird|odd|pointless|silly|ridiculous|annoying|dreary"
+                    r"|bleak|oppressive|blinding|glaring|too bright|unbearable)\b", t)
+    if had:  # "having the curtains shut at lunchtime is depressing": a complaint about how they are
+        return ("open" if had.group("s") in ("shut", "closed", "drawn", "down") else "closed"), 2
     curt = re.search(rf"\b(?:{_CURTAIN})\b", t)  # "the blinds are up and the sun's in my eyes": a statement, not "open"
     let_in = _LET_IN.search(t)
     if curt and re.search(r"\b(?:open\w*|raise\w*|lift\w*|up|back|apart|aside)\b", t):
