@@ -1423,6 +1423,13 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             there = _recent(clauses, i, lambda b: b["refs"] and b["clean"])
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
+    for i, a in enumerate(clauses):  # "it's all over the table and the floor": the floor is a second place of that mess
+        prev = clauses[i - 1] if i else None
+        if (prev and prev["sentence"] == a["sentence"] and prev["clean"] and not (a["clean"] or a["items"] or a["devices"] or a["refs"])
+                and "floor_clean" not in prev["clean"] and re.fullmatch(
+                    rf"(?:(?:and|also|plus)\s+)?(?:(?:all\s+)?(?:on|onto|over|across|down|under|into|all over)\s+)?(?:the\s+)?(?:{_FLOOR})"
+                    r"(?:\s+(?:too|as well|underneath|below|under it|round it|around it|beneath))?", a["text"])):
+            a.update(clean=["floor_clean"], refs=list(prev["refs"]), self=prev["self"], source="second place")
     for i, a in enumerate(clauses):  # "I knocked my latte off the table. Could you clean that up?": that mess, told already
         if a.get("tidy_that"):
             told = _recent(clauses, i, lambda b: b["clean"])
