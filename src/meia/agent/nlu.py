@@ -1412,6 +1412,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             person, behalf = named["refs"][0], None  # "the chairs at table 2 are a mess, my friends are about to sit there"
         elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
             a["refs"], a["self"] = [person], False
+        elif len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(a["text"]):
+            person = a["refs"][0]  # "the guy at table 2 says his table's gross ... get him a water"
+        elif not a["refs"] and re.search(rf"\b(?:the|those|these|that)\s+(?:[\w']+\s+)?{_PERSON}\s+(?:over\s+)?there\b", a["text"]) and (
+                named := _recent(clauses, i, lambda b: b["refs"])):
+            person = named["refs"][0]  # "could you clean up table 10? ... the couple there ... wanted a mocha"
         elif behalf and behalf[1] <= a["sentence"] <= behalf[1] + behalf[2] and a["items"] and not a["refs"] and not a["self"]:
             a["refs"] = [behalf[0]]
         if (a["clean"] or a["items"]) and not a["refs"] and _THAT_TABLE.search(a["text"]):
@@ -1423,6 +1428,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             there = _recent(clauses, i, lambda b: b["refs"] and b["clean"])
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
+        if a["items"] and not a["refs"] and not a["self"] and re.search(
+                r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)|\b(?:waiting|ready|sat|sitting|set out)\s+on\s+it\b", a["text"]):
+            there = _recent(clauses, i, lambda b: b["refs"] and (b["clean"] or b.get("person_at")))
+            if there:  # "push the chairs in at table 12 and give it a wipe, then two espressos and a water there"
+                a["refs"] = list(there["refs"])
     for i, a in enumerate(clauses):  # "it's all over the table and the floor": the floor is a second place of that mess
         prev = clauses[i - 1] if i else None
         if (prev and prev["sentence"] == a["sentence"] and prev["clean"] and not (a["clean"] or a["items"] or a["devices"] or a["refs"])
