@@ -178,7 +178,7 @@ _MEASURE = re.compile(r"\b(?:drop|drops|splash|dash|drip)\s+of\b")
 """'a drop of milk in a glass' is an amount, not a mess."""
 _CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|nah|wait|no wait|wait no|oh wait|actually|actually no|no actually"
                               r"|well|well actually|well no|(?:oh|ah|um|erm)\s+sorry"
-                              r"|scratch that|on second thoughts?|or rather|i mean|hang on|sorry no|no sorry|correction)")
+                              r"|scratch that|(?:actually\s+)?(?:scrap|forget|cancel|ignore) that|on second thoughts?|or rather|i mean|hang on|sorry no|no sorry|correction)")
 """A clause that only says the next one corrects what came before ("a bagel - no wait, make that a roll")."""
 _CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|nah|wait|no wait|actually|actually no|no actually|scratch that"
                        r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to|well(?= (?:(?:a|an|one)\s+)?(?:"
@@ -195,12 +195,12 @@ _SWAP = re.compile(r"\b(" + _NUM + r")\s+of\s+(?:them|those|these|the\s+\w+)\s+(
 _BOTH = re.compile(r"\bboth\b(?!\s+(?:to|at|on|for|go|going|here|there|of (?:them|those|these|the|it))\b)|\bboth of (?:us|you)\b"
                    r"|\bfor (?:the )?both\b")
 """'both' as two people ("a latte for both of us", "we both want water"), not "both to this table" (the items said)."""
-_DISTRIB = re.compile(r"\b(?:each|all round|everyone|everybody|all of us)\b")
+_DISTRIB = re.compile(r"\b(?:each|all round|everyone|everybody|all of us)\b|\b(?:we|we'?d|we would|we'?ll|we will|we'?re)\s+all\b")
 _GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)\s+(?:a\s+(?:party|group|table|family)\s+of\s+)?("
-                    + _TNUM + r")\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
+                    + _TNUM + r")\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bus\s+(two|three|four|five|six)\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
                     + r")(?:\s+of\s+(?:us|them))?\s*$")
 _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b"
-                    r"|\b(?:'ll|will|would|'d|wants?|gets?)\s+(?:(?:have|take|like|want|get)\s+)?the\s+same(?:\s+(?:thing|order|again))?\s*(?:too|as well|please)?\s*$"
+                    r"|\b(?:'ll|will|would|'d|wants?|gets?)\s+(?:(?:have|take|like|want|get)\s+)?the\s+same(?:\s+(?:thing|order|again))?\s*(?:too|as well|please)?\s*(?:(?:when|once|after|as soon as|if)\b.*)?$"
                     r"|^\s*(?:and\s+)?(?:a second|a third|another|one more)(?:\s+one)?\s+(?:for|to|at)\b"
                     r"|\b(?:wants?|needs?|would like|'d like|will have|'ll have|takes?|gets?|could use)\s+(" + _NUM + r")"
                     r"(?:\s+(?:more|too|as well|also|of (?:those|them|the same)|please))*\s*$")
@@ -209,7 +209,7 @@ _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
            r"|gentlemen|man|men|woman|women|people|gang|crew|lads|girls|boys|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
-_SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:take|have|get|grab|like|love|want)\b")
+_SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
 _MY_PERSON = r"\b(?:my|our)\s+(?:\w+\s+)?" + _PERSON + r"\b"
@@ -825,6 +825,7 @@ def _mend_items(t: str) -> str:
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
     t = re.sub(r"\baff\b", "off", t)  # Scots
+    t = re.sub(r"(?<=\w)\s+w/?\s+(?=\w)", " with ", t)  # "a latte w oat milk"
     t = re.sub(r"\b(is|are|was|were|'s|so|pretty|absolutely|totally|utterly|bit|really|just|proper)\s+rubbish\b(?!\s+(?:on|under|by|near"
                r"|all|everywhere|bins?|lying|left|in|round|around|behind|beside|next))", r"\1 awful", t)  # "the wifi is rubbish"
     t = re.sub(r"\baircons\b", "aircon's", t)
@@ -872,7 +873,7 @@ _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?
 _BOTH_TABLES = re.compile(r"\b(?:each|every|either) table\b|\bat each\b(?!\s+of\s+(?:us|you|them)\b)|\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|em|those|these) both\b"
                           r"|\bboth (?:of )?(?:them|those)\b")
 _TIDY_THAT = re.compile(r"(?:(?:so|ok|okay|and|please)\s+)*(?:(?:could|can|would|will)\s+(?:you|somebody|someone|u)\s+)?(?:please\s+)?"
-                        r"(?:clean|wipe|mop|sort|tidy|clear|deal with|see to|take care of|line|put|push|tuck|straighten|set)\w*"
+                        r"(?:clean|wipe|mop|sort|tidy|clear|deal with|see to|take care of|line|put|push|tuck|straighten|set|get)\w*"
                         r"\s+(?:that|it|this|them|those|these)(?:\s+(?:up|off|away|out|back|straight|in|right|properly))?"
                         r"(?:\s+(?:please|for me|for us|thanks|before .*|when .*|if .*))?")
 """A tidying request whose object is the mess or the chairs just told ("could you clean that up", "line them up")."""
@@ -1076,7 +1077,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
     clauses, device = [], None
     t = _JOINED.sub(r"\1 & ", t)
     t = re.sub(r"tblunk [^,.!?;]{0,40}? tblunk\s*,\s*(tblref\d+)\s*,\s*", r"\1 ", t)  # "the table by the door, table 6, is ..."
-    t = re.sub(r"\bthe (?:other |next |)table\b[^,.!?;]{0,25},\s*(tblref\d+)\s*,\s*", r"\1 ", t)  # "the table next to mine, table 10, is ..."
+    t = re.sub(r"\bthe (?:other |next |)table\b[^,.!?;]{0,25},\s*(tblref\d+)\s*(?:,\s*|(?=[.!?;]|$))", r"\1 ", t)  # "the table next to mine, table 10, is ..."
     t = re.sub(r"\b((?:to|for|at)\s+tblref\d+)\s+(?=(?:a|an|one|two|three|four|five|some|another)\s)", r"\1, ", t)
     for si, sentence in enumerate(_SENTENCES.split(t)):
         sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*(?!\s+at\b)|\breflect\w*|\bbounc\w*\b.{0,30}\b(?:screen|laptop|eyes?|off)\b", sentence)) and not re.search(
