@@ -1222,7 +1222,7 @@ def _restatements(clauses: list[dict]) -> None:
             if b["sentence"] == a["sentence"] and not after and not b["items"] and not _POLITE.sub("", b["text"]).strip(" ,'"):
                 continue  # "three coffees, please: two lattes and an americano"
             split = b["source"] == "carry" and not b["refs"] and re.fullmatch(
-                r"(?:and\s+)?(?:one|a)\s+(?:each\s+)?for\s+(?:me|myself|him|her|the\s+\w+|my\s+\w+|\w+)", b["text"])
+                r"(?:and\s+)?(?:one|a)\s+(?:each\s+)?for\s+(?:me|myself|him|her|each of (?:us|them|you)|all of (?:us|them)|everyone|the\s+\w+|my\s+\w+|\w+)", b["text"])
             if (b["sentence"] != a["sentence"] or not (_BARE_ITEMS.fullmatch(b["text"]) or split) or not b["items"]
                     or b.get("correction") == "yes"):
                 break
@@ -1328,7 +1328,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         told = _recent(clauses, i, lambda b: b["clean"])
         if told and not a["items"] and (not a["clean"] or a["source"] == "embedding") and a["refs"] and re.fullmatch(
                 r"(?:and\s+)?(?:so\s+(?:does|has|is|do|have|are)\s+table|table\s+(?:(?:is|has|does)\s+)?(?:too|as well|also|same|the same"
-                r"|again|likewise|ditto)|(?:same|ditto|likewise)\s+(?:for|at|with|by)\s+table)(?:\s+(?:too|as well|please|though))?",
+                r"|again|likewise|ditto)|(?:same|ditto|likewise)\s+(?:for|at|with|by)\s+table|(?:" + _NEAR + r")\s+table\s+(?:too|as well|also))"
+                r"(?:\s+(?:too|as well|please|though))?",
                 a["text"]):
             a.update(clean=list(told["clean"]), source="carry")  # "table 5's top is sticky, and so is table 11's"
         if told and not a["items"] and a["refs"] and re.match(
@@ -1394,7 +1395,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
         if _SPEAKER.search(a["text"]) and not a["refs"] and not _OTHERS.search(a["text"]) and (
                 (i and clauses[i - 1]["sentence"] == a["sentence"])
-                or (nxt and nxt["sentence"] == a["sentence"] and nxt["refs"] and _OTHERS.search(nxt["text"]))):
+                or (nxt and nxt["sentence"] == a["sentence"] and nxt["refs"] and (_OTHERS.search(nxt["text"]) or _PERSON_AT_TABLE.search(nxt["text"])))):
             # "I'd like a cappuccino, and could you send a roll to my friend at table 8": the cappuccino is the speaker's
             a["self"] = True  # "my mates at table 11 want two waters, and I'll take a milk"
         if a.get("person_at"):
@@ -1426,7 +1427,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 a["refs"], a["self"] = list(named["refs"]), False
         if a["clean"] and not a["refs"] and (re.search(r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)", a["text"]) or re.search(
                 rf"\b(?:{_NEAR})\s+it\b", a["text"])):  # "... and the floor under it too"
-            there = _recent(clauses, i, lambda b: b["refs"] and b["clean"])
+            there = _recent(clauses, i, lambda b: b["refs"] and b["clean"]) or (
+                _recent(clauses, i, lambda b: b["refs"]) if re.search(r"\bover there\b", a["text"]) else None)
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
         if a["items"] and not a["refs"] and not a["self"] and re.search(
@@ -1434,6 +1436,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             there = _recent(clauses, i, lambda b: b["refs"] and (b["clean"] or b.get("person_at")))
             if there:  # "push the chairs in at table 12 and give it a wipe, then two espressos and a water there"
                 a["refs"] = list(there["refs"])
+                for b in reversed(clauses[:i]):  # the whole list said before "there"
+                    if b["sentence"] != a["sentence"] or not b["items"] or b["refs"] or b["self"] or not _BARE_ITEMS.fullmatch(b["text"]):
+                        break
+                    b["refs"] = list(there["refs"])
     for i, a in enumerate(clauses):  # "it's all over the table and the floor": the floor is a second place of that mess
         prev = clauses[i - 1] if i else None
         if (prev and prev["sentence"] == a["sentence"] and prev["clean"] and not (a["clean"] or a["items"] or a["devices"] or a["refs"])
