@@ -1228,6 +1228,10 @@ def _restatements(clauses: list[dict]) -> None:
                 break
             after.append(b)
         words = set(_ITEM_WORD.findall(a["text"]))
+        if (n >= 2 and _count(a["text"]) == n and len(after) == 1 and after[0]["source"] == "carry" and re.fullmatch(
+                r"(?:and\s+)?(?:one|a)\s+(?:each\s+)?for\s+(?:each of (?:us|them|you)|everyone|everybody|all of (?:us|them))", after[0]["text"])):
+            after[0].update(items=[], source="restated")  # "three iced lattes, one for each of us"
+            continue
         if (n >= 2 and _count(a["text"]) == n and after and all(x[0] == item for b in after for x in b["items"])
                 and sum(m for b in after for _, m in b["items"]) == n
                 and not words & {w for b in after for w in _ITEM_WORD.findall(b["text"])}):
@@ -1431,11 +1435,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 _recent(clauses, i, lambda b: b["refs"]) if re.search(r"\bover there\b", a["text"]) else None)
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
-        if a["items"] and not a["refs"] and not a["self"] and re.search(
+        if a["items"] and not a["refs"] and not re.search(r"\b(?:me|us|here|mine|ours|myself)\b", a["text"]) and re.search(
                 r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)|\b(?:waiting|ready|sat|sitting|set out)\s+on\s+it\b", a["text"]):
             there = _recent(clauses, i, lambda b: b["refs"] and (b["clean"] or b.get("person_at")))
             if there:  # "push the chairs in at table 12 and give it a wipe, then two espressos and a water there"
-                a["refs"] = list(there["refs"])
+                a["refs"], a["self"] = list(there["refs"]), False
                 for b in reversed(clauses[:i]):  # the whole list said before "there"
                     if b["sentence"] != a["sentence"] or not b["items"] or b["refs"] or b["self"] or not _BARE_ITEMS.fullmatch(b["text"]):
                         break
@@ -1503,8 +1507,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     for i, a in enumerate(clauses):  # "I spilled my water, it's on the floor": a mess with no place takes its neighbour's
         if a["clean"] and not a.get("placed") and not a["refs"] and "chairs_straight" not in a["clean"]:
             near = [b for b in clauses if b is not a and abs(b["sentence"] - a["sentence"]) <= 1 and b["clean"]
-                    and b.get("placed")]
-            if near:
+                    and b.get("placed") and (set(a["clean"]) & set(b["clean"]) or not re.search(r"\bwip\w*", a["text"]))]
+            if near:  # but "push the chairs in at table 12 and give it a wipe" is a second chore there
                 a.update(clean=[], source="same mess")
     for i, a in enumerate(clauses):  # "could you kill the lights? ... Actually, leave the lights on": the last word on that device
         kept = re.search(rf"\b(?:leave|keep)\s+(?:the\s+|my\s+|our\s+)?({_LAMP}|{_CURTAIN}|aircon|heating)\b", a["text"])
