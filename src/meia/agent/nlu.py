@@ -207,7 +207,7 @@ _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|fo
 _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
            r"|partner|kids?|children|toddlers?|bab(?:y|ies)|little ones|grandkids|grandchildren|teens|teenagers|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
-           r"|gentlemen|man|men|woman|women|people|gang|crew|lads|girls|boys|group|cousins?|nephews?|nieces?|relatives|in-laws"
+           r"|gentlemen|man|men|woman|women|people|gang|crew|lads?|girls?|boys?|guy|blokes?|chaps?|fell(?:a|ow)s?|gents?|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
