@@ -1062,6 +1062,10 @@ def _pieces(sentence: str) -> list[str]:
         if out and re.fullmatch(r"(?:on|off|open|closed|shut)(?:\s+please)?", piece) and _BARE_DEVICE.fullmatch(out[-1]):
             out[-1] = f"{out[-1]} {piece}"  # "and the lights, on"
             continue
+        said = _DEVICE_WORD.findall(out[-1]) if out else []
+        if said and re.fullmatch(r"(?:on|off)(?:\s+(?:please|pls|thanks|ta))?", piece):
+            out.append(f"turn the {said[-1]} {piece}")  # "the aircon is blowing right down my neck, off please"
+            continue
         if out and sep != "and" and _BARE_DEVICE.fullmatch(piece):
             host = next((j for j in range(len(out) - 1, -1, -1) if _PRONOUN_VERB.search(out[j])
                          and not _DEVICE_WORD.search(out[j])), None)
@@ -1249,8 +1253,9 @@ def _restatements(clauses: list[dict]) -> None:
             nxt.update(items=[], source="restated")  # "a latte I suppose you'd call it"
         elif (nxt and nxt["sentence"] == a["sentence"] and nxt["items"] == [(item, 1)] and n == 1 and not nxt["refs"]
               and not _OTHERS.search(nxt["text"]) and not re.search(r"\b(?:for|to|too|also|as well|and)\b", nxt["text"])
-              and re.match(rf"(?:(?:i mean|like|so|um|er|you know|proper|real|normal)\s+)*(?:{_ANY_ITEM})\b", nxt["text"])
-              and re.search(r"\b(?:like|i mean|not|you know|proper|real)\b", nxt["text"])
+              and re.match(rf"(?:(?:i mean|like|so|um|er|you know|proper|real|normal|the)\s+)*(?:{_ANY_ITEM})\b", nxt["text"])
+              and (re.search(r"\b(?:like|i mean|not|you know|proper|real)\b", nxt["text"])
+                   or re.fullmatch(rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", nxt["text"]))
               and not set(_ITEM_WORD.findall(nxt["text"])) & set(_ITEM_WORD.findall(a["text"]))):
             nxt.update(items=[], source="restated")  # "a brew, coffee like, not tea": the same thing named again
     for i, a in enumerate(clauses):
@@ -1462,7 +1467,18 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if j > 0 and clauses[j]["source"] == "none" and not clauses[j].get("correction") and a["items"]:
             j -= 1
         idle = a["source"] == "none" and not (a["items"] or a["clean"] or a["devices"] or a["refs"] or _count(a["text"]))
-        if i and clauses[j].get("correction") == "mark" and a["source"] != "correction" and not idle and (j == i - 1 or a["items"]):
+        settle = i and a["items"] and (re.match(r"(?:fine|ok|okay|alright|all right|right then)\b", a["text"]) or re.fullmatch(
+            r"(?:fine|ok|okay|alright|all right|right then)", clauses[i - 1]["text"]) and clauses[i - 1]["sentence"] == a["sentence"]) and any(
+            b.get("correction") == "yes" and b["sentence"] == a["sentence"] - 1 for b in clauses[:i])
+        if i and clauses[j].get("correction") == "mark" and a["source"] == "negated" and (
+                no := re.match(rf"(?:no|not)\s+(?:more\s+)?(?:the\s+|a\s+|an\s+)?(?:{_ANY_ITEM})\b", a["text"])):
+            item = _ITEM_RE.search(no.group(0)).lastgroup  # "I'll have a coffee too. Actually no, no coffee"
+            had = _recent(clauses, i, lambda b: any(x[0] == item for x in b["items"]))
+            if had:
+                had["items"] = [x for x in had["items"] if x[0] != item]
+        elif settle:  # "He'll have a milk. No, he says a water. Fine, a water.": the correction said once more
+            a["correction"] = "yes"
+        elif i and clauses[j].get("correction") == "mark" and a["source"] != "correction" and not idle and (j == i - 1 or a["items"]):
             a["correction"] = "yes"
         elif i and clauses[i - 1].get("correction") == "soft" and a["source"] == "carry" and a["refs"] and _count(a["text"]):
             a["correction"] = "yes"  # a bare "sorry" corrects only a count said again for a table
