@@ -685,7 +685,7 @@ _BARE_NUMBER = re.compile(r"\b((?:at|" + _alt(LEXICON["cleaning"]["near_words"])
 _NOT_TIME = (r"\b(?!\s*(?:o'?clock|pm|am|minutes?|mins?|hours?|seconds?|people|persons?|of|more|degrees?|%|percent|or so|ish"
              r"|p\.m|a\.m|sharp|tonight|today|tomorrow|this (?:morning|evening|afternoon))\b)")
 _ANCHORED_BARE = re.compile(r"(\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)\s+"
-                            r"(?:(?:who(?:'s| is| are)|sitting|sat|seated|over|waiting|just|all)\s+)*(?:at|on|by|near|next to|under)\s+)("
+                            r"(?:(?:who(?:'s| is| are)|are|is|'re|'s|sitting|sat|seated|over|waiting|just|all)\s+)*(?:at|on|by|near|next to|under)\s+)("
                             + _TNUM + r")" + _NOT_TIME)
 """A bare number after people or a place ("the couple at 11 want two croissants", "the chairs at 2"): a table, also when
 no table was named with the word."""
