@@ -156,7 +156,7 @@ _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.ite
                       r"(?!\s+(?:" + _alt(LEXICON["not_item_after"]) + r")\b)")
 _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
-_NOT_ORDER_BEFORE = re.compile(r"\b(?:no|without|not|minus|hold the|skip the|instead of|rather than|in place of"
+_NOT_ORDER_BEFORE = re.compile(r"\b(?:no(?!\s+(?:wait|sorry|actually|make|i mean|scratch|hang on)\b)|without|not|minus|hold the|skip the|instead of|rather than|in place of"
                                r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never)\s+(?:drink|want|like|have|take|eat|do)\w*"
                                r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your)"
                                r"|(?:fine|ok|okay|good|sorted|set|alright|all right|covered)\s+(?:for|on|with)(?:\s+the)?"
@@ -197,7 +197,7 @@ _BOTH = re.compile(r"\bboth\b(?!\s+(?:to|at|on|for|go|going|here|there|of (?:the
 """'both' as two people ("a latte for both of us", "we both want water"), not "both to this table" (the items said)."""
 _DISTRIB = re.compile(r"\b(?:each|all round|everyone|everybody|all of us)\b|\b(?:we|we'?d|we would|we'?ll|we will|we'?re)\s+all\b")
 _GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)\s+(?:a\s+(?:party|group|table|family)\s+of\s+)?("
-                    + _TNUM + r")\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bus\s+(two|three|four|five|six)\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
+                    + _TNUM + r")\b|\bwe(?:'re| are)?\s+(" + _TNUM + r")\s+(?:person|persons|people|ppl|pax)\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bus\s+(two|three|four|five|six)\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
                     + r")(?:\s+of\s+(?:us|them))?\s*$")
 _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b"
                     r"|\b(?:'ll|will|would|'d|wants?|gets?)\s+(?:(?:have|take|like|want|get)\s+)?the\s+same(?:\s+(?:thing|order|again))?\s*(?:too|as well|please)?\s*(?:(?:when|once|after|as soon as|if)\b.*)?$"
@@ -441,6 +441,10 @@ _LET_IN = re.compile(r"\blet\w*\b.{0,25}\b(?:day)?light\b.{0,12}\bin\b|\blet\b.{
                      r"|\b(?:no|some|more|any|need|want|get|bit of|little|without|miss\w*)\s+(?:natural|outside) light\b")
 
 
+_WINDOW_LIGHT = re.compile(r"\b(?:light|sun\w*|glare)\s+(?:(?:coming|pouring|streaming|shining)\s+)?(?:in\s+)?(?:from|through)\s+"
+                           r"(?:the|that|this|those|these|our|my)\s+(?:big\s+|large\s+)?windows?\b")
+
+
 def _curtains(t: str) -> tuple[str, int] | None:
     """The curtain state a clause asks for: opening words (open, raise, back, apart, aside) beat closing ones."""
     t = re.sub(rf"\b(?:{_CURTAIN})\s+(?:is|are|'s|'re|were|was)\s+(?:still\s+|all\s+)?(?:up|open|back)\b", " ", t)
@@ -458,6 +462,8 @@ def _curtains(t: str) -> tuple[str, int] | None:
         return "closed", 2
     if let_in and not re.search(r"\btoo much\b", t):  # "could you let some daylight in?" asks; "no daylight" complains
         return "open", 2 if curt or let_in.group(0).startswith("let") else 1
+    if _WINDOW_LIGHT.search(t) and re.search(r"\b(?:strong|bright|harsh|glar\w*|blind\w*|dazzl\w*|too much|in my eyes|on my eyes|hurts?)\b", t):
+        return "closed", 1  # "the light from that window is rather strong on my eyes"
     if re.search(r"\bsun\w*\b.{0,30}\b(?:eyes?|face|blind\w*|screen|laptop)\b|\bglar\w*\b(?!\s+at\b)|\btoo much (?:sun|light)\w*"
                  r"|\bsun(?:'s|s|\s+is)?(?:\s+\w+)?\s+(?:baking|beating|blazing|streaming|pouring|cooking|burning|glaring)\b", t):
         return "closed", 1
@@ -466,7 +472,7 @@ def _curtains(t: str) -> tuple[str, int] | None:
 
 def _lights(t: str) -> tuple[str, int] | None:
     """The lights a clause asks for: a switch or verb on the lamps, else a complaint (dim and dark = on, glare = off)."""
-    if _LET_IN.search(t):  # "let some light in" is the curtains
+    if _LET_IN.search(t) or _WINDOW_LIGHT.search(t):  # "let some light in", "the light from that window" are the curtains
         return None
     lamp = re.search(rf"\b(?:{_LAMP})\b", t)
     if lamp:
@@ -516,9 +522,11 @@ def _ac(t: str, cold_sentence: bool = False) -> list[tuple[str, str, int]]:
         return out + [("ac", "warmer", 2)]
     if re.search(r"\bless (?:hot|warm|stuffy|heat)\w*|\bmore (?:cool|cold)\b", t):
         return out + [("ac", "cooler", 2)]
-    if re.search(r"\b(?:cooler|colder|chillier|cool (?:\w+ )?(?:\w+ )?down|chill (?:\w+ )?(?:\w+ )?out)\b", t):
+    if re.search(r"\b(?:cooler|colder|chillier|cool (?:\w+ )?(?:\w+ )?down|chill (?:\w+ )?(?:\w+ )?out)\b"
+                 r"|\bmake\s+(?:it|aircon|the aircon|the room|room|here)\s+(?:(?:more|bit|a bit|little|a little)\s+)?(?:cold|cool)\b", t):
         return out + [("ac", "cooler", 2)]
-    if re.search(r"\b(?:warmer|hotter|toastier|warm (?:\w+ )?(?:\w+ )?up|heat (?:\w+ )?(?:\w+ )?up)\b", t):
+    if re.search(r"\b(?:warmer|hotter|toastier|warm (?:\w+ )?(?:\w+ )?up|heat (?:\w+ )?(?:\w+ )?up)\b"
+                 r"|\bmake\s+(?:it|aircon|the aircon|the room|room|here)\s+(?:(?:more|bit|a bit|little|a little)\s+)?(?:warm|hot)\b", t):
         return out + [("ac", "warmer", 2)]
     if not power and aircon and re.search(r"\baircon (?:is|'s|has been) (?:off|not on|not running)\b", t):
         out.append(("ac", "on", 2))  # "the air con is off and it's hot": a request to have it on
@@ -835,7 +843,9 @@ def _normalise(text: str) -> str:
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
     t = re.sub(r"(?<=\w)\s+(?=(?:actually no|no wait|oh wait|wait no|no sorry|sorry no|scratch that|no make (?:that|it))\b)", ", ", t)
     t = _repair_counts(re.sub(r"\b(?:actualy|actully|acutally|acually|actualley)\b", "actually", t))
-    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke)(s?)\b", r"table\1", t)  # a slip of the keys in the word, not the number
+    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke|tbl|tble|tbls)(s?)\b\.?", lambda m: "tables" if m.group(0).startswith("tbls") else "table" + m.group(1), t)
+    t = re.sub(r"\bt(\d{1,2})\b", r"table \1", t)  # typed: "tbl 6", "t3"
+    t = re.sub(r"(?<=\w)\s+\+\s+(?=\w)", " and ", t)  # "wipe tbl 10 + tbl 9"
     t = re.sub(r"\b(tables?)\s+(?:number|num|no\.|#)\s*(?=\w)", r"\1 ", t)  # "table number twelve"
     if len(re.findall(r"(?:^|\s)[1-9]\)\s", t)) >= 2:  # "1) table 7's top is sticky 2) there's a puddle ...": a list
         t = re.sub(r"(?:^|\s)[1-9]\)\s+", ". ", t)
@@ -1351,7 +1361,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                                                    r"|if you can|thanks|ta|pls|if you could))*", a["text"]):
             a.update(devices=[], clean=[], source="item detail")  # "a glass of milk, cold if poss"
         if not a["items"] and not a["clean"] and re.search(
-                r"\b(?:a\s+(?:fresh|new|clean|replacement)\s+one|another\s+one|a\s+(?:refill|replacement))\b", a["text"]):
+                r"\b(?:(?:a\s+)?(?:fresh|new|clean|replacement)\s+one|another\s+one|a\s+(?:refill|replacement))\b", a["text"]):
             said = [m.lastgroup for b in clauses[max(0, i - 4):i] for m in _ITEM_RE.finditer(b["text"])]
             if said:  # "he tipped his water over ... bring him a fresh one"
                 a.update(items=[(said[-1], 1)], source="carry", mult=None)
