@@ -974,7 +974,9 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         return a | {"source": "statement"}  # "the lights are fine but ..."
     if not a["devices"] and not a["clean"] and _vague(plain):  # a wish with no direction is reported, not guessed
         return a | {"source": "vague", "unknown": f"{plain} (which way?)"}
-    a["items"] = [] if a["clean"] or _MESS.search(_MEASURE.sub(" ", plain)) else _items(plain)
+    why = re.search(r"\b(?:because|bcs|bc|cos|coz|cuz|since)\b", plain)  # "bring another americano bcs i spill mine": the
+    head = plain[:why.start()] if why and re.search(r"\b(?:bring|get|another|new|fresh|replacement)\b", plain[:why.start()]) else plain
+    a["items"] = [] if a["clean"] or _MESS.search(_MEASURE.sub(" ", head)) else _items(head)  # order stands, its reason is no mess
     if a["items"] and not a["devices"] and _LEFT_ON.search(plain) and not _REQ.search(plain) and not re.search(
             r"\b(?:can|could|would|may|please|pls|bring|get|send|want|like|order|need|have)\b", plain):
         near, top, _ = _table_places(plain)  # "there's paint water on the tops of tables 9 and 10": a mess, not two waters
@@ -1320,7 +1322,16 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     for i, a in enumerate(clauses):  # a bare "table 4" after a clause with a table repeats it there
         k = next((j for j, b in enumerate(said) if b is a), None)
         prev = (said[k - 1] if k else None) if k is not None else (clauses[i - 1] if i else None)
-        if a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]) and (
+        nxt = clauses[i + 1] if i + 1 < len(clauses) else None
+        if (a["bare"] and re.match(r"(?:and\s+|then\s+|now\s+)?(?:for|to)\s+table\b", a["text"]) and nxt and nxt["sentence"] == a["sentence"]
+                and nxt["items"] and not nxt["refs"]):
+            for b in clauses[i + 1:]:  # "For table 3: 1 flat white, 1 mocha. For table 4: 2 water": what follows goes there
+                if b["sentence"] != a["sentence"] or b["refs"] or b["bare"]:
+                    break
+                if b["items"]:
+                    b["refs"], b["self"] = list(a["refs"]), False
+            a["source"] = "table, for what follows"
+        elif a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]) and (
                 prev["refs"] or prev["self"]) and not re.search(r"\b(?:here|i'?m|we'?re|i am|we are|sitting|sat)\b", a["text"]):
             # "a latte for me, and table 6": one more there (but "a croissant for me, here at table 12" says where "me" is)
             a.update(items=prev["items"], clean=prev["clean"], source="carry", mult=prev.get("mult"))
