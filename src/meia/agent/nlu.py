@@ -1099,7 +1099,8 @@ def _split(t: str, names: list[str]) -> list[dict]:
         sunny = bool(re.search(r"\bsun\w*\b|\bglar\w*(?!\s+at\b)|\breflect\w*|\bbounc\w*\b.{0,30}\b(?:screen|laptop|eyes?|off)\b", sentence)) and not re.search(
             r"\bsun(?:'s|\s+has|\s+is)?\s+(?:gone|going|went|set|setting)\b|\bsun(?:set|down)\b|\bno sun\b", sentence)
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
-        for piece in _pieces(sentence):
+        pieces = _pieces(sentence)
+        for k, piece in enumerate(pieces):
             if device and _PRONOUN_VERB.search(piece) and not _ITEM_WORD.search(piece):
                 piece = re.sub(r"\b(?:it|them|em)\b|'em\b", device, piece)  # "the AC is blasting, turn it off"
             found = _DEVICE_WORD.findall(piece)
@@ -1112,7 +1113,8 @@ def _split(t: str, names: list[str]) -> list[dict]:
                 piece = f"{subject.group(0)} {piece}" if subject else piece  # "i'm parched and hungry"
             if piece:
                 a = dict(_analyse(piece, names, cold, sunny), sentence=si)
-                rest = sentence[max(0, sentence.find(piece)):]  # "also two coffees, no wait, three": "also" said before it
+                rest = " ".join(pieces[k:k + 2])  # "also two coffees, no wait, three": "also" said before it; "wait, 4, my
+                # brother come also": said of a reason after it
                 if a.get("correction") and re.search(r"\b(?:also|too|as well|another|more|extra)\b", rest) and not re.search(
                         r"\binstead\b|\brather than\b|\bin place of\b", piece):
                     a["correction"] = None  # "actually, could you also bring a roll": one more, not instead
@@ -1505,6 +1507,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             a["correction"] = "yes"  # a bare "sorry" corrects only a count said again for a table
         if a.get("correction") == "yes":
             _correct(a, clauses[:i])
+            why = clauses[i + 1] if i + 1 < len(clauses) else None
+            if (why and why["sentence"] == a["sentence"] and why["source"] == "carry" and not a["items"] and _count(a["text"])
+                    and a["source"] in ("correction", "count") and not why["refs"]):
+                why.update(items=[], source="reason")  # "two croissants? No, actually, three, my husband wants one as well"
     for i, a in enumerate(clauses):  # "I'd like an espresso. My friend will have one too, so two espressos": the total
         if (a["items"] and not a["refs"] and len({x[0] for x in a["items"]}) == 1 and a.get("correction") != "yes"
                 and re.match(rf"(?:so|so that'?s|that'?s|that makes|which makes|making|makes)\s+(?:{_TNUM})\s", a["text"])):
