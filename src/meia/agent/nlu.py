@@ -107,6 +107,7 @@ import json
 import os
 import re
 import threading
+import unicodedata
 import warnings
 from dataclasses import asdict, dataclass, field
 from importlib.resources import files
@@ -390,7 +391,7 @@ def _items(t: str) -> list[tuple[str, int]]:
         if last and last[0] == item and not before.strip():  # "a danish pastry": two words of one item
             continue
         last = (item, m.end())
-        wish = re.search(r"\b(?:a|an|some|one|two|three|just)\s+$", before) and re.match(
+        wish = re.search(r"(?:^|\b(?:a|an|some|one|two|three|just|then|so))\s*$", before) and re.match(
             r"\s*(?:is|'s)\s+(?:fine|ok|okay|perfect|great|good|lovely)\b", t[m.end():])  # "a water is fine for me"
         if _NOT_ORDER_BEFORE.search(before) or (_SUBJECT_AFTER.match(t[m.end():]) and not wish):
             continue
@@ -706,7 +707,7 @@ _BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around)\s+tblr
 
 
 _APPOSED = re.compile(r"\b(?:the\s+)?(?:other\s+|next\s+)?table\s+(?:(?:right\s+)?(?:next to|beside|by|near|behind|opposite|across from"
-                      r"|in front of)\s+(?:us|me|ours|mine|our table|my table|the (?:door|window|counter))|(?:over\s+)?there)\s*,\s*"
+                      r"|in front of|before|after)\s+(?:us|me|ours|mine|our table|my table|the (?:door|window|counter))|(?:over\s+)?there)\s*,\s*"
                       r"(?:(?:number|no\.?|#|table)\s*)?(" + _TNUM + r")\s*,\s*")
 """A table described and then numbered ("the table next to us, 7, ..."): the number is the table."""
 
@@ -832,7 +833,9 @@ def _mend_items(t: str) -> str:
 
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
+    t = unicodedata.normalize("NFKD", t).encode("ascii", "ignore").decode("ascii") if not t.isascii() else t  # "café"
     t = re.sub(r"\baff\b", "off", t)  # Scots
+    t = re.sub(r"\bcan not\b", "cannot", t)
     t = re.sub(r"(?<=\w)\s+w/?\s+(?=\w)", " with ", t)  # "a latte w oat milk"
     t = re.sub(r"\b(is|are|was|were|'s|so|pretty|absolutely|totally|utterly|bit|really|just|proper)\s+rubbish\b(?!\s+(?:on|under|by|near"
                r"|all|everywhere|bins?|lying|left|in|round|around|behind|beside|next))", r"\1 awful", t)  # "the wifi is rubbish"
@@ -1522,6 +1525,18 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 a["refs"], a["self"] = list(had[-1]["refs"]), had[-1]["self"]
                 a["restated"] = True
     _restatements(clauses)
+    for i, a in enumerate(clauses):  # "you have milk? 2 milk for kids": asking whether there is any, then the order
+        ask = re.fullmatch(rf"(?:(?:and|so|oh)\s+)?(?:do\s+)?(?:you|u)\s+(?:have|got|do|serve|sell)\s+(?:any\s+)?(?:{_ANY_ITEM})(?:\s+(?:here|too|as well))?"
+                           rf"|(?:have|got)\s+(?:you\s+)?(?:got\s+)?(?:any\s+)?(?:{_ANY_ITEM})", a["text"])
+        if ask and len(a["items"]) == 1 and any(b["items"] and b["items"][0][0] == a["items"][0][0] and b["sentence"] - a["sentence"] <= 1
+                                             for b in clauses[i + 1:]):
+            a.update(items=[], source="asked")
+        no = re.fullmatch(rf"(?:(?:oh|so|hmm|what)\s+)?no\s+(?:the\s+)?((?:{_ANY_ITEM}))(?:\s+(?:then|today|left))?", a["text"])
+        said = _recent(clauses, i, lambda b: b["items"]) if no and a["source"] == "negated" else None
+        if said and no.group(1) in _ITEM_WORD.findall(said["text"]) and any(  # "a pretzel... no pretzel? then a bread roll"
+                b["items"] and b["sentence"] - a["sentence"] <= 1 and re.search(r"\b(?:then|instead|ok|okay|fine)\b", b["text"]) for b in clauses[i + 1:]):
+            item = _ITEM_RE.search(no.group(1)).lastgroup
+            said["items"] = [x for x in said["items"] if x[0] != item]
     for i, a in enumerate(clauses):  # "please clean my table, it's sticky": the second clause says why, no new goal
         prev = clauses[i - 1] if i else None
         if not (prev and prev["sentence"] == a["sentence"] and not a["refs"] and _ELABORATION.match(a["text"])):
