@@ -210,7 +210,7 @@ _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
            r"|gentlemen|man|men|woman|women|people|gang|crew|lads?|girls?|boys?|guy|blokes?|chaps?|fell(?:a|ow)s?|gents?|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
-_SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want)\b")
+_SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want|need)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
 _MY_PERSON = r"\b(?:my|our)\s+(?:\w+\s+)?" + _PERSON + r"\b"
@@ -396,6 +396,9 @@ def _items(t: str) -> list[tuple[str, int]]:
         if _NOT_ORDER_BEFORE.search(before) or (_SUBJECT_AFTER.match(t[m.end():]) and not wish):
             continue
         if item == "milk" and _WITH_BEFORE.search(before):  # "a latte with a splash of milk"
+            continue
+        after_milk = _ITEM_RE.match(t, m.end() + 1) if item == "milk" else None
+        if after_milk and after_milk.lastgroup == "coffee":  # "one oat milk latte", "a milk coffee": the coffee
             continue
         if item == "milk" and re.search(r"(?:^|[^\w\s]|\b(?:with|and|but|or|in it|if)\s+)\s*(?:oat|soy|soya|almond|coconut|skimmed|skim|semi"
                                         r"|semi-skimmed|whole|full fat|full-fat|lactose free|lactose-free|dairy free|dairy-free)\s+$", before):
@@ -836,6 +839,9 @@ def _normalise(text: str) -> str:
     t = unicodedata.normalize("NFKD", t).encode("ascii", "ignore").decode("ascii") if not t.isascii() else t  # "café"
     t = re.sub(r"\baff\b", "off", t)  # Scots
     t = re.sub(r"\bcan not\b", "cannot", t)
+    t = re.sub(r"\b(\d+)\s*x\b(?=\s+[a-z])", r"\1", t)  # "2x americano"
+    t = re.sub(r"(?:^|(?<=[.!?,;]\s))(?:me|i) and (?:my|our) [a-z]+(?= (?:would|will|'d|'ll|want|wants|like|need|are|both)\b)"
+               r"|(?:^|(?<=[.!?,;]\s))(?:my|our) [a-z]+ and (?:i|me)(?= (?:would|will|'d|'ll|want|like|need|are|both)\b)", "the two of us", t)
     t = re.sub(r"(?<=\w)\s+w/?\s+(?=\w)", " with ", t)  # "a latte w oat milk"
     t = re.sub(r"\b(is|are|was|were|'s|so|pretty|absolutely|totally|utterly|bit|really|just|proper)\s+rubbish\b(?!\s+(?:on|under|by|near"
                r"|all|everywhere|bins?|lying|left|in|round|around|behind|beside|next))", r"\1 awful", t)  # "the wifi is rubbish"
@@ -1430,9 +1436,14 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
         if _SPEAKER.search(a["text"]) and not a["refs"] and not _OTHERS.search(a["text"]) and (
                 (i and clauses[i - 1]["sentence"] == a["sentence"])
-                or (nxt and nxt["sentence"] == a["sentence"] and nxt["refs"] and (_OTHERS.search(nxt["text"]) or _PERSON_AT_TABLE.search(nxt["text"])))):
+                or (nxt and nxt["sentence"] == a["sentence"] and nxt["refs"] and (_OTHERS.search(nxt["text"]) or _PERSON_AT_TABLE.search(nxt["text"])))
+                or any(b["sentence"] == a["sentence"] and b["refs"] and b["items"] and _PERSON_AT_TABLE.search(b["text"]) for b in clauses[i + 1:])):
             # "I'd like a cappuccino, and could you send a roll to my friend at table 8": the cappuccino is the speaker's
             a["self"] = True  # "my mates at table 11 want two waters, and I'll take a milk"
+            for b in clauses[i + 1:]:  # "we need a latte and a cappuccino and the guy at table 7 wants a croissant": the list too
+                if b["sentence"] != a["sentence"] or b["refs"] or not b["items"] or not _BARE_ITEMS.fullmatch(b["text"]):
+                    break
+                b["self"] = True
         if a.get("person_at"):
             person = a["refs"][0]
             nxt1 = clauses[i + 1] if i + 1 < len(clauses) else None
