@@ -724,6 +724,50 @@ def test_session11_wording(text, want):
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 
+@pytest.mark.parametrize("text, want", [
+    # tables said by number alone, typed, listed, described first
+    ("the two ladies at 9 would love a scone each", ["served:bread@9"] * 2),
+    ("chairs at 4 and 5 have been shoved about", ["chairs_straight:4", "chairs_straight:5"]),
+    ("tbl 2 needs a wipe and t7 wants 1 americano", ["table_clean:2", "served:coffee@7"]),
+    ("the table behind me, number 8, has jam smeared all over it", ["table_clean:8"]),
+    ("For table 6: two milks. For table 10: one bun.", ["served:milk@6"] * 2 + ["served:bread@10"]),
+    ("we're off to table 5, could you give it a wipe and put a latte there for when we sit", ["table_clean:5", "served:coffee@5"]),
+    ("the bloke at table 11 says his floor is soaked, and get him a water", ["floor_clean:11", "served:water@11"]),
+    # counts: corrections, totals and each
+    ("a mocha and a roll. Take your time. Actually make that two rolls", ["served:coffee@3"] + ["served:bread@3"] * 2),
+    ("also three waters, oh wait, four", ["served:water@3"] * 4),
+    ("a latte each for the five of us. hmm, make one of them a water", ["served:coffee@3"] * 4 + ["served:water@3"]),
+    ("three milks please, one for me and two for the twins", ["served:milk@3"] * 3),
+    ("espressos for table 9, there's four of them", ["served:coffee@9"] * 4),
+    ("one each for the two of us, americanos", ["served:coffee@3"] * 2),
+    ("a milky coffee for me and my sister", ["served:coffee@3"] * 2),
+    ("he'll have a water. no, he says milk. fine, a milk", ["served:milk@3"]),
+    ("I'll have a flat white as well. Actually no, no flat white for me", []),
+    # items that are no order
+    ("a cappuccino, soy milk if there is any", ["served:coffee@3"]),
+    ("could I get some milk for my tea", ["served:milk@3"]),
+    ("my toddler just sent her milk flying all over the floor here", ["floor_clean:3"]),
+    ("do you have croissants? two croissants then", ["served:bread@3"] * 2),
+    # devices
+    ("it's a bit nippy, could you turn the air con up a couple of degrees", ["ac:warmer"]),
+    ("could you kill the overhead lights", ["lights:off"]),
+    ("keeping the blinds down all afternoon is so gloomy", ["curtains:open"]),
+    ("the sunlight through that window is blinding me", ["curtains:closed"]),
+    ("way too dim to see the menu. lights please", ["lights:on"]),
+    ("the heater is roaring at my feet, off please", ["ac:off"]),
+    # messes
+    ("table 5 is a bombsite and there's broken glass by table 6", ["table_clean:5", "floor_clean:6"]),
+    ("I've tipped my juice over, it's all over the table and the floor", ["table_clean:3", "floor_clean:3"]),
+])
+def test_session12_wording(text, want):
+    """Session 12: bare table numbers said of people or places, typed tables, a table described then numbered, a table
+    said first for what follows, "there" and "him" for a table just named; corrections past an idle sentence or after
+    "also", a swap out of a party's round, breakdowns of a total, plural orders for a party; milk that is for the coffee,
+    a spill said with "flying", asking whether there is any; degrees on the aircon, "kill", complaints about how the
+    curtains are kept, window light, a device said before "off please"; new mess words and a mess in two places."""
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
 def test_tidy_that_with_nothing_told_is_asked_about():
     u = understand("Hmm, could you sort that out for me?", HERE)
     assert u.goals == [] and u.unknown, u.trace

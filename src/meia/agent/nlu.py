@@ -182,7 +182,7 @@ _CORRECTION_MARK = re.compile(r"(?:(?:oh|um|erm|uh|hmm|ah|well)\s+)?(?:no|nope|n
                               r"|scratch that|(?:actually\s+)?(?:scrap|forget|cancel|ignore) that|on second thoughts?|or rather|i mean|hang on|sorry no|no sorry|correction)")
 """A clause that only says the next one corrects what came before ("a bagel - no wait, make that a roll")."""
 _CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|nah|wait|no wait|actually|actually no|no actually|scratch that"
-                       r"|on second thoughts?|or rather|i mean|make (?:that|it)|change (?:that|it) to|well(?= (?:(?:a|an|one)\s+)?(?:"
+                       r"|on second thoughts?|or rather|i mean|make (?:that|it)|make (?:one|two|three) of (?:them|those|these|the \w+)|change (?:that|it) to|well(?= (?:(?:a|an|one)\s+)?(?:"
                        + _alt(w for ws in LEXICON["items"].values() for w in ws) + r")\b)"
                        r"|(?:make|change|swap) (?:the|my|our|that) (?:\w+ ){0,2}?(?:" + "|".join(_ITEMS.values()) + r") (?:a|an|into|to|for)(?= ))\b(?!.*\b(?:also|too|as well"
                        r"|another|more|extra)\b)|\binstead\b|\brather than\b|\bin place of\b")
@@ -1249,7 +1249,7 @@ def _restatements(clauses: list[dict]) -> None:
             if b["sentence"] == a["sentence"] and not after and not b["items"] and not _POLITE.sub("", b["text"]).strip(" ,'"):
                 continue  # "three coffees, please: two lattes and an americano"
             split = b["source"] == "carry" and not b["refs"] and re.fullmatch(
-                r"(?:and\s+)?(?:one|a)\s+(?:each\s+)?for\s+(?:me|myself|him|her|each of (?:us|them|you)|all of (?:us|them)|everyone|the\s+\w+|my\s+\w+|\w+)", b["text"])
+                rf"(?:and\s+)?(?:{_TNUM}|a)\s+(?:each\s+)?for\s+(?:me|myself|him|her|each of (?:us|them|you)|all of (?:us|them)|everyone|the\s+\w+|my\s+\w+|\w+)", b["text"])
             if (b["sentence"] != a["sentence"] or not (_BARE_ITEMS.fullmatch(b["text"]) or split) or not b["items"]
                     or b.get("correction") == "yes"):
                 break
