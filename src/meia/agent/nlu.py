@@ -103,6 +103,7 @@ each") comes from "the four of us", "we're four", "a party of four" or ``context
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import re
@@ -347,10 +348,15 @@ def intent_proba(text: str) -> dict[str, float]:
     return _MODEL["classifier"].proba(vector)
 
 
+@functools.cache
+def _default_tables() -> tuple[str, ...]:
+    return CafeDomain.default(12).tables
+
+
 def clause_text(text: str) -> str | None:
     """A training clause as the classifier sees clauses: normalised, grounded and split as `understand` does it
     ("table 6" -> "table", "air con" -> "aircon"); None unless it is exactly one clause."""
-    t, _ = _ground(_normalise(text), CafeDomain.default(12).tables, {})
+    t, _ = _ground(_normalise(text), _default_tables(), {})
     pieces = [p for sentence in _SENTENCES.split(t) for p in _pieces(sentence) if p]
     return _plain(pieces[0]) or None if len(pieces) == 1 else None
 
@@ -1002,7 +1008,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         n = carry.group(1) or carry.group(2) or "1"
         a["source"], a["carry"] = "carry", _number(n)
     elif a["refs"] and not re.sub(r"\b(?:table|here|we'?re|we are|i'?m|i am|at|sitting|sat|this is|is|on|we|i|are|am"
-                                  r"|the|all|everything|it all|them all|to|for|thx|ta|pls|so|too|as well|same|goes|does)\b|&|'s\b", "",
+                                  r"|the|all|everything|it all|them all|to|for|thx|ta|pls|so|too|as well|same|goes|does)\b|&", "",
                                   _POLITE.sub("", plain)).strip(" ,'"):  # "..., and so is table 7's": one more there
         a["bare"], a["source"] = True, "table"
     elif a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|it was|right|just|over|down|somewhere|all)\s+)*"
@@ -1368,7 +1374,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 a["items"] = run or a["items"]
         told = _recent(clauses, i, lambda b: b["clean"])
         if told and not a["items"] and (not a["clean"] or a["source"] == "embedding") and a["refs"] and re.fullmatch(
-                r"(?:and\s+)?(?:so\s+(?:does|has|is|do|have|are)\s+table|table\s+(?:(?:is|has|does)\s+)?(?:too|as well|also|same|the same"
+                r"(?:and\s+)?(?:so\s+(?:does|has|is|do|have|are)\s+table(?:'s)?|table\s+(?:(?:is|has|does)\s+)?(?:too|as well|also|same|the same"
                 r"|again|likewise|ditto)|(?:same|ditto|likewise)\s+(?:for|at|with|by)\s+table|(?:" + _NEAR + r")\s+table\s+(?:too|as well|also))"
                 r"(?:\s+(?:too|as well|please|though))?",
                 a["text"]):
