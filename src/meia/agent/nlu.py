@@ -84,6 +84,19 @@ and 2 waters"; "just water, 2 waters"; "a latte I suppose you'd call it"); "my m
 repeats the order there; "we're at 4" after an order for table 5 says where the speaker is; "the chairs there" is the
 table just named; "so is table 7's" repeats the chore; "there's paint water on the tops of tables 9 and 10" is a mess.
 
+Session 12: a bare number said of people or a place is a table even with no table named ("the couple at 11", "the
+chairs at 2 and 3", "two waters to 6"); typed tables ("tbl 6", "t3", "tbl 10 + tbl 9"); a table described then
+numbered ("the table next to us, number 7, ..."); a table said first takes what follows ("For table 3: 1 flat white.
+For table 4: 2 water"); "there" and "him" after a chore or a person at a table go there; a correction reaches past a
+sentence that asks nothing and is not undone by an "also" said before it; "make one of them a milk" swaps within a
+party's round; a total broken down ("two waters, one for me and one for the husband"), "fine, a water" after a
+correction, "actually no, no coffee"; plural orders with a party size in the sentence ("lattes for table 4, there's
+three of them"); "for me and gran", "me and my wife would like"; milk for the coffee ("oat milk if you have it", "a
+milk for my coffee", "an oat milk latte"); "sent his water flying" and "is a state" are messes; "the wifi is rubbish"
+is none; "do you have milk? 2 milk" asks, then orders; "kill the big lights"; the aircon put up a degree, or against
+the cold, is warmer; "having the curtains shut is depressing" asks them open; the light through a window is the sun;
+"..., off please" after a device; "it's all over the table and the floor" is two chores.
+
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
 read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
