@@ -172,7 +172,7 @@ _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.ite
 _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
 _NOT_ORDER_BEFORE = re.compile(r"\b(?:no(?!\s+(?:wait|sorry|actually|make|i mean|scratch|hang on)\b)|without|not|minus|hold the|skip the|instead of|rather than|in place of"
-                               r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never)\s+(?:drink|want|like|have|take|eat|do)\w*"
+                               r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never|rather not|better not)\s+(?:drink|want|like|have|take|eat|do|get)\w*"
                                r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your)"
                                r"|(?:fine|ok|okay|good|sorted|set|alright|all right|covered)\s+(?:for|on|with)(?:\s+the)?"
                                r"|(?:'s|'re|'m|is|are|am|gone|been|going|stay\w*|keep\w*)\s+off)\s+"
@@ -440,6 +440,8 @@ def _switch(t: str, noun: str) -> str | None:
     verb = r"\b(?:turn|switch|flick|flip|put|shut|kill|get|start|have|leave|keep|make)\w*\s+(?:[\w']+\s+){0,3}?"
     if re.search(rf"\b(?:why|how come)\b.*\b(?:{noun})\s+(?:(?:all|still)\s+)?(?:off|out)\b", t):
         return "on"  # "why are the lights off?": a complaint that they are
+    if re.search(rf"^(?:and\s+|so\s+)?(?:is|are)\s+(?:the\s+)?(?:{noun})\s+(?:even|actually|really)\s+(?:on|running|working)\b", t):
+        return "on"  # "is the air con even on?"
     t = re.sub(rf"\b({noun})\s+(?:go|goes|going|to go|come|be)\s+(?=(?:on|off|out)\b)", r"\1 ", t)  # "can the lights go off?"
     if re.search(rf"{verb}off\b|\b(?:{noun})\s+off\b(?!\s+(?:the|my|our|your|a|an)\b)|\boff\s+(?:the\s+)?(?:{noun})\b|\bkill\w*\s+(?:the\s+)?(?:[\w']+\s+){{0,2}}?(?:{noun})\b"
                  rf"|\bstop\w*\s+(?:the\s+)?(?:{noun})\b", t) or (
@@ -504,6 +506,8 @@ def _lights(t: str) -> tuple[str, int] | None:
             return state, 2
         if re.search(rf"\b(?:{_LAMP})\s+(?:is|are|'s|'re)\s+(?:off|out|not on)\b", t):
             return "on", 1
+        if re.search(rf"\b(?:like|love|prefer|want|keep|have)\s+(?:it|them|(?:the\s+)?(?:{_LAMP}))\s+(?:\w+\s+)?(?:dim|dark|low|soft|off|down)\b", t):
+            return "off", 2  # "we like it dim and calm"
         if re.search(rf"\b(?:dim|lower|turn down|tone down)\w*\s+(?:[\w']+\s+){{0,2}}?(?:{_LAMP})\b"
                      rf"|\b(?:{_LAMP})\s+(?:[\w']+\s+)?(?:down|dimmer|lower|softer)\b", t):
             return "off", 2
@@ -1293,10 +1297,12 @@ def _restatements(clauses: list[dict]) -> None:
             continue
         if nxt and nxt["sentence"] == a["sentence"] and nxt["items"] == [(item, 1)] and n == 1 and _NAMING.search(nxt["text"]):
             nxt.update(items=[], source="restated")  # "a latte I suppose you'd call it"
-        elif (nxt and nxt["sentence"] == a["sentence"] and nxt["items"] == [(item, 1)] and n == 1 and not nxt["refs"]
+        elif (nxt and nxt["sentence"] == a["sentence"] and nxt["items"] == [(item, 1)] and (n == 1 or re.fullmatch(
+                rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", nxt["text"])) and not nxt["refs"]
               and not _OTHERS.search(nxt["text"]) and not re.search(r"\b(?:for|to|too|also|as well|and)\b", nxt["text"])
-              and re.match(rf"(?:(?:i mean|like|so|um|er|you know|proper|real|normal|the)\s+)*(?:{_ANY_ITEM})\b", nxt["text"])
+              and re.match(rf"(?:(?:i mean|like|so|um|er|you know|proper|real|normal|the|hot|warm|cold|iced|plain|black|white|big|small|large)\s+)*(?:{_ANY_ITEM})\b", nxt["text"])
               and (re.search(r"\b(?:like|i mean|not|you know|proper|real)\b", nxt["text"])
+                   or re.fullmatch(rf"(?:hot|warm|cold|iced|plain)\s+(?:{_ANY_ITEM})", nxt["text"]) and nxt["text"].split()[-1] in a["text"]
                    or re.fullmatch(rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", nxt["text"]))
               and not set(_ITEM_WORD.findall(nxt["text"])) & set(_ITEM_WORD.findall(a["text"]))):
             nxt.update(items=[], source="restated")  # "a brew, coffee like, not tea": the same thing named again
@@ -1369,6 +1375,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             default = a["refs"][0]  # "two milks for the kids at table 5, we're at 4": where the speaker is, not the milks
         elif a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]):
             prev["refs"], default = a["refs"], a["refs"][0]  # "two coffees, table 4": where they go, not two more
+        elif a["bare"] and re.match(r"(?:and\s+)?(?:for|to)\s+table\b", a["text"]) and (
+                went := next((b for b in reversed(clauses[:i]) if b["sentence"] == a["sentence"] and b["items"]), None)) and not went["refs"]:
+            went["refs"], went["self"] = list(a["refs"]), False  # "Three waters, sorry make it four, for table 3, they just sat down"
         elif a["bare"]:
             default = a["refs"][0]
         if a["source"] == "place" and prev and prev["clean"] and not prev["refs"] and a["sentence"] - prev["sentence"] <= 1:
