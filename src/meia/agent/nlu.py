@@ -175,6 +175,8 @@ _NOT_ORDER_BEFORE = re.compile(r"\b(?:no(?!\s+(?:wait|sorry|actually|make|i mean
                                r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never|rather not|better not)\s+(?:drink|want|like|have|take|eat|do|get)\w*"
                                r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your)"
                                r"|(?:fine|ok|okay|good|sorted|set|alright|all right|covered)\s+(?:for|on|with)(?:\s+the)?"
+                               r"|(?:bounc\w*|reflect\w*|glar\w*|shin\w*|glint\w*)\s+off(?:\s+the)?"
+                               r"|(?:had|drunk|drank|drinking)\s+(?:(?:way|far|much)\s+)?(?:too much|enough|so much|loads of|lots of|plenty of)"
                                r"|(?:'s|'re|'m|is|are|am|gone|been|going|stay\w*|keep\w*)\s+off)\s+"
                                r"(?:[\w']+\s+)?$")
 _WITH_BEFORE = re.compile(r"\bwith\s+(?:a\s+)?(?:splash|dash|drop|bit|touch|little|some)?\s*(?:of\s+)?(?:[\w']+\s+)?$")
@@ -222,7 +224,7 @@ _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|fo
 _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
            r"|partner|kids?|children|toddlers?|bab(?:y|ies)|little ones|grandkids|grandchildren|teens|teenagers|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
-           r"|gentlemen|man|men|woman|women|people|gang|crew|lads?|girls?|boys?|guy|blokes?|chaps?|fell(?:a|ow)s?|gents?|group|cousins?|nephews?|nieces?|relatives|in-laws"
+           r"|gentlemen|man|men|woman|women|people|gang|crew|lads?|girls?|boys?|guy|blokes?|chaps?|fell(?:a|ow)s?|gents?|doctors?|nurses?|teachers?|(?:dr|mr|mrs|ms|prof)\.?\s+[a-z]+|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want|need)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
@@ -946,8 +948,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     if group:
         n = next(g for g in group.groups() if g)
         a["group"] = _number(n)
-    elif re.search(r"\btwins\b", plain):
-        a["group"] = 2
+    elif re.search(r"\btwins\b", plain) or re.search(r"\bcouple\b", plain) and _DISTRIB.search(plain):
+        a["group"] = 2  # "the twins"; "the couple at 8 would like a milk each"
     elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
             rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain):  # "a milk for each of my three kids", "these two toddlers"
         a["group"] = _number(each.group(1))
@@ -1133,7 +1135,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
         cold = bool(_AC_TOO_STRONG.search(sentence) or re.search(rf"\b(?:{_COLD}|{_DEG}\s+(?:cold|chilly))\b", sentence))
         pieces = _pieces(sentence)
         for k, piece in enumerate(pieces):
-            if device and _PRONOUN_VERB.search(piece) and not _ITEM_WORD.search(piece):
+            if device and _PRONOUN_VERB.search(piece) and not _ITEM_WORD.search(piece) and not _DEVICE_WORD.search(piece):
                 piece = re.sub(r"\b(?:it|them|em)\b|'em\b", device, piece)  # "the AC is blasting, turn it off"
             found = _DEVICE_WORD.findall(piece)
             if not found and re.search(rf"\b(?:{_CHAIR}|{_FLOOR}|tblref\d+|table)\b", piece):
@@ -1301,7 +1303,7 @@ def _restatements(clauses: list[dict]) -> None:
                 rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", nxt["text"])) and not nxt["refs"]
               and not _OTHERS.search(nxt["text"]) and not re.search(r"\b(?:for|to|too|also|as well|and)\b", nxt["text"])
               and re.match(rf"(?:(?:i mean|like|so|um|er|you know|proper|real|normal|the|hot|warm|cold|iced|plain|black|white|big|small|large)\s+)*(?:{_ANY_ITEM})\b", nxt["text"])
-              and (re.search(r"\b(?:like|i mean|not|you know|proper|real)\b", nxt["text"])
+              and (re.search(r"\b(?:like|i mean|not|you know|proper|real)\b|\bif you (?:have|'ve got|got) (?:one|any|some|it)\b", nxt["text"])
                    or re.fullmatch(rf"(?:hot|warm|cold|iced|plain)\s+(?:{_ANY_ITEM})", nxt["text"]) and nxt["text"].split()[-1] in a["text"]
                    or re.fullmatch(rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", nxt["text"]))
               and not set(_ITEM_WORD.findall(nxt["text"])) & set(_ITEM_WORD.findall(a["text"]))):
@@ -1449,7 +1451,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and not a.get("mult") and not a["refs"] and not a["self"] and re.fullmatch(r"(?:and\s+|or\s+)?(?:a|an|some|one)\s+[\w' ]+", a["text"])
                 and len(a["text"].split()) <= 6):
             a["mult"] = "party"
-        elif (a["items"] and prev and prev["source"] == "party size" and prev["group"] and prev["sentence"] == a["sentence"]
+        elif (a["items"] and prev and prev["source"] == "party size" and prev["group"] and (prev["sentence"] == a["sentence"] or (
+                prev["sentence"] == a["sentence"] - 1 and _BARE_ITEMS.fullmatch(a["text"]) or re.fullmatch(rf"(?:[\w'-]+\s+)?(?:{_ANY_ITEM})", a["text"])))
               and _DISTRIB.search(prev["text"]) and not a.get("mult") and not a["refs"] and _count(a["text"]) is None
               and len(a["items"]) == 1 and a["items"][0][1] == 1):
             a["mult"] = prev["group"]  # "one each for the three of us, lattes"
@@ -1514,6 +1517,20 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                     if b["sentence"] != a["sentence"] or not b["items"] or b["refs"] or b["self"] or not _BARE_ITEMS.fullmatch(b["text"]):
                         break
                     b["refs"] = list(there["refs"])
+    for i, a in enumerate(clauses):  # "It is too cold, the air conditioning. Turn off.": the device just named
+        m = re.fullmatch(r"(?:(?:please|pls|so|then|just)\s+)*(?:turn|switch|put)\s+(?:it\s+|them\s+)?(on|off)(?:\s+(?:please|pls|thanks))?", a["text"])
+        said = [w for b in clauses[max(0, i - 3):i] if a["sentence"] - b["sentence"] <= 1 for w in _DEVICE_WORD.findall(b["text"])]
+        if m and not a["devices"] and said:
+            pred = _device_pred(said[-1])
+            if pred in ("lights", "ac"):
+                a.update(devices=[(pred, m.group(1), 2)], source="the device just named")
+                for b in clauses[max(0, i - 3):i]:  # the complaint and the vague mention of it are its reason
+                    b["devices"] = [d for d in b["devices"] if d[0] != pred]
+    for i, a in enumerate(clauses):  # "the table next to us, number 5, is full of plates and the chairs are a mess": there too
+        prev = clauses[i - 1] if i else None
+        if (prev and prev["sentence"] == a["sentence"] and a["clean"] and not a["refs"] and prev["clean"] and prev["refs"] and not prev["self"]
+                and not _SELF.search(a["text"]) and re.match(rf"(?:and\s+)?the\s+(?:{_CHAIR}|{_FLOOR})\b", a["text"])):
+            a["refs"], a["self"] = list(prev["refs"]), False
     for i, a in enumerate(clauses):  # "it's all over the table and the floor": the floor is a second place of that mess
         prev = clauses[i - 1] if i else None
         if (prev and prev["sentence"] == a["sentence"] and prev["clean"] and not (a["clean"] or a["items"] or a["devices"] or a["refs"])
