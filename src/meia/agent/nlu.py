@@ -1147,8 +1147,10 @@ def _split(t: str, names: list[str]) -> list[dict]:
                 piece = f"{subject.group(0)} {piece}" if subject else piece  # "i'm parched and hungry"
             if piece:
                 a = dict(_analyse(piece, names, cold, sunny), sentence=si)
-                rest = " ".join(pieces[k:k + 2])  # "also two coffees, no wait, three": "also" said before it; "wait, 4, my
-                # brother come also": said of a reason after it
+                start = max(0, sentence.find(piece))  # "also two coffees, no wait, three": "also" said before it counts not;
+                nxt_piece = pieces[k + 1] if k + 1 < len(pieces) else ""  # "wait, 4, my brother come also": nor one in a
+                end = sentence.find(nxt_piece, start + len(piece)) if nxt_piece else -1  # reason after the clause after it
+                rest = sentence[start:end + len(nxt_piece)] if end >= 0 else sentence[start:start + len(piece)]
                 if a.get("correction") and re.search(r"\b(?:also|too|as well|another|more|extra)\b", rest) and not re.search(
                         r"\binstead\b|\brather than\b|\bin place of\b", piece):
                     a["correction"] = None  # "actually, could you also bring a roll": one more, not instead
