@@ -167,6 +167,7 @@ _NUMS = {w: i for i, w in enumerate(_W)} | LEXICON["quantity_words"]
 _NUM = _alt(_NUMS) + r"|\d+"
 _TNUM = r"\d+|" + "|".join(_W[1:])
 _ITEMS = {item: _alt(words) for item, words in LEXICON["items"].items()}
+_ANY_ITEM = "|".join(f"(?:{v})" for v in _ITEMS.values())
 _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.items()) + r")\b"
                       r"(?!\s+(?:" + _alt(LEXICON["not_item_after"]) + r")\b)")
 _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
@@ -715,18 +716,20 @@ def _cleaning(t: str) -> list[str]:
     return out + ["table_clean"] if hit else out
 
 
-_BARE_NUMBER = re.compile(r"\b((?:at|" + _alt(LEXICON["cleaning"]["near_words"]) + r")\s+)(" + _TNUM + r")\b(?!\s*(?:o'?clock|pm|am|"
-                          r"minutes?|mins?|hours?|seconds?|people|persons?|of|more|degrees?|%|percent|or so|ish|p\.m|a\.m)\b)")
+_NOT_TABLE_AFTER = (r"o'?clock|pm|am|minutes?|mins?|hours?|seconds?|people|persons?|of|more|degrees?|%|percent|or so|ish"
+                    r"|p\.m|a\.m")
+"""Words after a number that make it a time, an amount or a count, not a table."""
+_BARE_NUMBER = re.compile(r"\b((?:at|" + _alt(LEXICON["cleaning"]["near_words"]) + r")\s+)(" + _TNUM + r")\b(?!\s*(?:"
+                          + _NOT_TABLE_AFTER + r")\b)")
 
 
-_NOT_TIME = (r"\b(?!\s*(?:o'?clock|pm|am|minutes?|mins?|hours?|seconds?|people|persons?|of|more|degrees?|%|percent|or so|ish"
-             r"|p\.m|a\.m|sharp|tonight|today|tomorrow|this (?:morning|evening|afternoon))\b)")
+_NOT_TIME = r"\b(?!\s*(?:" + _NOT_TABLE_AFTER + r"|sharp|tonight|today|tomorrow|this (?:morning|evening|afternoon))\b)"
 _ANCHORED_BARE = re.compile(r"(\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)\s+"
                             r"(?:(?:who(?:'s| is| are)|are|is|'re|'s|sitting|sat|seated|over|waiting|just|all)\s+)*(?:at|on|by|near|next to|under)\s+)("
                             + _TNUM + r")" + _NOT_TIME)
 """A bare number after people or a place ("the couple at 11 want two croissants", "the chairs at 2"): a table, also when
 no table was named with the word."""
-_BARE_TO = re.compile(r"(\b(?:" + "|".join(f"(?:{v})" for v in _ITEMS.values()) + r"|them|it|those|these|ones?|over|across|round)"
+_BARE_TO = re.compile(r"(\b(?:" + _ANY_ITEM + r"|them|it|those|these|ones?|over|across|round)"
                       r"\s+to\s+)(" + _TNUM + r")" + _NOT_TIME)
 _BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
                         r"(?:,|\band\b|&|\bor\b)\s*)(" + _TNUM + r")" + _NOT_TIME
@@ -783,7 +786,6 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
 
 _FILLER = re.compile(r"\b(?:u+h+m*|u+m+|e+r+m+|e+r+|h+m+|m+h*m+|you know)\b,?")
 """Hesitation sounds of speech ("uh", "um", "erm", "hmm") carry nothing: dropped before anything else."""
-_ANY_ITEM = "|".join(f"(?:{v})" for v in _ITEMS.values())
 _ITEM_WORD = re.compile(r"\b(?:" + _ANY_ITEM + r")\b")
 """A menu word wherever it stands, also where `_ITEM_RE` refuses it ("a coffee ring", "the water station")."""
 _REPAIR = re.compile(r"\b(?P<n1>" + _NUM + r")\s+(?P<w1>" + _ANY_ITEM + r")\s+(?:(?:no|sorry|no sorry|sorry no|i mean|wait|"
@@ -877,7 +879,7 @@ def _normalise(text: str) -> str:
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
     t = re.sub(r"(?<=\w)\s+(?=(?:actually no|no wait|oh wait|wait no|no sorry|sorry no|scratch that|no make (?:that|it))\b)", ", ", t)
     t = _repair_counts(re.sub(r"\b(?:actualy|actully|acutally|acually|actualley)\b", "actually", t))
-    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke|tbl|tble|tbls)(s?)\b\.?", lambda m: "tables" if m.group(0).startswith("tbls") else "table" + m.group(1), t)
+    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke|tbl|tble)(s?)\b\.?", r"table\1", t)
     t = re.sub(r"\bt(\d{1,2})\b", r"table \1", t)  # typed: "tbl 6", "t3"
     t = re.sub(r"(?<=\w)\s+\+\s+(?=\w)", " and ", t)  # "wipe tbl 10 + tbl 9"
     t = re.sub(r"\b(tables?)\s+(?:number|num|no\.|#)\s*(?=\w)", r"\1 ", t)  # "table number twelve"
@@ -1108,8 +1110,8 @@ def _pieces(sentence: str) -> list[str]:
         if out and re.fullmatch(r"(?:on|off|open|closed|shut)(?:\s+please)?", piece) and _BARE_DEVICE.fullmatch(out[-1]):
             out[-1] = f"{out[-1]} {piece}"  # "and the lights, on"
             continue
-        said = _DEVICE_WORD.findall(out[-1]) if out else []
-        if said and re.fullmatch(r"(?:on|off)(?:\s+(?:please|pls|thanks|ta))?", piece):
+        said = _DEVICE_WORD.findall(out[-1]) if out and re.fullmatch(r"(?:on|off)(?:\s+(?:please|pls|thanks|ta))?", piece) else []
+        if said:
             out.append(f"turn the {said[-1]} {piece}")  # "the aircon is blowing right down my neck, off please"
             continue
         if out and sep != "and" and _BARE_DEVICE.fullmatch(piece):
