@@ -768,6 +768,42 @@ def test_session12_wording(text, want):
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 
+@pytest.mark.parametrize("text, want", [
+    # who "them", "her", "their" are: the people just placed at another table
+    ("the lads at six have left a massive puddle by their table and their chairs are all over", ["floor_clean:6", "chairs_straight:6"]),
+    ("the family behind me at table 10 just spilt a milk on the floor, could you mop it and get them a new one",
+     ["floor_clean:10", "served:milk@10"]),
+    ("a mocha for Priya, she's at table 7 on her laptop", ["served:coffee@7"]),
+    ("please take a water to my granddaughter, she's sat at table 2 with her dad", ["served:water@2"]),
+    ("the students at 4 left mugs all over their table", ["table_clean:4"]),
+    # where a mess is
+    ("table 9 right next to us has a horribly sticky top", ["table_clean:9"]),
+    ("and table 11 beside us has coffee spilt underneath it", ["floor_clean:11"]),
+    ("the toddler smeared ice cream on the table", ["table_clean:3"]),
+    ("sorry, my boots have trailed dirt all round our table", ["floor_clean:3"]),
+    # one more thing, not the reason for the last
+    ("pull the blinds down would you, the glare's awful, and it's rather hot too", ["curtains:closed", "ac:cooler"]),
+    # how a device is, said: the reason, not a request
+    ("switch the lamps back on please, someone has turned them off", ["lights:on"]),
+    ("open the curtains, it feels so gloomy and shut in", ["curtains:open"]),
+    ("shut the blinds please, it's pitch black outside and people are looking in", ["curtains:closed"]),
+    ("close the curtains, the sun is cooking us", ["curtains:closed"]),
+    # what is ordered
+    ("a decaf and a teacake please", ["served:coffee@3", "served:bread@3"]),
+    ("four lattes, two of them decaf", ["served:coffee@3"] * 4),
+    ("two americanos, one of them a milk instead", ["served:coffee@3", "served:milk@3"]),
+    ("thanks for the milk earlier, could we get another", ["served:milk@3"]),
+    ("a water, a brownie, no? a croissant then", ["served:water@3", "served:bread@3"]),
+])
+def test_session13_wording(text, want):
+    """Session 13: third persons at another table ("get them a new one", "their chairs", "she's at table 7 on her
+    laptop", a named guest); a table said with where it stands; a mess under "it"; things left on a table and off-menu
+    food smeared on it as messes; "too" makes a clause one more wish, not a reason; devices someone else switched, a
+    device said to feel shut, dark outside and the sun's heat as reasons; decaf and teacakes; "two of them decaf" as a
+    detail of the order and "one of them a milk" as a swap; thanks for what was brought as what "another" means."""
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
 def test_tidy_that_with_nothing_told_is_asked_about():
     u = understand("Hmm, could you sort that out for me?", HERE)
     assert u.goals == [] and u.unknown, u.trace

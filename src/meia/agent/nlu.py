@@ -226,7 +226,9 @@ _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
            r"|partner|kids?|children|toddlers?|bab(?:y|ies)|little ones|grandkids|grandchildren|teens|teenagers|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
            r"|gentlemen|man|men|woman|women|people|gang|crew|lads?|girls?|boys?|guy|blokes?|chaps?|fell(?:a|ow)s?|gents?|doctors?|nurses?|teachers?|(?:dr|mr|mrs|ms|prof)\.?\s+[a-z]+|group|cousins?|nephews?|nieces?|relatives|in-laws"
-           r"|grandparents|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils|visitors)")
+           r"|grandparents|grand(?:son|daughter|child|kid)s?|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils"
+           r"|visitors|tourists|cast|others|lot"
+           r"|[a-z]{3,}(?:ers|ists|ors|ians))")
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want|need)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
@@ -237,9 +239,11 @@ _PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\
               + r"\s*(?:is|are|'s|'re)|(?:that'?s|that is|those are|these are)\s+(?:my|our)\s+(?:\w+\s+)?" + _PERSON
               + r")\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now)\s+)*")
 _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there"
-                        r"|too))*(?:\s+with\s+(?:her|his|their|the|some|a)\s+[\w' ]{1,20})?(?:\s+(?:because|cos|cause|as|since|so)\b.*)?$")
+                        r"|too))*(?:\s+(?:with|on|reading|working|doing|having|by)\s+(?:her|his|their|the|some|a|an)\s+[\w' ]{1,20})?"
+                        r"(?:\s+(?:because|cos|cause|as|since|so)\b.*)?$")
 _PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?:[\w']+\s+)?" + _PERSON
-                              + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already)\s+)*(?:at|on)\s+table\b")
+                              + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already|just|(?:right\s+)?(?:behind|beside|next to|near"
+                              r"|opposite|across from|in front of)\s+(?:me|us))\s+)*(?:at|on)\s+table\b")
 """Someone other than the speaker said to sit at a table, inside a longer clause ("treat the couple at table 9")."""
 _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meeting|birthday|we|i|i'?m|we'?re|us|sit|sat|sitting|seated"
                               r"|together|treat\w*|join\w*|booked|reserved|waiting)\b(?:\s+[\w']+){0,3}?\s+(?:at|on)\s+(?:(?:my|our|the"
@@ -253,6 +257,12 @@ _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meetin
 _FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our|the|those|these)\s+"
                        r"(?:\w+\s+)?" + _PERSON + r")\b")
 """The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
+_FOR_NAME = re.compile(r"\bfor\s+(?!(?:me|us|myself|ourselves|here|now|later|now|then|today|tonight|everyone|all|the|a|an|one|two|table"
+                       r"|tblref\d+|please|pls|thanks|starters|dessert|breakfast|lunch|dinner|later|takeaway|now)\b)[a-z]+$")
+"""An order for someone named ("one coffee for Jess, she's at table 3"): theirs, where the next clause says they sit."""
+_THANKS_FOR = re.compile(r"(?:(?:oh|and|so|hi|hey)\s+)*(?:thanks|thank you|thank u|thx|cheers|ta)\s+(?:so much\s+|very much\s+|again\s+|a lot\s+)?"
+                         r"for\s+(?:the|my|our|that|those|these|his|her|their)\s+")
+"""Thanks for what was brought ("cheers for the water earlier"): no new order, but what "another one" refers to."""
 _PERSON_THERE = re.compile(_PERSON_IS + r"(?:(?:about|going|gonna|coming|due|planning|wanting|hoping) to (?:sit|be)(?:\s+down)?\s+)?"
                            r"(?:over\s+)?there$")
 """Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there"): no goal."""
@@ -593,7 +603,10 @@ _STATE_SAID = tuple(re.compile(p) for p in (
     rf"\bwith\s+(?:(?:the|those|these|all the|every|our|my)\s+)?{_STATE_DEV}\s+(?:(?:all|still)\s+)?{_STATE_WORD}"
     rf"(?!\s+(?:please|pls|now|for|thanks|thank|too|as well)\b)",
     rf"(?P<none>\b(?:not (?:one|a single)|no|none of the)\s+){_STATE_DEV}\s+{_STATE_WORD}",
-    rf"^(?:(?:the|my|our|those|these)\s+)?{_STATE_DEV}\s+(?:still|all|already)\s+{_STATE_WORD}"))
+    rf"^(?:(?:the|my|our|those|these)\s+)?{_STATE_DEV}\s+(?:still|all|already)\s+{_STATE_WORD}",
+    rf"(?<!could )(?<!can )(?<!would )(?<!will )(?<!to )\b(?:someone|somebody|they|he|she|the\s+[\w']+)\s+(?:(?:has|have|'s|just|must have|went and)\s+)*"
+    rf"(?:switched|turned|flicked|pulled|knocked|(?:has|have|'s|just|must have)\s+(?:put|shut))\s+(?:(?:the|all the|those|these|our|my)\s+)?"
+    rf"{_STATE_DEV}\s+(?P<state>off|out|on|open|shut|closed|down|up)\b"))
 """How a device is, said rather than asked ("with those curtains shut", "every light on this side is off", "not one light
 on"): no command; a device said to be off, out or shut is a hint that it should not be (the lights on, the curtains
 open, the aircon on)."""
@@ -666,8 +679,10 @@ def _vague(t: str) -> bool:
 def _table_places(t: str) -> tuple[bool, bool, bool]:
     """Where a clause puts a mess relative to the word ``table``: (near it, on its top, the table as the subject)."""
     det = r"(?:(?:the|our|my|this|that|your|own|their|same)\s+){0,2}"
-    near = re.search(rf"\b(?:{_NEAR})\s+{det}(?:tables?|us|me|here)\b", t)
+    near = any(not re.search(r"\btables?\s+(?:right\s+)?$", t[:m.start()])  # "the table next to us has ...": where the table is
+               for m in re.finditer(rf"\b(?:{_NEAR})\s+{det}(?:tables?|us|me|here)\b", t))
     top = re.search(rf"\b(?:on|onto|on top of|all over|across|over)\s+{det}tables?\b|\b(?:on|all over|across|over)\s+the\s+top\b|\btable\s*tops?\b|\btops? of {det}tables?"
+                    rf"|\btables?\b.*\b(?:has|have|got|with)\s+(?:a|an|the|its)\s+(?:\w+\s+){{0,2}}tops?\b"
                     rf"|\bsurface\b|\b(?:wip\w*|clean\w*|wash\w*|scrub\w*|clear\w*|tidy\w*|sort\w*)\s+(?:down\s+|off\s+"
                     rf"|up\s+|over\s+)?{det}tables?\b", t)
     subject = False
@@ -675,10 +690,22 @@ def _table_places(t: str) -> tuple[bool, bool, bool]:
         before = re.sub(rf"(?:\btables?\s*(?:&|\band\b|\bor\b|,)\s*{det})+$", "", re.sub(rf"{det}$", "", t[:m.start()]))
         before = re.sub(rf"{det}$", "", before).strip()  # "the chairs at table 2 & table 4 are": both after "at"
         prev = before.split()[-1] if before.split() else ""
-        if prev not in _PREPOSITIONS and re.match(r"\S*\s*(?:i'?m at|we'?re at|i am at|we are at|here|itself|too|also|again|now|still|really)?\s*(?:'s|is|are|looks?"
+        if prev not in _PREPOSITIONS and re.match(_TABLE_WHERE + r"\S*\s*(?:i'?m at|we'?re at|i am at|we are at|here|itself|too|also|again|now|still|really)?\s*(?:'s|is|are|looks?"
                                                   r"|feels?|seems?|needs?|could use|has|have|got|was|were)\b", t[m.end():]):
             subject = True
-    return bool(near), bool(top), subject
+    return near, bool(top), subject
+
+
+_TABLE_WHERE = (r"(?:\s*(?:right\s+)?(?:next to|beside|by|near|behind|in front of|opposite|across from|close to|over by)\s+"
+                r"(?:us|me|mine|ours|here|(?:the|our|my|that)\s+\w+))?")
+"""Where a table stands, said right after it ("the table next to us is sticky"): the table is still the subject."""
+
+
+_LEFT_THINGS = re.compile(r"\b(?:cups|mugs|glasses|plates|dishes|saucers|bottles|cans|wrappers|napkins|leftovers|trays|crockery)\b"
+                          r"(?:\s+[\w']+){0,3}?\s+(?:all over|everywhere|on (?:the|their|our|my|that|this) table|piled|stacked|left)\b"
+                          r"|\b(?:left|piled|stacked)\s+(?:[\w']+\s+){0,2}?(?:cups|mugs|glasses|plates|dishes|crockery)\b"
+                          r"|\bring\s+(?:from|on|left)\b")
+"""Things left behind on a table ("they left cups all over their table", "a ring from someone's glass"): a mess."""
 
 
 def _cleaning(t: str) -> list[str]:
@@ -691,7 +718,8 @@ def _cleaning(t: str) -> list[str]:
     if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t):
         out.append("chairs_straight")
     mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b|\b(?:it'?s|it is|they'?re|they are)\s+all over\b", t) or (
-        re.search(r"\b(?:all over|everywhere)\b", t) and (_ITEM_RE.search(t) or _OFF_MENU.search(t)))
+        re.search(r"\b(?:all over|everywhere)\b", t) and (_ITEM_RE.search(t) or _OFF_MENU.search(t))) or _LEFT_THINGS.search(t) or (
+        _OFF_MENU.search(t) and re.search(r"\b(?:on|onto)\s+(?:the|our|my|their|this|that)\s+(?:table|floor)\b", t))
     things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
     if table and not floor and re.search(rf"\b(?:has|have|got|there'?s|there is|with)\s+(?:some\s+)?(?:{_ANY_ITEM})\s+(?:all\s+)?(?:on|over|across)\s+"
                            rf"(?:it|them)\b", t):  # "my table has water on it"
@@ -701,15 +729,17 @@ def _cleaning(t: str) -> list[str]:
                  r"|this|that|their|your)\s+)?tables?\b", t):
         return (["chairs_straight"] if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) else []) + ["floor_clean"]
 
+    under_it = re.search(r"\b(?:under|underneath|beneath|below)\s+it\b", t)  # "table 10 has a spill under it"
     floor_hit = (re.search(r"\b(?:puddle|mop\w*|sweep\w*|hoover\w*|vacuum\w*)\b", t)
                  or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b|\b(?:on|onto|all over|across|over) (?:the )?(?:{_FLOOR})\b", t))
                  or (things and (near or floor or not table) and not top)
                  or (near and mess and not chairs and not top and not subject)
+                 or (mess and not top and under_it)
                  or (not table and not chairs and re.search(r"\bdropped\b", t)))
     if floor_hit:
         out.append("floor_clean")
     if floor_hit or chairs:  # "mop the floor by table 3": the table is only where the spill is
-        hit = top or (subject and not floor and re.search(rf"\b(?:{_TABLE_CUE})\b", t))
+        hit = top or (subject and not floor and not under_it and re.search(rf"\b(?:{_TABLE_CUE})\b", t))
     else:
         hit = (top and mess) or (top or subject or (table and not near) or re.search(r"\bwipe\b", t)) and re.search(
             r"\b(?:" + _TABLE_CUE + r"|messy|mess)\b", t)
@@ -960,6 +990,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["cancel"] = _ITEM_RE.search(plain).lastgroup  # "a cappuccino, no, not the cappuccino, a mocha"
     if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
         return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
+    if _THANKS_FOR.match(plain) and _ITEM_RE.search(plain):  # "cheers for the water earlier, could we get another one"
+        return a | {"source": "thanks", "was": [(m.lastgroup, 1) for m in _ITEM_RE.finditer(plain)][-1:]}
     bare = _POLITE.sub("", plain).strip(" ,'")
     said = _states(plain)  # how the devices are said to be, and the hints that gives (`_devices`)
     if a["refs"] and _PERSON_AT.match(bare):
@@ -968,7 +1000,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         return a | {"source": "person place", "person_there": True}
     if len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(bare) and not _ITEM_RE.search(bare) and not _MESS.search(bare) and not _CARRY.search(
             bare) and not _devices(plain, cold_sentence, sunny_sentence, said) and not (
-            re.search(rf"\b(?:{_CHAIR}|{_FLOOR})\b", bare)):  # "I'd like to treat the couple at table 9"
+            re.search(rf"\b(?:{_CHAIR}|{_FLOOR})\b", bare)) and not _cleaning(plain):  # "I'd like to treat the couple at table 9"
         return a | {"source": "person place", "person_at": True, "for_them": bool(_FOR_THEM.search(bare) or bare.startswith("for "))}
     if a["refs"] and _ORDER_FOR.fullmatch(bare):
         return a | {"source": "person place", "person_at": True,  # "could I order for table 1?": "they" sit there
@@ -1084,6 +1116,10 @@ _PRONOUN_VERB = re.compile(r"\b(?:turn|switch|flick|shut|close|open|dim|put|leav
 _JOINED = re.compile(r"(tblref\d+)\s*(?:\band\b|&|\bor\b|,(?=\s*tblref\d+\s*(?:,|\band\b|&|\bor\b)\s*tblref))\s*"
                      r"(?:(?:at|" + _alt(LEXICON["cleaning"]["near_words"]) + r")\s+)?(?=tblref\d+(?!\s*'s\b))")
 _ELABORATION = re.compile(r"(?:it'?s|it is|it was|it looks|it feels|they'?re|they are|that'?s|that is|it'?s got|it has)\b")
+
+
+_ADDED = re.compile(r"\b(?:too|as well|also)$|^(?:and\s+)?also\b")
+"""A clause said as one more thing ("close the curtains, it's a bit warm too"): no reason for the clause before it."""
 
 
 _BARE_DEVICE = re.compile(r"(?:the\s+|those\s+|these\s+)?(?:aircon|heating|heater|lights?|lighting|lamps?|curtains?|blinds?"
@@ -1214,6 +1250,9 @@ def _correct(a: dict, before: list[dict]) -> None:
     prev = next((b for b in reversed(before) if b["items"] and b["sentence"] >= reach), None)
     if prev is None:
         return
+    last = next((b for b in reversed(before) if b["source"] != "correction"), None)
+    if last is not None and last["source"] == "off-menu" and a["items"] and not _SWAP.search(a["text"]):
+        return  # "a water, a brownie, no? a croissant then": the croissant stands for the brownie the cafe does not have
     named = bool(_ITEM_RE.search(a["text"]))
     swap = _SWAP.search(a["text"])
     if a["items"] and named and swap:
@@ -1388,7 +1427,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             default = a["refs"][0]
         if a["source"] == "place" and prev and prev["clean"] and not prev["refs"] and a["sentence"] - prev["sentence"] <= 1:
             prev["refs"], prev["self"] = a["refs"], False
-        last = next((b["items"] for b in reversed(clauses[:i]) if b["items"]), [])
+        last = next((b["items"] or b["was"] for b in reversed(clauses[:i]) if b["items"] or b.get("was")), [])
         if "carry" in a and last:
             a["items"], a["mult"] = [(last[-1][0], a["carry"])], None
             if re.search(r"\bsame again\b|\bthe same\b", a["text"]):  # "a croissant and a cappuccino for me, and same again for
@@ -1428,6 +1467,18 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             had = _recent(clauses, i, lambda b: any(it == a["cancel"] for it, _ in b["items"]))
             if had:
                 had["items"] = [x for x in had["items"] if x[0] != a["cancel"]]
+    for i, a in enumerate(clauses):  # "three coffees, one of them decaf": which kind, of those already counted
+        prev = clauses[i - 1] if i else None
+        if (a["items"] and len(a["items"]) == 1 and prev and prev["items"] and a.get("correction") != "yes" and re.fullmatch(
+                rf"(?:and\s+)?(?:{_NUM})\s+of\s+(?:them|which)\s+(?:(?:is|are|being|as|should be|to be|has to be|must be|needs to be)\s+)?"
+                rf"(?:(?:a|an)\s+)?(?:[\w-]+\s+){{0,2}}?(?:{_ANY_ITEM})(?:\s+(?:please|pls|thanks|if you can|if poss\w*))?", a["text"])
+                and prev["items"][-1][1] > 1):
+            (item, n), k = prev["items"][-1], _number(a["text"].split()[1] if a["text"].startswith("and ") else a["text"].split()[0])
+            if a["items"][0][0] == item:
+                a.update(items=[], source="detail of the order")
+            elif n > k:  # "two lattes, one of them a milk": one latte and one milk
+                prev["items"][-1] = (item, n - k)
+                a.update(items=[(a["items"][0][0], k)], source="swap within the order", mult=None)
     for i, a in enumerate(clauses):  # "the glare is blinding me. Could you do something about the curtains?": the complaint's way
         dev = _DEVICE_WORD.search(a["text"]) if a["source"] == "vague" or (  # "bit dark in here. lights please"
             a["source"] == "none" and _BARE_DEVICE.fullmatch(_POLITE.sub("", a["text"]).strip(" ,'"))) else None
@@ -1489,7 +1540,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             # two lattes"; "my mother is sitting at table 12 and would love a milk"
             before = clauses[i - 1] if i else None  # "an espresso for my husband, he's at table 4"
             if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
-                    _OTHERS.search(before["text"])):
+                    _OTHERS.search(before["text"]) or _FOR_NAME.search(before["text"])):
                 before["refs"], before["self"] = [person], False
         elif a.get("person_there") and (named := _recent(clauses, i, lambda b: b["refs"])):
             person, behalf = named["refs"][0], None  # "the chairs at table 2 are a mess, my friends are about to sit there"
@@ -1605,14 +1656,14 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             prev.update(clean=[], source="placed by the next clause")  # "I knocked my glass over, it's all over the top"
         elif a["clean"] and prev["clean"] and _same_mess(a, prev):
             a.update(clean=[], source="elaboration")
-        elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"]
-                                             or prev["source"] == "negated"):  # "don't turn the heat up, it's warm"
+        elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"] or prev["source"] == "negated"
+                                             ) and not _ADDED.search(a["text"]):  # "don't turn the heat up, it's warm"
             a.update(clean=[], items=[], devices=[], source="elaboration")
     for i, a in enumerate(clauses):  # "the floor by 5 is wet, someone's going to fall"; "leave the curtains, I like the view"
         prev = clauses[i - 1] if i else None
         if prev and prev["sentence"] == a["sentence"] and not a["refs"] and a["source"] == "embedding" and (
                 (a["clean"] and prev["clean"] and _same_mess(a, prev) and not a.get("placed") and not a["self"])
-                or prev["source"] in ("statement", "negated")):
+                or prev["source"] in ("statement", "negated")) and not _ADDED.search(a["text"]):
             a.update(clean=[], items=[], devices=[], source="reason")
     for i, a in enumerate(clauses):  # "someone at table 11 dropped a tray, there's tea on the floor all around it": one mess
         nxt = next((b for b in clauses[i + 1:] if b["clean"] or b["items"] or b["devices"]), None)
@@ -1640,9 +1691,19 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 rf"\b(?:{_LAMP})\b", a["text"]):
             a["devices"] = [d for d in a["devices"] if not (d[:2] == ("lights", "on") and d[2] <= 1)]
     for a in clauses:  # "it's murky in here, could you let the daylight in?": a guess gives way to a need the words name
-        if a["source"] == "embedding" and a["devices"] and any(
+        if a["source"] == "embedding" and a["devices"] and not _ADDED.search(a["text"]) and any(
                 b is not a and b["sentence"] == a["sentence"] and any(d[2] >= 2 for d in b["devices"]) for b in clauses):
             a.update(devices=[], source="same need")
+    for i, a in enumerate(clauses):  # "open the blinds please, it feels so shut in": how it is now, the reason, not a request
+        asked = [d for b in clauses[:i] if b["sentence"] == a["sentence"] for d in b["devices"] if d[2] >= 2]
+        if a["devices"] and asked and re.match(rf"(?:{_DEVICE_WORD.pattern})\s+(?:feels?|looks?|seems?|is|are|'s|'re|was|were)\b", a["text"]):
+            a["devices"] = [d for d in a["devices"] if not any(x[0] == d[0] and x[1] != d[1] for x in asked)]
+        if a["devices"] and re.search(r"\b(?:dark|black|night)\s+(?:outside|out there|out)\b", a["text"]) and any(
+                ("curtains", "closed") == d[:2] for b in clauses if b is not a and abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
+            a["devices"] = [d for d in a["devices"] if d[:2] != ("lights", "on")]  # "close the curtains, it's dark outside"
+        if ("ac", "cooler", 1) in a["devices"] and re.search(r"\bsun\w*\b", a["text"]) and not re.search(r"\b(?:aircon|air|ac)\b", a["text"]) and any(
+                ("curtains", "closed") == d[:2] for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
+            a["devices"].remove(("ac", "cooler", 1))  # "draw the curtains, the sun's baking us": the curtains stop that heat
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
     goals: list[tuple[int, dict, int, bool]] = []  # (clause, goal, strength, item inferred by the embeddings)
