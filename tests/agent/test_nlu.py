@@ -794,13 +794,37 @@ def test_session12_wording(text, want):
     ("two americanos, one of them a milk instead", ["served:coffee@3", "served:milk@3"]),
     ("thanks for the milk earlier, could we get another", ["served:milk@3"]),
     ("a water, a brownie, no? a croissant then", ["served:water@3", "served:bread@3"]),
+    # round 2
+    ("a cappuccino and a bagel. actually scrap the bagel", ["served:coffee@3"]),
+    ("could you mop up the water I spilt by my chair and bring me another one?", ["floor_clean:3", "served:water@3"]),
+    ("its cold, shut the curtains its dark out now anyway", ["ac:warmer", "curtains:closed"]),
+    ("the aircon is blowing cold air on me, can it go off please", ["ac:off"]),
+    ("a flat white, a croissant and a water. Actually, forget the water, make it a milk.",
+     ["served:coffee@3", "served:bread@3", "served:milk@3"]),
+    ("a latte each for me and the missus", ["served:coffee@3"] * 2),
+    ("I knocked my roll off the table, could you sweep it up and bring another?", ["floor_clean:3", "served:bread@3"]),
+    ("someone smashed a glass by table 10. and the table there is covered in lemonade", ["floor_clean:10", "table_clean:10"]),
+    ("A bagel and a latte for my wife on table 9 please, she's feeding the baby", ["served:bread@9", "served:coffee@9"]),
+    ("could I get a milk and a roll, plus a mocha for my colleague at 10", ["served:milk@3", "served:bread@3", "served:coffee@10"]),
+    ("My brother at table 5 would like a water, and so would I", ["served:water@5", "served:water@3"]),
+    ("the kids tipped their popcorn over, mostly on the table and some on the floor", ["table_clean:3", "floor_clean:3"]),
+    ("can you clear the cups off our table", ["table_clean:3"]),
+    ("the tablet keeps freezing so I'll just ask you, two waters", ["served:water@3"] * 2),
+    ("the guys at 6 left the place filthy, wipe it please, and a coffee for me and another for my sister here",
+     ["table_clean:6", "served:coffee@3", "served:coffee@3"]),
+    ("we're the book club. four lattes please, one each for the four of us, Jean says hers must be decaf", ["served:coffee@3"] * 4),
+    ("two lattes, but his is a milk", ["served:coffee@3", "served:milk@3"]),
 ])
 def test_session13_wording(text, want):
     """Session 13: third persons at another table ("get them a new one", "their chairs", "she's at table 7 on her
     laptop", a named guest); a table said with where it stands; a mess under "it"; things left on a table and off-menu
     food smeared on it as messes; "too" makes a clause one more wish, not a reason; devices someone else switched, a
     device said to feel shut, dark outside and the sun's heat as reasons; decaf and teacakes; "two of them decaf" as a
-    detail of the order and "one of them a milk" as a swap; thanks for what was brought as what "another" means."""
+    detail of the order and "one of them a milk" as a swap; thanks for what was brought as what "another" means. Round
+    2: "scrap the bagel", a chair as where a spill is, "can it go off", "forget the water, make it a milk", "each for me
+    and the missus", "bring another", "the table there", a list said for someone at a table, "and so would I", a mess in
+    two places, clearing cups off a table, a tablet that keeps freezing, "here" for the speaker's table, "hers must be
+    decaf"."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 

@@ -205,7 +205,7 @@ _CORRECTS = re.compile(r"^(?:(?:oh|um|erm|uh|hmm)\s+)?(?:no|nope|nah|wait|no wai
                        r"|another|more|extra)\b)|\binstead\b|\brather than\b|\bin place of\b")
 """A clause that corrects the order before it ("make that three", "actually, a mocha", "a water instead")."""
 _CANCEL = re.compile(r"\b(?:skip|forget|cancel|scratch|leave out|hold off on|won'?t have|won'?t need)\s+(?:about\s+)?"
-                     r"((?:the|that|my|our|those)\s+[\w ]{1,30})")
+                     r"((?:the|that|my|our|those)\s+[\w ]{1,30})|\b(?:scrap|ditch|nix)\s+((?:the|my|our|those)\s+[\w ]{1,30})")
 """Taking back an order said before ("actually, I'll skip the coffee today"): that item leaves the latest order."""
 _SWAP = re.compile(r"\b(" + _NUM + r")\s+of\s+(?:them|those|these|the\s+\w+)\s+(?:can|could|should|will|may|might|to)?\s*"
                    r"(?:be|as|for)?\b")
@@ -715,8 +715,9 @@ def _cleaning(t: str) -> list[str]:
     out = []
     chairs, floor, table = (re.search(p, t) for p in (rf"\b(?:{_CHAIR})\b", rf"\b(?:{_FLOOR})\b", r"\btables?\b"))
     near, top, subject = _table_places(t)
-    if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t):
-        out.append("chairs_straight")
+    if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) and not (re.search(
+            rf"\b(?:{_NEAR})\s+(?:my|our|the|his|her|their|your|a)\s+(?:{_CHAIR})\b", t) and _MESS.search(t)):
+        out.append("chairs_straight")  # but "the coffee I knocked over by my chair" is on the floor there
     mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b|\b(?:it'?s|it is|they'?re|they are)\s+all over\b", t) or (
         re.search(r"\b(?:all over|everywhere)\b", t) and (_ITEM_RE.search(t) or _OFF_MENU.search(t))) or _LEFT_THINGS.search(t) or (
         _OFF_MENU.search(t) and re.search(r"\b(?:on|onto)\s+(?:the|our|my|their|this|that)\s+(?:table|floor)\b", t))
@@ -724,6 +725,10 @@ def _cleaning(t: str) -> list[str]:
     if table and not floor and re.search(rf"\b(?:has|have|got|there'?s|there is|with)\s+(?:some\s+)?(?:{_ANY_ITEM})\s+(?:all\s+)?(?:on|over|across)\s+"
                            rf"(?:it|them)\b", t):  # "my table has water on it"
         return ["table_clean"]
+    if re.search(r"\b(?:clear\w*|take|taking|remove|collect|grab|get)\s+(?:away\s+)?(?:all\s+)?(?:(?:the|those|these|our|my|some|their)\s+)?"
+                 r"(?:(?:dirty|empty|used|old|finished)\s+)?(?:mugs|cups|plates|glasses|dishes|crockery|bottles|cans|trays|wrappers)"
+                 r"\s+(?:away\s+)?(?:off|from)\s+", t):
+        return ["table_clean"]  # "could you clear the mugs off our table"
     if re.search(r"\b(?:knock\w*|fell|fall\w*|dropp?\w*|tipp?\w*|push\w*|slid\w*|came|roll\w*|swept|throw\w*|threw|chuck\w*"
                  r"|flung|fling\w*|flick\w*|sent|brush\w*|spill\w*|spilt|splash\w*)\b.{0,40}\boff\s+(?:(?:the|our|my"
                  r"|this|that|their|your)\s+)?tables?\b", t):
@@ -916,9 +921,10 @@ def _normalise(text: str) -> str:
     if len(re.findall(r"(?:^|\s)[1-9]\)\s", t)) >= 2:  # "1) table 7's top is sticky 2) there's a puddle ...": a list
         t = re.sub(r"(?:^|\s)[1-9]\)\s+", ". ", t)
     t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
+    t = re.sub(r"\b(it|tablet|screen|app|machine|laptop|phone|card reader)\s+(keeps|kept|keep)\s+freezing\b", r"\1 \2 crashing", t)
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?|ed)?\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
-               r"|boss|boyfriend|girlfriend)|gran|granny|grandma|grandad|grandpa|nan|nana|mum|mom|dad|hubby|wifey)\b(?!\s+(?:at|on|by|over)\b)"
+               r"|boss|boyfriend|girlfriend|missus|missis|other half|better half|hubby)|gran|granny|grandma|grandad|grandpa|nan|nana|mum|mom|dad|hubby|wifey)\b(?!\s+(?:at|on|by|over)\b)"
                r"|\bfor (?:my|our) [a-z]+ and (?:me|i)\b", "for the two of us", t)
     t = re.sub(rf"\b((?:my|our|this) table) ({_TNUM}) (?=(?:[\w-]+ ){{0,2}}(?:{_ANY_ITEM})\b)", r"\1, \2 ", t)  # "for my table two coffees"
     t = re.sub(rf"\b(table\s+(?:{_TNUM}))\s+(and|&|or)\s+(?!one\b)({_TNUM})(?=\s*(?:$|[,.!?;:]|(?:are|is|were|have|has|need|needs"
@@ -941,7 +947,7 @@ _COUNT_ONLY = re.compile(r"(?:(?:sorry|no|actually|oh|well|ok|okay|so|wait|er)\s
                          r"(?:'s| is| are| will| would)?(?:\s+(?:then|please|instead|only|of them|glasses|cups|mugs|fine|do|be fine|be good"
                          r"|enough|plenty|good|thanks|in total|altogether|total|is fine|will do|actually|sorry))*")
 """A count said alone after an order: it corrects or confirms that order's count."""
-_THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bits (?:chairs|top|floor)\b|\b(?:their|his|her) (?:chairs|table|seats)\b"
+_THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bthe table (?:over |right )?there\b|\bits (?:chairs|top|floor)\b|\b(?:their|his|her) (?:chairs|table|seats)\b"
                          r"|\bover there\b|\b(?:chairs|floor|seats|stools)\s+(?:over\s+|right\s+|round\s+|around\s+)?there\b|\b(?:at|by|near|under) both\b|\b(?:at|by|near|under|beside|around|round|next to|on) that one\b")
 """A table said before by another word: "that table", "its chairs", "their chairs", "bring two espressos over there"."""
 _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
@@ -985,7 +991,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
             rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain):  # "a milk for each of my three kids", "these two toddlers"
         a["group"] = _number(each.group(1))
-    a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) for x in _CANCEL.finditer(plain)))), None)
+    a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) or x.group(2) for x in _CANCEL.finditer(plain)))), None)
     if re.fullmatch(rf"(?:(?:no|oh|sorry)\s+)*not\s+(?:the|a|an|that|my)\s+(?:{_ANY_ITEM})", plain):
         a["cancel"] = _ITEM_RE.search(plain).lastgroup  # "a cappuccino, no, not the cappuccino, a mocha"
     if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
@@ -1251,7 +1257,7 @@ def _correct(a: dict, before: list[dict]) -> None:
     if prev is None:
         return
     last = next((b for b in reversed(before) if b["source"] != "correction"), None)
-    if last is not None and last["source"] == "off-menu" and a["items"] and not _SWAP.search(a["text"]):
+    if last is not None and (last["source"] == "off-menu" or last.get("cancel")) and a["items"] and not _SWAP.search(a["text"]):
         return  # "a water, a brownie, no? a croissant then": the croissant stands for the brownie the cafe does not have
     named = bool(_ITEM_RE.search(a["text"]))
     swap = _SWAP.search(a["text"])
@@ -1456,7 +1462,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                                                    r"|if you can|thanks|ta|pls|if you could))*", a["text"]):
             a.update(devices=[], clean=[], source="item detail")  # "a glass of milk, cold if poss"
         if not a["items"] and not a["clean"] and re.search(
-                r"\b(?:(?:a\s+)?(?:fresh|new|clean|replacement)\s+one|another\s+one|a\s+(?:refill|replacement))\b", a["text"]):
+                r"\b(?:(?:a\s+)?(?:fresh|new|clean|replacement)\s+one|another\s+one|a\s+(?:refill|replacement))\b"
+                r"|^(?:(?:and|then|so|could you|can you|would you|please|pls)\s+)*(?:bring|get|fetch|grab|make)\s+(?:me\s+|us\s+|him\s+|her\s+|them\s+)?"
+                r"another(?:\s+(?:please|pls|too|as well|for \w+))?$", a["text"]):
             said = [m.lastgroup for b in clauses[max(0, i - 4):i] for m in _ITEM_RE.finditer(b["text"])]
             if said:  # "he tipped his water over ... bring him a fresh one"
                 a.update(items=[(said[-1], 1)], source="carry", mult=None)
@@ -1479,6 +1487,19 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             elif n > k:  # "two lattes, one of them a milk": one latte and one milk
                 prev["items"][-1] = (item, n - k)
                 a.update(items=[(a["items"][0][0], k)], source="swap within the order", mult=None)
+    for i, a in enumerate(clauses):  # "four lattes ... Doreen says hers must be decaf": which kind one of them is
+        prev = _recent(clauses, i, lambda b: b["items"])
+        if (a["items"] and len(a["items"]) == 1 and a["items"][0][1] == 1 and prev and a["sentence"] - prev["sentence"] <= 1
+                and a.get("correction") != "yes" and re.search(
+                rf"\b(?:hers|his|mine|theirs|the other(?: one)?|one)(?:\s+(?:(?:must|should|has to|needs to|will|can|could|is to|'s to)\s+be|is)|\s*'s)\s+"
+                rf"(?:(?:a|an)\s+)?(?:[\w-]+\s+){{0,2}}?(?:{_ANY_ITEM})(?:\s+(?:please|pls|thanks|though|instead))?$", a["text"])):
+            item, n = prev["items"][-1]
+            size = n if n > 1 else (party if prev.get("mult") == "party" and party else prev.get("mult") if isinstance(prev.get("mult"), int) else 1)
+            if a["items"][0][0] == item and size > 1:
+                a.update(items=[], source="detail of the order")
+            elif a["items"][0][0] != item and size > 1 and n > 1:  # "two lattes, but his is a milk": one latte and one milk
+                prev["items"][-1] = (item, n - 1)
+                a.update(source="swap within the order", mult=None)
     for i, a in enumerate(clauses):  # "the glare is blinding me. Could you do something about the curtains?": the complaint's way
         dev = _DEVICE_WORD.search(a["text"]) if a["source"] == "vague" or (  # "bit dark in here. lights please"
             a["source"] == "none" and _BARE_DEVICE.fullmatch(_POLITE.sub("", a["text"]).strip(" ,'"))) else None
@@ -1517,6 +1538,25 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and (word.group(0).endswith("s") or re.search(r"\b(?:cups|glasses|mugs|pots|jugs|bottles|rounds)\s+of\s+$", a["text"][:word.start()]))
                 and not re.search(r"\b(?:a|an|one|another)\s+(?:[\w'-]+\s+)?$", a["text"][:word.start()])):
             a["mult"] = group  # "lattes for table 4, there's three of them": one each
+    for i, a in enumerate(clauses):  # "a baguette and a black coffee for my husband on table 2": the whole list is his
+        if (a["items"] and len(set(a["refs"])) == 1 and not a["self"] and re.fullmatch(
+                rf"(?:(?:and|plus|&)\s+)?(?:{_TNUM}|a|an|some)\s+[\w' -]*?\bfor\s+(?:(?:my|our|the|his|her|their)\s+)?(?:[\w']+\s+)?{_PERSON}"
+                r"\s+(?:(?:who'?s|who is|sitting|sat|seated|over)\s+)*(?:at|on)\s+table(?:\s+(?:please|pls|thanks))?", a["text"])):
+            run = []
+            for b in reversed(clauses[:i]):
+                if b["sentence"] != a["sentence"]:
+                    break
+                if not b["items"] or b["refs"] or b["self"] or not _BARE_ITEMS.fullmatch(b["text"]):
+                    run = []  # "could I get a milk and a croissant, plus a flat white for my colleague at 10": the list is mine
+                    break
+                run.append(b)
+            for b in run:
+                b["refs"] = list(a["refs"])
+        prev = next((b for b in reversed(clauses[:i]) if b["items"]), None)
+        if (not a["items"] and prev and prev["refs"] and not prev["self"] and a["sentence"] - prev["sentence"] <= 1 and re.fullmatch(
+                r"(?:and\s+)?(?:so (?:would|do|will|could|shall) (?:i|we)|me too|(?:and\s+)?(?:i|we)(?:'ll| will|'d| would) (?:have|like) "
+                r"(?:one|the same) too)(?:\s+(?:please|pls|thanks))?", a["text"])):
+            a.update(items=list(prev["items"]), self=True, source="the same for the speaker")  # "my friend at 5 would like a milk, and so would I"
     person, behalf = None, None
     for i, a in enumerate(clauses):  # "she's at table 2. Could you send her a cappuccino?"
         nxt = next((b for b in clauses[i + 1:] if b["items"] or b["clean"]), None)
@@ -1544,7 +1584,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 before["refs"], before["self"] = [person], False
         elif a.get("person_there") and (named := _recent(clauses, i, lambda b: b["refs"])):
             person, behalf = named["refs"][0], None  # "the chairs at table 2 are a mess, my friends are about to sit there"
-        elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]):
+        elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]) and not re.search(
+                r"\b(?:here|this table|with me|with us)\b", a["text"]):
             a["refs"], a["self"] = [person], False
         elif len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(a["text"]):
             person = a["refs"][0]  # "the guy at table 2 says his table's gross ... get him a water"
@@ -1573,7 +1614,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                         break
                     b["refs"] = list(there["refs"])
     for i, a in enumerate(clauses):  # "It is too cold, the air conditioning. Turn off.": the device just named
-        m = re.fullmatch(r"(?:(?:please|pls|so|then|just)\s+)*(?:turn|switch|put)\s+(?:it\s+|them\s+)?(on|off)(?:\s+(?:please|pls|thanks))?", a["text"])
+        m = re.fullmatch(r"(?:(?:can|could|will|would)\s+(?:it|they|you)\s+)?(?:(?:please|pls|so|then|just)\s+)*(?:(?:turn|switch|put)\s+(?:it\s+|them\s+)?"
+                         r"|go\s+|be\s+(?:turned\s+|switched\s+|put\s+)?)(on|off)(?:\s+(?:please|pls|thanks|now))?", a["text"])
         said = [w for b in clauses[max(0, i - 3):i] if a["sentence"] - b["sentence"] <= 1 for w in _DEVICE_WORD.findall(b["text"])]
         if m and not a["devices"] and said:
             pred = _device_pred(said[-1])
@@ -1586,6 +1628,13 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if (prev and prev["sentence"] == a["sentence"] and a["clean"] and not a["refs"] and prev["clean"] and prev["refs"] and not prev["self"]
                 and not _SELF.search(a["text"]) and re.match(rf"(?:and\s+)?the\s+(?:{_CHAIR}|{_FLOOR})\b", a["text"])):
             a["refs"], a["self"] = list(prev["refs"]), False
+    for i, a in enumerate(clauses):  # "the kids tipped their crisps over, mostly on the table and some on the floor": each place
+        prev = clauses[i - 1] if i else None
+        if (prev and prev["sentence"] == a["sentence"] and (prev["clean"] or _MESS.search(prev["text"])) and not (
+                a["items"] or a["devices"] or a["refs"]) and "table_clean" not in prev["clean"] + a["clean"] and re.fullmatch(
+                    r"(?:(?:and|also|plus|but)\s+)?(?:(?:mostly|mainly|partly|some|a load|loads|lots|most of it|half of it|a bit)\s+)?"
+                    r"(?:all\s+)?(?:on|onto|over|across|all over)\s+(?:the|our|my)\s+(?:table|table\s*top)(?:\s+(?:too|as well|itself))?", a["text"])):
+            a.update(clean=["table_clean"], refs=list(prev["refs"]), self=prev["self"], source="second place")
     for i, a in enumerate(clauses):  # "it's all over the table and the floor": the floor is a second place of that mess
         prev = clauses[i - 1] if i else None
         if (prev and prev["sentence"] == a["sentence"] and prev["clean"] and not (a["clean"] or a["items"] or a["devices"] or a["refs"])
@@ -1699,7 +1748,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if a["devices"] and asked and re.match(rf"(?:{_DEVICE_WORD.pattern})\s+(?:feels?|looks?|seems?|is|are|'s|'re|was|were)\b", a["text"]):
             a["devices"] = [d for d in a["devices"] if not any(x[0] == d[0] and x[1] != d[1] for x in asked)]
         if a["devices"] and re.search(r"\b(?:dark|black|night)\s+(?:outside|out there|out)\b", a["text"]) and any(
-                ("curtains", "closed") == d[:2] for b in clauses if b is not a and abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
+                ("curtains", "closed") == d[:2] for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
             a["devices"] = [d for d in a["devices"] if d[:2] != ("lights", "on")]  # "close the curtains, it's dark outside"
         if ("ac", "cooler", 1) in a["devices"] and re.search(r"\bsun\w*\b", a["text"]) and not re.search(r"\b(?:aircon|air|ac)\b", a["text"]) and any(
                 ("curtains", "closed") == d[:2] for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
