@@ -814,6 +814,29 @@ def test_session12_wording(text, want):
      ["table_clean:6", "served:coffee@3", "served:coffee@3"]),
     ("we're the book club. four lattes please, one each for the four of us, Jean says hers must be decaf", ["served:coffee@3"] * 4),
     ("two lattes, but his is a milk", ["served:coffee@3", "served:milk@3"]),
+    # round 3
+    ("The headlights keep sweeping straight across our faces, could you draw the curtains", ["curtains:closed"]),
+    ("Tables 3 and 4 are both a right state, cups and wrappers everywhere", ["table_clean:3", "table_clean:4"]),
+    ("a milk each for the two of them and a latte for me", ["served:milk@3"] * 2 + ["served:coffee@3"]),
+    ("Okay, group order. Table 9: three waters. Table 10: two coffees. That's it for now.", ["served:water@9"] * 3 + ["served:coffee@10"] * 2),
+    ("table 5 wants two lattes, table 6 a latte and a water, and table 7, just a milk for the gentleman",
+     ["served:coffee@5"] * 2 + ["served:coffee@6", "served:water@6", "served:milk@7"]),
+    ("For table 2 a mocha and a bun, and for table 8 behind me, that's my dad, a water and a bagel.",
+     ["served:coffee@2", "served:bread@2", "served:water@8", "served:bread@8"]),
+    ("can you shut them curtains the floodlights are blinding me", ["curtains:closed"]),
+    ("tuen the lights of pls, there to brite", ["lights:off"]),
+    ("can we get a latte a mocha and an espresso thats three coffees, and a bun", ["served:coffee@3"] * 3 + ["served:bread@3"]),
+    ("the paint water went over the table and down onto the floor", ["table_clean:3", "floor_clean:3"]),
+    ("one coffee on table 4 and one on table 5", ["served:coffee@4", "served:coffee@5"]),
+    ("Tables 1, 2 and 3 are my group, one milk on each of those", ["served:milk@1", "served:milk@2", "served:milk@3"]),
+    ("It's pitch dark in here, can you get the lights on? And open the curtains, it's getting light out.", ["lights:on", "curtains:open"]),
+    ("it's chilly and I believe the air conditioning is running, I'd much rather it were off altogether", ["ac:off"]),
+    ("could I get a flat white, I really need one", ["served:coffee@3"]),
+    ("the lights have gone off again, I can't see a thing", ["lights:on"]),
+    ("it's getting dark and the lamps haven't come on", ["lights:on"]),
+    ("three warm milks please. Actually just two milks, the third one doesn't want one.", ["served:milk@3"] * 2),
+    ("four hot drinks please, coffees all round", ["served:coffee@3"] * 4),
+    ("one hot milk and a toastie... actually just toast is fine", ["served:milk@3", "served:bread@3"]),
 ])
 def test_session13_wording(text, want):
     """Session 13: third persons at another table ("get them a new one", "their chairs", "she's at table 7 on her
@@ -824,7 +847,11 @@ def test_session13_wording(text, want):
     2: "scrap the bagel", a chair as where a spill is, "can it go off", "forget the water, make it a milk", "each for me
     and the missus", "bring another", "the table there", a list said for someone at a table, "and so would I", a mess in
     two places, clearing cups off a table, a tablet that keeps freezing, "here" for the speaker's table, "hers must be
-    decaf"."""
+    decaf". Round 3: light sweeping across faces, "both a right state", "the two of them", a table said before its
+    order ("Table 9: three waters", "and table 7, just a milk", "for table 8 behind me"), "them curtains", "lights of",
+    a total said without a comma, paint water as a mess, "one on table 5", "on each of those", daylight, a wish for how
+    the aircon should be, "I really need one", lights gone off or not come on, "doesn't want one", "four hot drinks,
+    coffees all round", a toastie the cafe does not have."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 

@@ -176,6 +176,7 @@ _NOT_ORDER_BEFORE = re.compile(r"\b(?:no(?!\s+(?:wait|sorry|actually|make|i mean
                                r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never|rather not|better not)\s+(?:drink|want|like|have|take|eat|do|get)\w*"
                                r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your)"
                                r"|(?:fine|ok|okay|good|sorted|set|alright|all right|covered)\s+(?:for|on|with)(?:\s+the)?"
+                               r"|(?:paint|dirty|dish|bath|rain|sea|mop|washing[- ]up|muddy|brush|flower|vase)"
                                r"|(?:bounc\w*|reflect\w*|glar\w*|shin\w*|glint\w*)\s+off(?:\s+the)?"
                                r"|(?:had|drunk|drank|drinking)\s+(?:(?:way|far|much)\s+)?(?:too much|enough|so much|loads of|lots of|plenty of)"
                                r"|(?:'s|'re|'m|is|are|am|gone|been|going|stay\w*|keep\w*)\s+off)\s+"
@@ -187,7 +188,7 @@ _SUBJECT_AFTER = re.compile(r"^\s*(?:here\s+)?(?:is|was|tastes|smells|'s (?:(?:s
                             r"|(?:all\s+)?(?:on|over|across)\s+(?:it|them|the (?:table|floor)|my table|our table|the top)|everywhere|all over)\b")
 """An item as the subject of a statement ("my coffee's going cold", "water on it"): no order."""
 _MESS = re.compile(r"\b(?:" + _alt(LEXICON["mess_words"]) + r")\b")
-_NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|needn'?t|no need to|please don'?t|you not|please not)(?!\s+forget)(?:\s+[\w']+){0,3}?"
+_NEG = re.compile(r"\b(?:(?:don'?t|do not|dont|doesn'?t|does not|doesnt|needn'?t|no need to|please don'?t|you not|please not)(?!\s+forget)(?:\s+[\w']+){0,3}?"
                   r"\s+(?:turn|switch|touch|close|open|shut|clean|wipe|mop|bring|get|make|change|adjust|need|want|bother|worry"
                   r"|dim|put|straighten|fix|serve|do)\b|no need\b|never ?mind\b|not necessary\b|forget about\b"
                   r"|\bnothing\s+(?:to eat|to drink|for (?:me|us|now|him|her|them))\b"
@@ -214,10 +215,10 @@ _BOTH = re.compile(r"\bboth\b(?!\s+(?:to|at|on|for|go|going|here|there|of (?:the
                    r"|\bfor (?:the )?both\b")
 """'both' as two people ("a latte for both of us", "we both want water"), not "both to this table" (the items said)."""
 _DISTRIB = re.compile(r"\b(?:each|all round|everyone|everybody|all of us)\b|\b(?:we|we'?d|we would|we'?ll|we will|we'?re)\s+all\b")
-_GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+us\b|\bwe(?:'re| are)\s+(?:a\s+(?:party|group|table|family)\s+of\s+)?("
+_GROUP = re.compile(r"\b(?:the\s+)?(" + _TNUM + r")\s+of\s+(?:us|them)\b|\bwe(?:'re| are)\s+(?:a\s+(?:party|group|table|family)\s+of\s+)?("
                     + _TNUM + r")\b|\bwe(?:'re| are)?\s+(" + _TNUM + r")\s+(?:person|persons|people|ppl|pax)\b|\b(?:party|group|family|table) of (" + _TNUM + r")\b|\bus\s+(two|three|four|five|six)\b|\bthere(?:'s|s| is| are)\s+(" + _TNUM
                     + r")(?:\s+of\s+(?:us|them))?\s*$")
-_CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b)|\bsame (?:again|for)\b"
+_CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|for\b|to\b|at\b|on\s+(?=table\b))|\bsame (?:again|for)\b"
                     r"|\b(?:'ll|will|would|'d|wants?|gets?)\s+(?:(?:have|take|like|want|get)\s+)?the\s+same(?:\s+(?:thing|order|again))?\s*(?:too|as well|please)?\s*(?:(?:when|once|after|as soon as|if)\b.*)?$"
                     r"|^\s*(?:and\s+)?(?:a second|a third|another|one more)(?:\s+one)?\s+(?:for|to|at)\b"
                     r"|\b(?:wants?|needs?|would like|'d like|will have|'ll have|takes?|gets?|could use)\s+(" + _NUM + r")"
@@ -606,7 +607,10 @@ _STATE_SAID = tuple(re.compile(p) for p in (
     rf"^(?:(?:the|my|our|those|these)\s+)?{_STATE_DEV}\s+(?:still|all|already)\s+{_STATE_WORD}",
     rf"(?<!could )(?<!can )(?<!would )(?<!will )(?<!to )\b(?:someone|somebody|they|he|she|the\s+[\w']+)\s+(?:(?:has|have|'s|just|must have|went and)\s+)*"
     rf"(?:switched|turned|flicked|pulled|knocked|(?:has|have|'s|just|must have)\s+(?:put|shut))\s+(?:(?:the|all the|those|these|our|my)\s+)?"
-    rf"{_STATE_DEV}\s+(?P<state>off|out|on|open|shut|closed|down|up)\b"))
+    rf"{_STATE_DEV}\s+(?P<state>off|out|on|open|shut|closed|down|up)\b",
+    rf"\b{_STATE_DEV}\s+(?:(?:have|has|'ve|'s|just|suddenly|all|keep|keeps|kept)\s+)*(?:gone|went|going|cut|cutting|conked)\s+(?P<state>off|out|down)\b",
+    rf"\b{_STATE_DEV}\s+(?P<ncop>haven'?t|hasn'?t|didn'?t|won'?t|don'?t|never|still haven'?t)\s+(?:come|came|gone|go|switch(?:ed)?|turn(?:ed)?)\s+"
+    rf"(?P<state>on)\b"))
 """How a device is, said rather than asked ("with those curtains shut", "every light on this side is off", "not one light
 on"): no command; a device said to be off, out or shut is a hint that it should not be (the lights on, the curtains
 open, the aircon on)."""
@@ -718,7 +722,8 @@ def _cleaning(t: str) -> list[str]:
     if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) and not (re.search(
             rf"\b(?:{_NEAR})\s+(?:my|our|the|his|her|their|your|a)\s+(?:{_CHAIR})\b", t) and _MESS.search(t)):
         out.append("chairs_straight")  # but "the coffee I knocked over by my chair" is on the floor there
-    mess = _MESS.search(t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b|\b(?:it'?s|it is|they'?re|they are)\s+all over\b", t) or (
+    mess = _MESS.search(t) or re.search(r"\b(?:went|gone|go|got|poured|ran|run)\s+(?:all\s+)?(?:over|across|onto|down onto|under)\s+(?:the|our|my|their)\s+(?:table|floor)\b", t) or re.search(r"\b(?:is|are|'s|'re|looks?|look)\s+(?:both\s+|all\s+|just\s+)?(?:in\s+)?a\s+(?:right\s+|real\s+|proper\s+"
+                                        r"|total\s+|complete\s+|bit of a\s+)?(?:state|tip|mess|disgrace|pigsty)\b", t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b|\b(?:it'?s|it is|they'?re|they are)\s+all over\b", t) or (
         re.search(r"\b(?:all over|everywhere)\b", t) and (_ITEM_RE.search(t) or _OFF_MENU.search(t))) or _LEFT_THINGS.search(t) or (
         _OFF_MENU.search(t) and re.search(r"\b(?:on|onto)\s+(?:the|our|my|their|this|that)\s+(?:table|floor)\b", t))
     things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
@@ -735,7 +740,7 @@ def _cleaning(t: str) -> list[str]:
         return (["chairs_straight"] if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) else []) + ["floor_clean"]
 
     under_it = re.search(r"\b(?:under|underneath|beneath|below)\s+it\b", t)  # "table 10 has a spill under it"
-    floor_hit = (re.search(r"\b(?:puddle|mop\w*|sweep\w*|hoover\w*|vacuum\w*)\b", t)
+    floor_hit = (re.search(r"\b(?:puddle|mop\w*|sweep\w*(?!\s+(?:\w+\s+)?(?:across|past|through|into|over (?:us|me|our)))|hoover\w*|vacuum\w*)\b", t)
                  or (floor and re.search(rf"\b(?:{_FLOOR_CUE})\b|\b(?:on|onto|all over|across|over) (?:the )?(?:{_FLOOR})\b", t))
                  or (things and (near or floor or not table) and not top)
                  or (near and mess and not chairs and not top and not subject)
@@ -747,7 +752,7 @@ def _cleaning(t: str) -> list[str]:
         hit = top or (subject and not floor and not under_it and re.search(rf"\b(?:{_TABLE_CUE})\b", t))
     else:
         hit = (top and mess) or (top or subject or (table and not near) or re.search(r"\bwipe\b", t)) and re.search(
-            r"\b(?:" + _TABLE_CUE + r"|messy|mess)\b", t)
+            r"\b(?:" + _TABLE_CUE + r"|messy|mess|state|tip|disgrace|pigsty|bombsite)\b", t)
     return out + ["table_clean"] if hit else out
 
 
@@ -900,6 +905,7 @@ def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
     t = unicodedata.normalize("NFKD", t).encode("ascii", "ignore").decode("ascii") if not t.isascii() else t  # "café"
     t = re.sub(r"\baff\b", "off", t)  # Scots
+    t = re.sub(r"\bthem\s+(curtains|blinds|lights|lamps|chairs|tables)\b", r"the \1", t)  # "shut them curtains"
     t = re.sub(r"\bcan not\b", "cannot", t)
     t = re.sub(r"\b(\d+)\s*x\b(?=\s+[a-z])", r"\1", t)  # "2x americano"
     t = re.sub(r"(?:^|(?<=[.!?,;]\s))(?:me|i) and (?:my|our) [a-z]+(?= (?:would|will|'d|'ll|want|wants|like|need|are|both)\b)"
@@ -921,6 +927,9 @@ def _normalise(text: str) -> str:
     if len(re.findall(r"(?:^|\s)[1-9]\)\s", t)) >= 2:  # "1) table 7's top is sticky 2) there's a puddle ...": a list
         t = re.sub(r"(?:^|\s)[1-9]\)\s+", ". ", t)
     t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
+    t = re.sub(r"\b(lights?|lamps?|heating|heater)\s+of\b(?!\s+(?:the|a|an|my|our|this|that|these|those|your)\b)", r"\1 off", t)  # "tuen the lights of pls"
+    t = re.sub(rf"\b({_ANY_ITEM})\s+(that'?s|thats|which is|which makes|making)\s+(?=(?:{_TNUM})\s+(?:[\w-]+\s+)?(?:{_ANY_ITEM})\b)", r"\1, \2 ",
+               t)  # "a latte a mocha and an espresso thats three coffees": the total, said after the list
     t = re.sub(r"\b(it|tablet|screen|app|machine|laptop|phone|card reader)\s+(keeps|kept|keep)\s+freezing\b", r"\1 \2 crashing", t)
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?|ed)?\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
@@ -952,7 +961,7 @@ _THAT_TABLE = re.compile(r"\b(?:that|the same|said) table\b|\bthe table (?:over 
 """A table said before by another word: "that table", "its chairs", "their chairs", "bring two espressos over there"."""
 _SELF_PLACE = re.compile(r"(?:(?:that|this|it)(?:'s| is)|(?:that|this) (?:one )?(?:'s|is))\s+(?:us|me|mine|ours|my table|our table|where (?:i|we)"
                          r"(?:'m| am|'re| are) (?:sitting|sat))")
-_BOTH_TABLES = re.compile(r"\b(?:each|every|either) table\b|\bat each\b(?!\s+of\s+(?:us|you|them)\b)|\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|em|those|these) both\b"
+_BOTH_TABLES = re.compile(r"\b(?:each|every|either) table\b|\b(?:at|on) each\b(?!\s+of\s+(?:us|you|them)\b)|\b(?:both|all|the two|those|these|each of the)\s+(?:tables|of them|of those)\b|\b(?:them|em|those|these) both\b"
                           r"|\bboth (?:of )?(?:them|those)\b")
 _TIDY_THAT = re.compile(r"(?:(?:so|ok|okay|and|please)\s+)*(?:(?:could|can|would|will)\s+(?:you|somebody|someone|u)\s+)?(?:please\s+)?"
                         r"(?:clean|wipe|mop|sort|tidy|clear|deal with|see to|take care of|line|put|push|tuck|straighten|set|get)\w*"
@@ -1051,7 +1060,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     why = re.search(r"\b(?:because|bcs|bc|cos|coz|cuz|since)\b", plain)  # "bring another americano bcs i spill mine": the
     head = plain[:why.start()] if why and re.search(r"\b(?:bring|get|another|new|fresh|replacement)\b", plain[:why.start()]) else plain
     a["items"] = [] if a["clean"] or _MESS.search(_MEASURE.sub(" ", head)) else _items(head)  # order stands, its reason is no mess
-    if a["items"] and not a["devices"] and _LEFT_ON.search(plain) and not _REQ.search(plain) and not re.search(
+    if (a["items"] or _ITEM_RE.search(plain) and not a["clean"]) and not a["devices"] and _LEFT_ON.search(plain) and not _REQ.search(plain) and not re.search(
             r"\b(?:can|could|would|may|please|pls|bring|get|send|want|like|order|need|have)\b", plain):
         near, top, _ = _table_places(plain)  # "there's paint water on the tops of tables 9 and 10": a mess, not two waters
         if top or near or re.search(rf"\b(?:{_FLOOR})\b", plain):
@@ -1068,7 +1077,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["source"], a["carry"] = "carry", _number(n)
     elif a["refs"] and not re.sub(r"\b(?:table|here|we'?re|we are|i'?m|i am|at|sitting|sat|this is|is|on|we|i|are|am"
                                   r"|the|all|everything|it all|them all|to|for|thx|ta|pls|so|too|as well|same|goes|does)\b|&", "",
-                                  _POLITE.sub("", plain)).strip(" ,'"):  # "..., and so is table 7's": one more there
+                                  _POLITE.sub("", re.sub(r"\b(?:right\s+)?(?:behind|beside|next to|near|opposite|in front of|across from)\s+(?:me|us)\b", "",
+                                                         plain))).strip(" ,'"):  # "..., and so is table 7's": one more there; "for table 6 behind me"
         a["bare"], a["source"] = True, "table"
     elif a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|it was|right|just|over|down|somewhere|all)\s+)*"
                                     rf"(?:{_NEAR})\s+table(?:\s*&\s*table)*", _POLITE.sub("", plain).strip(" ,'")):
@@ -1410,8 +1420,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         k = next((j for j, b in enumerate(said) if b is a), None)
         prev = (said[k - 1] if k else None) if k is not None else (clauses[i - 1] if i else None)
         nxt = clauses[i + 1] if i + 1 < len(clauses) else None
-        if (a["bare"] and re.match(r"(?:and\s+|then\s+|now\s+)?(?:for|to)\s+table\b", a["text"]) and nxt and nxt["sentence"] == a["sentence"]
-                and nxt["items"] and not nxt["refs"]):
+        first = not any(b["sentence"] == a["sentence"] and (b["items"] or b["clean"] or b["devices"]) for b in clauses[:i])
+        listing = any(b["sentence"] == a["sentence"] and b["items"] and b["refs"] for b in clauses[:i])
+        if (a["bare"] and re.match(r"(?:and\s+|then\s+|now\s+)?(?:for|to)\s+table\b", a["text"]) or a["bare"] and (first or listing) and re.fullmatch(
+                r"(?:(?:and|then|now|ok|okay|so|right)\s+)*table", a["text"])) and (nxt := next((b for b in clauses[i + 1:] if b["sentence"] != a["sentence"] or b[
+                    "items"] or b["refs"] or b["clean"] or b["devices"]), None)) and nxt["sentence"] == a["sentence"] and nxt["items"] and not nxt["refs"]:
+            # "Table 9: three waters. Table 10: two coffees"; "table 6 a coffee, and table 7, just a milk"
             for b in clauses[i + 1:]:  # "For table 3: 1 flat white, 1 mocha. For table 4: 2 water": what follows goes there
                 if b["sentence"] != a["sentence"] or b["refs"] or b["bare"]:
                     break
@@ -1457,6 +1471,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 rf"(?:(?:{_NEAR})\s+table\b|(?:with|for|goes for|at)\s+(?:(?:the|those)\s+(?:ones?|chairs|floor)\s+)?(?:(?:at|{_NEAR})\s+)?table\b)",
                 a["text"]):
             a.update(clean=list(told["clean"]), source="carry")  # "a mess under table 5 and another under table 6"
+        if prev and prev["items"] and prev["sentence"] == a["sentence"] and re.fullmatch(
+                r"(?:(?:and|because|cos|as)\s+)?(?:i|we)\s+(?:really\s+|so\s+|badly\s+|desperately\s+)?(?:need|could do with|could use|deserve|want)"
+                r"\s+(?:one|it|that|them)(?:\s+(?:today|now|right now|badly|so badly|after that|lol))?", a["text"]):
+            a.update(items=[], source="why")  # "could I get a coffee, I really need one"
         if prev and prev["items"] and re.fullmatch(r"(?:and\s+)?(?:(?:nice|really|very|extra|ice|piping)\s+(?:and\s+)?)?(?:cold|hot"
                                                    r"|warm|iced|chilled|warmed|heated|steaming)(?:\s+(?:please|if poss\w*"
                                                    r"|if you can|thanks|ta|pls|if you could))*", a["text"]):
@@ -1475,6 +1493,13 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             had = _recent(clauses, i, lambda b: any(it == a["cancel"] for it, _ in b["items"]))
             if had:
                 had["items"] = [x for x in had["items"] if x[0] != a["cancel"]]
+    for i, a in enumerate(clauses):  # "four hot drinks please, coffees all round": how many of what
+        prev = clauses[i - 1] if i else None
+        drinks = prev and (not prev["items"] or prev["source"] == "embedding") and prev["sentence"] == a["sentence"] and re.search(
+            rf"\b({_NUM})\s+(?:(?:hot|cold|soft|warm)\s+)?(?:drinks|cups|mugs|glasses|brews)\b", prev["text"])
+        if drinks and len(a["items"]) == 1 and a["items"][0][1] == 1 and _count(a["text"]) is None and a.get("mult") in (None, "party") and re.search(
+                r"\b(?:all round|all around|for everyone|for all|each|all of them|all|make (?:them|it))\b|s\b", a["text"]):
+            a["items"], prev["items"], a["mult"] = [(a["items"][0][0], _number(drinks.group(1)))], [], None
     for i, a in enumerate(clauses):  # "three coffees, one of them decaf": which kind, of those already counted
         prev = clauses[i - 1] if i else None
         if (a["items"] and len(a["items"]) == 1 and prev and prev["items"] and a.get("correction") != "yes" and re.fullmatch(
@@ -1617,7 +1642,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         m = re.fullmatch(r"(?:(?:can|could|will|would)\s+(?:it|they|you)\s+)?(?:(?:please|pls|so|then|just)\s+)*(?:(?:turn|switch|put)\s+(?:it\s+|them\s+)?"
                          r"|go\s+|be\s+(?:turned\s+|switched\s+|put\s+)?)(on|off)(?:\s+(?:please|pls|thanks|now))?", a["text"])
         said = [w for b in clauses[max(0, i - 3):i] if a["sentence"] - b["sentence"] <= 1 for w in _DEVICE_WORD.findall(b["text"])]
-        if m and not a["devices"] and said:
+        m = m or re.search(r"\b(?:rather|prefer|wish)\s+(?:if\s+)?(?:it|they|that)\s+(?:were|was|be|is|are|went|stayed)\s+(?:switched\s+|turned\s+)?(on|off)\b", a["text"])
+        if m and not a["devices"] and said:  # "the aircon is running, I'd much rather it were off"
             pred = _device_pred(said[-1])
             if pred in ("lights", "ac"):
                 a.update(devices=[(pred, m.group(1), 2)], source="the device just named")
@@ -1750,6 +1776,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if a["devices"] and re.search(r"\b(?:dark|black|night)\s+(?:outside|out there|out)\b", a["text"]) and any(
                 ("curtains", "closed") == d[:2] for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
             a["devices"] = [d for d in a["devices"] if d[:2] != ("lights", "on")]  # "close the curtains, it's dark outside"
+        if a["devices"] and re.search(r"\b(?:getting|it'?s|is|gets)\s+light\s+(?:out|outside)\b|\blight outside\b|\bdaylight\s+(?:out|outside)\b", a["text"]):
+            a["devices"] = [d for d in a["devices"] if d[0] != "lights"]  # "open the curtains, it's getting light out": daylight
         if ("ac", "cooler", 1) in a["devices"] and re.search(r"\bsun\w*\b", a["text"]) and not re.search(r"\b(?:aircon|air|ac)\b", a["text"]) and any(
                 ("curtains", "closed") == d[:2] for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
             a["devices"].remove(("ac", "cooler", 1))  # "draw the curtains, the sun's baking us": the curtains stop that heat
