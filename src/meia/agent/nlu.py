@@ -261,6 +261,8 @@ _FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w
 _FOR_NAME = re.compile(r"\bfor\s+(?!(?:me|us|myself|ourselves|here|now|later|now|then|today|tonight|everyone|all|the|a|an|one|two|table"
                        r"|tblref\d+|please|pls|thanks|starters|dessert|breakfast|lunch|dinner|later|takeaway|now)\b)[a-z]+$")
 """An order for someone named ("one coffee for Jess, she's at table 3"): theirs, where the next clause says they sit."""
+_FOR_TABLE = re.compile(r"(?:and\s+|then\s+|now\s+)?(?:for|to)\s+table\b")
+"""A table said as where what is around it goes ("For table 3: ...", "..., for table 3, they just sat down")."""
 _THANKS_FOR = re.compile(r"(?:(?:oh|and|so|hi|hey)\s+)*(?:thanks|thank you|thank u|thx|cheers|ta)\s+(?:so much\s+|very much\s+|again\s+|a lot\s+)?"
                          r"for\s+(?:the|my|our|that|those|these|his|her|their)\s+")
 """Thanks for what was brought ("cheers for the water earlier"): no new order, but what "another one" refers to."""
@@ -920,7 +922,7 @@ def _normalise(text: str) -> str:
     t = _mend_items(re.sub(r"\s+", " ", _FILLER.sub(" ", t)).strip())
     t = re.sub(r"(?<=\w)\s+(?=(?:actually no|no wait|oh wait|wait no|no sorry|sorry no|scratch that|no make (?:that|it))\b)", ", ", t)
     t = _repair_counts(re.sub(r"\b(?:actualy|actully|acutally|acually|actualley)\b", "actually", t))
-    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke|tbl|tble)(s?)\b\.?", r"table\1", t)
+    t = re.sub(r"\b(?:tabel|tabl|tabe|tbale|tabke|tbl|tble)(s?)\b(?:\.(?=\s*\d))?", r"table\1", t)  # "tbl. 6"; "by the tabel." keeps its stop
     t = re.sub(r"\bt(\d{1,2})\b", r"table \1", t)  # typed: "tbl 6", "t3"
     t = re.sub(r"(?<=\w)\s+\+\s+(?=\w)", " and ", t)  # "wipe tbl 10 + tbl 9"
     t = re.sub(r"\b(tables?)\s+(?:number|num|no\.|#)\s*(?=\w)", r"\1 ", t)  # "table number twelve"
@@ -1422,7 +1424,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         nxt = clauses[i + 1] if i + 1 < len(clauses) else None
         first = not any(b["sentence"] == a["sentence"] and (b["items"] or b["clean"] or b["devices"]) for b in clauses[:i])
         listing = any(b["sentence"] == a["sentence"] and b["items"] and b["refs"] for b in clauses[:i])
-        if (a["bare"] and re.match(r"(?:and\s+|then\s+|now\s+)?(?:for|to)\s+table\b", a["text"]) or a["bare"] and (first or listing) and re.fullmatch(
+        if (a["bare"] and _FOR_TABLE.match(a["text"]) or a["bare"] and (first or listing) and re.fullmatch(
                 r"(?:(?:and|then|now|ok|okay|so|right)\s+)*table", a["text"])) and (nxt := next((b for b in clauses[i + 1:] if b["sentence"] != a["sentence"] or b[
                     "items"] or b["refs"] or b["clean"] or b["devices"]), None)) and nxt["sentence"] == a["sentence"] and nxt["items"] and not nxt["refs"]:
             # "Table 9: three waters. Table 10: two coffees"; "table 6 a coffee, and table 7, just a milk"
@@ -1440,7 +1442,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             default = a["refs"][0]  # "two milks for the kids at table 5, we're at 4": where the speaker is, not the milks
         elif a["bare"] and prev and prev["sentence"] == a["sentence"] and (prev["items"] or prev["clean"]):
             prev["refs"], default = a["refs"], a["refs"][0]  # "two coffees, table 4": where they go, not two more
-        elif a["bare"] and re.match(r"(?:and\s+)?(?:for|to)\s+table\b", a["text"]) and (
+        elif a["bare"] and _FOR_TABLE.match(a["text"]) and (
                 went := next((b for b in reversed(clauses[:i]) if b["sentence"] == a["sentence"] and b["items"]), None)) and not went["refs"]:
             went["refs"], went["self"] = list(a["refs"]), False  # "Three waters, sorry make it four, for table 3, they just sat down"
         elif a["bare"]:
