@@ -32,7 +32,9 @@ stages:
    The intent the prototypes propose then goes to the clause classifier (`meia.agent.clause_model`: logistic
    regression over the same embeddings, trained offline on ~6,200 clauses of our own, ~2,900 of them small talk):
    when it takes the clause for small talk or a vague wish and gives the proposed intent less than
-   `CLASSIFIER_MIN_P`, the guess is dropped ("what a morning it has been" is no coffee order).
+   `CLASSIFIER_MIN_P`, the guess is dropped ("what a morning it has been" is no coffee order); so is any guess it
+   gives less than `CLASSIFIER_VETO_P` (0.1, chosen on the development sets only: 0.05 / 0.1 / 0.2 / 0.3 read
+   3061 / 3063 / 3063 / 3059 of their cases).
    An item inferred this way ("I'm parched" -> water) is dropped
    when the guest names an item in that sentence or the same item anywhere.
 
@@ -159,6 +161,7 @@ MARGIN: float = LEXICON["margin"]
 VAGUE_MARGIN: float = LEXICON["vague_margin"]
 """How far the best ``vague`` prototype must beat the best intent for the clause to be asked about, not guessed."""
 CLASSIFIER_MIN_P: float = LEXICON["classifier_min_p"]
+CLASSIFIER_VETO_P: float = LEXICON["classifier_veto_p"]
 """An intent the prototypes propose is dropped when the clause classifier takes the clause for small talk (``noise``
 or ``vague``) and gives that intent less than this probability."""
 
@@ -410,8 +413,10 @@ def _classify(text: str) -> tuple[str | None, float, float | None]:
     small_talk = top in ("noise", "vague")
     # the nearest prototype proposes, the classifier trained on the clause bank disposes: "what a morning it has
     # been" is near a coffee prototype, but the classifier, which has seen thousands of clauses of small talk, calls it
-    # small talk and gives coffee little chance; "i'm parched", which it takes for heat, keeps the prototypes' water
-    return (None if small_talk and p < CLASSIFIER_MIN_P else intent), scores[intent], p
+    # small talk and gives coffee little chance; "i'm parched", which it takes for heat, keeps the prototypes' water;
+    # and whatever it takes the clause for, a proposal it gives under CLASSIFIER_VETO_P is no reading ("there's a ring
+    # from someone's glass" is near a milk prototype, the classifier gives milk 0.03)
+    return (None if (small_talk and p < CLASSIFIER_MIN_P) or p < CLASSIFIER_VETO_P else intent), scores[intent], p
 
 
 def _number(word: str) -> int:
