@@ -99,6 +99,19 @@ is none; "do you have milk? 2 milk" asks, then orders; "kill the big lights"; th
 the cold, is warmer; "having the curtains shut is depressing" asks them open; the light through a window is the sun;
 "..., off please" after a device; "it's all over the table and the floor" is two chores.
 
+Session 13: people placed at another table are who "them", "her" and "their" are in the clauses that follow ("the
+family behind me at table 10 ... get them a new one", "a mocha for Priya, she's at table 7 on her laptop"), but "here"
+keeps an order at the speaker's table; a table said with where it stands is still the subject ("table 9 right next to
+us has a sticky top"); a mess "under it" is on the floor; cups left on a table, a ring from a glass and off-menu food
+smeared on it are messes, also in two places ("mostly on the table and some on the floor"); a table said before its
+order takes it ("Table 9: three waters", "and table 7, just a milk", "for table 8 behind me, that's my dad, ..."), so
+does a list said for someone at a table; "two of them decaf" and "hers must be decaf" are details, "one of them a milk"
+a swap; "four hot drinks, coffees all round"; "and so would I"; "forget the water, make it a milk" and a correction
+after something the cafe does not have add, not replace; thanks for what was brought is what "another" means; "too"
+makes a clause one more wish, not a reason; a device someone else switched, one gone off or not come on, one said to
+feel shut, dark outside, daylight and the sun's heat are how things are, not requests; "can it go off", "I'd rather it
+were off". And the classifier vetoes any prototype guess it gives less than `CLASSIFIER_VETO_P`.
+
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
 read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
