@@ -174,9 +174,10 @@ MARGIN: float = LEXICON["margin"]
 VAGUE_MARGIN: float = LEXICON["vague_margin"]
 """How far the best ``vague`` prototype must beat the best intent for the clause to be asked about, not guessed."""
 CLASSIFIER_MIN_P: float = LEXICON["classifier_min_p"]
-CLASSIFIER_VETO_P: float = LEXICON["classifier_veto_p"]
 """An intent the prototypes propose is dropped when the clause classifier takes the clause for small talk (``noise``
 or ``vague``) and gives that intent less than this probability."""
+CLASSIFIER_VETO_P: float = LEXICON["classifier_veto_p"]
+"""An intent the prototypes propose is dropped whenever the clause classifier gives it less than this probability."""
 
 _W: list[str] = LEXICON["number_words"]  # _W[n] is the word for n
 _NUMS = {w: i for i, w in enumerate(_W)} | LEXICON["quantity_words"]
@@ -258,9 +259,11 @@ _PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\
 _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there"
                         r"|too))*(?:\s+(?:with|on|reading|working|doing|having|by)\s+(?:her|his|their|the|some|a|an)\s+[\w' ]{1,20})?"
                         r"(?:\s+(?:because|cos|cause|as|since|so)\b.*)?$")
+_BESIDE_US = r"(?:right\s+)?(?:behind|beside|next to|near|opposite|across from|in front of)\s+(?:me|us)"
+"""Where someone or a table is from the speaker ("the people behind me at table 5", "for table 6 behind me")."""
 _PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?:[\w']+\s+)?" + _PERSON
-                              + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already|just|(?:right\s+)?(?:behind|beside|next to|near"
-                              r"|opposite|across from|in front of)\s+(?:me|us))\s+)*(?:at|on)\s+table\b")
+                              + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already|just|" + _BESIDE_US
+                              + r")\s+)*(?:at|on)\s+table\b")
 """Someone other than the speaker said to sit at a table, inside a longer clause ("treat the couple at table 9")."""
 _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meeting|birthday|we|i|i'?m|we'?re|us|sit|sat|sitting|seated"
                               r"|together|treat\w*|join\w*|booked|reserved|waiting)\b(?:\s+[\w']+){0,3}?\s+(?:at|on)\s+(?:(?:my|our|the"
@@ -274,8 +277,8 @@ _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meetin
 _FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our|the|those|these)\s+"
                        r"(?:\w+\s+)?" + _PERSON + r")\b")
 """The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
-_FOR_NAME = re.compile(r"\bfor\s+(?!(?:me|us|myself|ourselves|here|now|later|now|then|today|tonight|everyone|all|the|a|an|one|two|table"
-                       r"|tblref\d+|please|pls|thanks|starters|dessert|breakfast|lunch|dinner|later|takeaway|now)\b)[a-z]+$")
+_FOR_NAME = re.compile(r"\bfor\s+(?!(?:me|us|myself|ourselves|here|now|later|then|today|tonight|everyone|all|the|a|an|one|two|table"
+                       r"|tblref\d+|please|pls|thanks|starters|dessert|breakfast|lunch|dinner|takeaway)\b)[a-z]+$")
 """An order for someone named ("one coffee for Jess, she's at table 3"): theirs, where the next clause says they sit."""
 _FOR_TABLE = re.compile(r"(?:and\s+|then\s+|now\s+)?(?:for|to)\s+table\b")
 """A table said as where what is around it goes ("For table 3: ...", "..., for table 3, they just sat down")."""
@@ -700,6 +703,11 @@ def _vague(t: str) -> bool:
         rf"\b(?:aircon|air|{_HEAT}|{_LAMP}|{_CURTAIN})\b", t))
 
 
+_TABLE_WHERE = (r"(?:\s*(?:right\s+)?(?:next to|beside|by|near|behind|in front of|opposite|across from|close to|over by)\s+"
+                r"(?:us|me|mine|ours|here|(?:the|our|my|that)\s+\w+))?")
+"""Where a table stands, said right after it ("the table next to us is sticky"): the table is still the subject."""
+
+
 def _table_places(t: str) -> tuple[bool, bool, bool]:
     """Where a clause puts a mess relative to the word ``table``: (near it, on its top, the table as the subject)."""
     det = r"(?:(?:the|our|my|this|that|your|own|their|same)\s+){0,2}"
@@ -720,16 +728,17 @@ def _table_places(t: str) -> tuple[bool, bool, bool]:
     return near, bool(top), subject
 
 
-_TABLE_WHERE = (r"(?:\s*(?:right\s+)?(?:next to|beside|by|near|behind|in front of|opposite|across from|close to|over by)\s+"
-                r"(?:us|me|mine|ours|here|(?:the|our|my|that)\s+\w+))?")
-"""Where a table stands, said right after it ("the table next to us is sticky"): the table is still the subject."""
-
-
 _LEFT_THINGS = re.compile(r"\b(?:cups|mugs|glasses|plates|dishes|saucers|bottles|cans|wrappers|napkins|leftovers|trays|crockery)\b"
                           r"(?:\s+[\w']+){0,3}?\s+(?:all over|everywhere|on (?:the|their|our|my|that|this) table|piled|stacked|left)\b"
                           r"|\b(?:left|piled|stacked)\s+(?:[\w']+\s+){0,2}?(?:cups|mugs|glasses|plates|dishes|crockery)\b"
                           r"|\bring\s+(?:from|on|left)\b")
 """Things left behind on a table ("they left cups all over their table", "a ring from someone's glass"): a mess."""
+_SPREAD = re.compile(r"\b(?:went|gone|go|got|poured|ran|run)\s+(?:all\s+)?(?:over|across|onto|down onto|under)\s+(?:the|our|my|their)"
+                     r"\s+(?:table|floor)\b")
+"""Something that went over a table or the floor ("the paint water went over the table"): a mess."""
+_IN_A_STATE = re.compile(r"\b(?:is|are|'s|'re|looks?|look)\s+(?:both\s+|all\s+|just\s+)?(?:in\s+)?a\s+(?:right\s+|real\s+|proper\s+"
+                         r"|total\s+|complete\s+|bit of a\s+)?(?:state|tip|mess|disgrace|pigsty)\b")
+"""A place said to be in a state ("tables 3 and 4 are both a right state"): a mess."""
 
 
 def _cleaning(t: str) -> list[str]:
@@ -742,8 +751,8 @@ def _cleaning(t: str) -> list[str]:
     if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) and not (re.search(
             rf"\b(?:{_NEAR})\s+(?:my|our|the|his|her|their|your|a)\s+(?:{_CHAIR})\b", t) and _MESS.search(t)):
         out.append("chairs_straight")  # but "the coffee I knocked over by my chair" is on the floor there
-    mess = _MESS.search(t) or re.search(r"\b(?:went|gone|go|got|poured|ran|run)\s+(?:all\s+)?(?:over|across|onto|down onto|under)\s+(?:the|our|my|their)\s+(?:table|floor)\b", t) or re.search(r"\b(?:is|are|'s|'re|looks?|look)\s+(?:both\s+|all\s+|just\s+)?(?:in\s+)?a\s+(?:right\s+|real\s+|proper\s+"
-                                        r"|total\s+|complete\s+|bit of a\s+)?(?:state|tip|mess|disgrace|pigsty)\b", t) or re.search(rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b|\b(?:it'?s|it is|they'?re|they are)\s+all over\b", t) or (
+    mess = _MESS.search(t) or _SPREAD.search(t) or _IN_A_STATE.search(t) or re.search(
+        rf"\b(?:{_FLOOR_CUE}|{_TABLE_CUE})\b|\b(?:it'?s|it is|they'?re|they are)\s+all over\b", t) or (
         re.search(r"\b(?:all over|everywhere)\b", t) and (_ITEM_RE.search(t) or _OFF_MENU.search(t))) or _LEFT_THINGS.search(t) or (
         _OFF_MENU.search(t) and re.search(r"\b(?:on|onto)\s+(?:the|our|my|their|this|that)\s+(?:table|floor)\b", t))
     things = re.search(rf"\b(?:{_FLOOR_THINGS})\b", t)
@@ -1097,8 +1106,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["source"], a["carry"] = "carry", _number(n)
     elif a["refs"] and not re.sub(r"\b(?:table|here|we'?re|we are|i'?m|i am|at|sitting|sat|this is|is|on|we|i|are|am"
                                   r"|the|all|everything|it all|them all|to|for|thx|ta|pls|so|too|as well|same|goes|does)\b|&", "",
-                                  _POLITE.sub("", re.sub(r"\b(?:right\s+)?(?:behind|beside|next to|near|opposite|in front of|across from)\s+(?:me|us)\b", "",
-                                                         plain))).strip(" ,'"):  # "..., and so is table 7's": one more there; "for table 6 behind me"
+                                  _POLITE.sub("", re.sub(rf"\b{_BESIDE_US}\b", "", plain))).strip(" ,'"):  # "..., and so is table 7's": one more there; "for table 6 behind me"
         a["bare"], a["source"] = True, "table"
     elif a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|it was|right|just|over|down|somewhere|all)\s+)*"
                                     rf"(?:{_NEAR})\s+table(?:\s*&\s*table)*", _POLITE.sub("", plain).strip(" ,'")):
@@ -1402,6 +1410,18 @@ def _restatements(clauses: list[dict]) -> None:
             b.update(refs=list(had[-1]["refs"]), self=had[-1]["self"], source="restated")
 
 
+def _kind_of_some(a: dict, prev: dict, k: int, size: int) -> None:
+    """Clause `a` says which kind `k` of the `size` units of `prev`'s last order are: the same kind is a detail ("three
+    coffees, one of them decaf"), another kind takes that many out of it ("two lattes, one of them a milk")."""
+    item, n = prev["items"][-1]
+    if a["items"][0][0] == item:
+        if size > 1:
+            a.update(items=[], source="detail of the order")
+    elif size > 1 and n > k:
+        prev["items"][-1] = (item, n - k)
+        a.update(items=[(a["items"][0][0], k)], source="swap within the order", mult=None)
+
+
 def _recent(clauses: list[dict], i: int, wanted) -> dict | None:
     """The latest clause before clause `i`, in its sentence or the one before, for which `wanted(clause)` holds."""
     return next((b for b in reversed(clauses[:i]) if wanted(b) and clauses[i]["sentence"] - b["sentence"] <= 1), None)
@@ -1526,25 +1546,17 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 rf"(?:and\s+)?(?:{_NUM})\s+of\s+(?:them|which)\s+(?:(?:is|are|being|as|should be|to be|has to be|must be|needs to be)\s+)?"
                 rf"(?:(?:a|an)\s+)?(?:[\w-]+\s+){{0,2}}?(?:{_ANY_ITEM})(?:\s+(?:please|pls|thanks|if you can|if poss\w*))?", a["text"])
                 and prev["items"][-1][1] > 1):
-            (item, n), k = prev["items"][-1], _number(a["text"].split()[1] if a["text"].startswith("and ") else a["text"].split()[0])
-            if a["items"][0][0] == item:
-                a.update(items=[], source="detail of the order")
-            elif n > k:  # "two lattes, one of them a milk": one latte and one milk
-                prev["items"][-1] = (item, n - k)
-                a.update(items=[(a["items"][0][0], k)], source="swap within the order", mult=None)
+            n = prev["items"][-1][1]
+            _kind_of_some(a, prev, _number(a["text"].split()[1] if a["text"].startswith("and ") else a["text"].split()[0]), n)
     for i, a in enumerate(clauses):  # "four lattes ... Doreen says hers must be decaf": which kind one of them is
         prev = _recent(clauses, i, lambda b: b["items"])
         if (a["items"] and len(a["items"]) == 1 and a["items"][0][1] == 1 and prev and a["sentence"] - prev["sentence"] <= 1
                 and a.get("correction") != "yes" and re.search(
                 rf"\b(?:hers|his|mine|theirs|the other(?: one)?|one)(?:\s+(?:(?:must|should|has to|needs to|will|can|could|is to|'s to)\s+be|is)|\s*'s)\s+"
                 rf"(?:(?:a|an)\s+)?(?:[\w-]+\s+){{0,2}}?(?:{_ANY_ITEM})(?:\s+(?:please|pls|thanks|though|instead))?$", a["text"])):
-            item, n = prev["items"][-1]
-            size = n if n > 1 else (party if prev.get("mult") == "party" and party else prev.get("mult") if isinstance(prev.get("mult"), int) else 1)
-            if a["items"][0][0] == item and size > 1:
-                a.update(items=[], source="detail of the order")
-            elif a["items"][0][0] != item and size > 1 and n > 1:  # "two lattes, but his is a milk": one latte and one milk
-                prev["items"][-1] = (item, n - 1)
-                a.update(source="swap within the order", mult=None)
+            n = prev["items"][-1][1]
+            _kind_of_some(a, prev, 1, n if n > 1 else (party if prev.get("mult") == "party" and party else prev.get("mult")
+                                                       if isinstance(prev.get("mult"), int) else 1))
     for i, a in enumerate(clauses):  # "the glare is blinding me. Could you do something about the curtains?": the complaint's way
         dev = _DEVICE_WORD.search(a["text"]) if a["source"] == "vague" or (  # "bit dark in here. lights please"
             a["source"] == "none" and _BARE_DEVICE.fullmatch(_POLITE.sub("", a["text"]).strip(" ,'"))) else None
@@ -1660,9 +1672,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                     b["refs"] = list(there["refs"])
     for i, a in enumerate(clauses):  # "It is too cold, the air conditioning. Turn off.": the device just named
         m = re.fullmatch(r"(?:(?:can|could|will|would)\s+(?:it|they|you)\s+)?(?:(?:please|pls|so|then|just)\s+)*(?:(?:turn|switch|put)\s+(?:it\s+|them\s+)?"
-                         r"|go\s+|be\s+(?:turned\s+|switched\s+|put\s+)?)(on|off)(?:\s+(?:please|pls|thanks|now))?", a["text"])
+                         r"|go\s+|be\s+(?:turned\s+|switched\s+|put\s+)?)(on|off)(?:\s+(?:please|pls|thanks|now))?", a["text"]) or re.search(
+            r"\b(?:rather|prefer|wish)\s+(?:if\s+)?(?:it|they|that)\s+(?:were|was|be|is|are|went|stayed)\s+(?:switched\s+|turned\s+)?(on|off)\b", a["text"])
         said = [w for b in clauses[max(0, i - 3):i] if a["sentence"] - b["sentence"] <= 1 for w in _DEVICE_WORD.findall(b["text"])]
-        m = m or re.search(r"\b(?:rather|prefer|wish)\s+(?:if\s+)?(?:it|they|that)\s+(?:were|was|be|is|are|went|stayed)\s+(?:switched\s+|turned\s+)?(on|off)\b", a["text"])
         if m and not a["devices"] and said:  # "the aircon is running, I'd much rather it were off"
             pred = _device_pred(said[-1])
             if pred in ("lights", "ac"):
@@ -1793,13 +1805,13 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         asked = [d for b in clauses[:i] if b["sentence"] == a["sentence"] for d in b["devices"] if d[2] >= 2]
         if a["devices"] and asked and re.match(rf"(?:{_DEVICE_WORD.pattern})\s+(?:feels?|looks?|seems?|is|are|'s|'re|was|were)\b", a["text"]):
             a["devices"] = [d for d in a["devices"] if not any(x[0] == d[0] and x[1] != d[1] for x in asked)]
-        if a["devices"] and re.search(r"\b(?:dark|black|night)\s+(?:outside|out there|out)\b", a["text"]) and any(
-                ("curtains", "closed") == d[:2] for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
+        shut = any(d[:2] == ("curtains", "closed") for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"])
+        if a["devices"] and shut and re.search(r"\b(?:dark|black|night)\s+(?:outside|out there|out)\b", a["text"]):
             a["devices"] = [d for d in a["devices"] if d[:2] != ("lights", "on")]  # "close the curtains, it's dark outside"
         if a["devices"] and re.search(r"\b(?:getting|it'?s|is|gets)\s+light\s+(?:out|outside)\b|\blight outside\b|\bdaylight\s+(?:out|outside)\b", a["text"]):
             a["devices"] = [d for d in a["devices"] if d[0] != "lights"]  # "open the curtains, it's getting light out": daylight
-        if ("ac", "cooler", 1) in a["devices"] and re.search(r"\bsun\w*\b", a["text"]) and not re.search(r"\b(?:aircon|air|ac)\b", a["text"]) and any(
-                ("curtains", "closed") == d[:2] for b in clauses if abs(b["sentence"] - a["sentence"]) <= 1 for d in b["devices"]):
+        if ("ac", "cooler", 1) in a["devices"] and shut and re.search(r"\bsun\w*\b", a["text"]) and not re.search(
+                r"\b(?:aircon|air|ac)\b", a["text"]):
             a["devices"].remove(("ac", "cooler", 1))  # "draw the curtains, the sun's baking us": the curtains stop that heat
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
