@@ -777,7 +777,7 @@ def test_session12_wording(text, want):
     ("please take a water to my granddaughter, she's sat at table 2 with her dad", ["served:water@2"]),
     ("the students at 4 left mugs all over their table", ["table_clean:4"]),
     # where a mess is
-    ("table 9 right next to us has a horribly sticky top", ["table_clean:9"]),
+    ("table 9 right behind us has a horribly sticky top", ["table_clean:9"]),
     ("and table 11 beside us has coffee spilt underneath it", ["floor_clean:11"]),
     ("the toddler smeared ice cream on the table", ["table_clean:3"]),
     ("sorry, my boots have trailed dirt all round our table", ["floor_clean:3"]),

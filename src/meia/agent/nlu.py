@@ -101,7 +101,7 @@ the cold, is warmer; "having the curtains shut is depressing" asks them open; th
 
 Session 13: people placed at another table are who "them", "her" and "their" are in the clauses that follow ("the
 family behind me at table 10 ... get them a new one", "a mocha for Priya, she's at table 7 on her laptop"), but "here"
-keeps an order at the speaker's table; a table said with where it stands is still the subject ("table 9 right next to
+keeps an order at the speaker's table; a table said with where it stands is still the subject ("table 9 right behind
 us has a sticky top"); a mess "under it" is on the floor; cups left on a table, a ring from a glass and off-menu food
 smeared on it are messes, also in two places ("mostly on the table and some on the floor"); a table said before its
 order takes it ("Table 9: three waters", "and table 7, just a milk", "for table 8 behind me, that's my dad, ..."), so
