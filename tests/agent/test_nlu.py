@@ -855,6 +855,23 @@ def test_session13_wording(text, want):
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 
+
+@pytest.mark.parametrize("text, want", [
+    # a total said after a change of mind is the order, the whole list of it
+    ("three lattes please. oh wait, one of them is for my dad and he only drinks milk, so two lattes and a milk",
+     ["served:coffee@3"] * 2 + ["served:milk@3"]),
+    ("four americanos to table 9. no hang on, Sue wants a water, so three americanos and a water",
+     ["served:coffee@9"] * 3 + ["served:water@9"]),
+    ("the two girls at table 5 would like a croissant each, so two croissants over there", ["served:bread@5"] * 2),
+    # a total over two places counts them, it orders nothing more
+    ("two lattes for us, and two lattes for table 8 too, so four lattes altogether", ["served:coffee@3"] * 2 + ["served:coffee@8"] * 2),
+    ("a flat white for me and a mocha for my friend at table 4, so two coffees", ["served:coffee@3", "served:coffee@4"]),
+])
+def test_session14_wording(text, want):
+    """Session 14: a total said after a change of mind ("..., so three americanos and a water") is the whole order,
+    also where it is smaller than what was said before; a total over orders for two places only counts them."""
+    assert _goals(text) == _want(*want), understand(text, HERE).trace
+
 def test_tidy_that_with_nothing_told_is_asked_about():
     u = understand("Hmm, could you sort that out for me?", HERE)
     assert u.goals == [] and u.unknown, u.trace

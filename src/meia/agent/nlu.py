@@ -1410,6 +1410,13 @@ def _restatements(clauses: list[dict]) -> None:
             b.update(refs=list(had[-1]["refs"]), self=had[-1]["self"], source="restated")
 
 
+def _summed(b: dict, sentence: int) -> bool:
+    """Whether clause `b` goes on a total's list in its sentence ("so three americanos, one water, one milk"): a count and a
+    menu word, no table of its own, nothing that adds one more."""
+    return bool(b["sentence"] == sentence and b["items"] and not b["refs"] and _BARE_ITEMS.fullmatch(b["text"])
+                and not re.search(r"\b(?:too|more|another|extra|also|as well|again)\b", b["text"]))
+
+
 def _kind_of_some(a: dict, prev: dict, k: int, size: int) -> None:
     """Clause `a` says which kind `k` of the `size` units of `prev`'s last order are: the same kind is a detail ("three
     coffees, one of them decaf"), another kind takes that many out of it ("two lattes, one of them a milk")."""
@@ -1733,15 +1740,26 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                     and a["source"] in ("correction", "count") and not why["refs"]):
                 why.update(items=[], source="reason")  # "two croissants? No, actually, three, my husband wants one as well"
     for i, a in enumerate(clauses):  # "I'd like an espresso. My friend will have one too, so two espressos": the total
-        if (a["items"] and not a["refs"] and len({x[0] for x in a["items"]}) == 1 and a.get("correction") != "yes"
+        if not (a["items"] and len({x[0] for x in a["items"]}) == 1 and a.get("correction") != "yes"
                 and re.match(rf"(?:so|so that'?s|that'?s|that makes|which makes|making|makes)\s+(?:{_TNUM})\s", a["text"])):
-            item = a["items"][0][0]
-            had = [b for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1 and any(x[0] == item for x in b["items"])]
-            if had and sum(n for b in had for x, n in b["items"] if x == item) <= a["items"][0][1]:
-                for b in had:
-                    b["items"] = [x for x in b["items"] if x[0] != item]
-                a["refs"], a["self"] = list(had[-1]["refs"]), had[-1]["self"]
-                a["restated"] = True
+            continue
+        item = a["items"][0][0]
+        had = [b for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1 and any(x[0] == item for x in b["items"])]
+        if a["refs"] and not (had and a["refs"] == had[-1]["refs"]):  # "so two coffees for table 5" is an order of its own
+            continue
+        if len({(tuple(b["refs"]), b["self"]) for b in had}) > 1:  # "a latte for me and a mocha for table 4, so two coffees"
+            if sum(n for b in had for x, n in b["items"] if x == item) == a["items"][0][1]:
+                a.update(items=[], source="restated")  # the count of what went to both places, not a third order
+            continue
+        listed = i + 1 < len(clauses) and _summed(clauses[i + 1], a["sentence"])  # "so four coffees and one water": the list
+        changed = any(b.get("correction") for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1)  # after a change of mind
+        if had and (listed or changed or sum(n for b in had for x, n in b["items"] if x == item) <= a["items"][0][1]):
+            for b in had:
+                b["items"] = [x for x in b["items"] if x[0] != item]
+            a["refs"], a["self"] = list(had[-1]["refs"]), had[-1]["self"]
+            a["restated"] = True
+        elif listed and changed:  # "five coffees, hang on, one of them a water instead, so four coffees and one water"
+            a["restated"] = True
     _restatements(clauses)
     for i, a in enumerate(clauses):  # "you have milk? 2 milk for kids": asking whether there is any, then the order
         ask = re.fullmatch(rf"(?:(?:and|so|oh)\s+)?(?:do\s+)?(?:you|u)\s+(?:have|got|do|serve|sell)\s+(?:any\s+)?(?:{_ANY_ITEM})(?:\s+(?:here|too|as well))?"
