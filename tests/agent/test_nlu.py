@@ -866,10 +866,23 @@ def test_session13_wording(text, want):
     # a total over two places counts them, it orders nothing more
     ("two lattes for us, and two lattes for table 8 too, so four lattes altogether", ["served:coffee@3"] * 2 + ["served:coffee@8"] * 2),
     ("a flat white for me and a mocha for my friend at table 4, so two coffees", ["served:coffee@3", "served:coffee@4"]),
+    # what the cafe does not have: out of the order, and what comes next stands for it
+    ("a latte and a scone please... oh, not on the menu? a croissant then", ["served:coffee@3", "served:bread@3"]),
+    ("a latte and a bagel... no bagels? ok a croissant then", ["served:coffee@3", "served:bread@3"]),
+    ("an espresso and a hot chocolate, oh wait you don't do that, make it a milk", ["served:coffee@3", "served:milk@3"]),
+    ("a water and a cheese toastie, ah, you've only got plain toast, plain toast then", ["served:water@3", "served:bread@3"]),
+    ("a tea and a milk, oh you don't do tea? fine, just the milk", ["served:milk@3"]),
+    # "wait no" corrects a count; words left unfinished are what the correction names
+    ("three mochas wait no two mochas", ["served:coffee@3"] * 2),
+    ("I need a coffee, a big one, actually make it two coffees", ["served:coffee@3"] * 2),
+    ("a flat white and a pain au... no, just a croissant", ["served:coffee@3", "served:bread@3"]),
 ])
 def test_session14_wording(text, want):
     """Session 14: a total said after a change of mind ("..., so three americanos and a water") is the whole order,
-    also where it is smaller than what was said before; a total over orders for two places only counts them."""
+    also where it is smaller than what was said before; a total over orders for two places only counts them. Round 2:
+    what the cafe does not have ("not on the menu?", "no bagels?", "you only do plain rolls") comes out of the order and
+    what is asked next stands for it; "wait no two mochas" corrects; "a pain au... no, just a croissant" names what the
+    unfinished words were."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 def test_tidy_that_with_nothing_told_is_asked_about():

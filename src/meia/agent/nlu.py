@@ -189,7 +189,7 @@ _ITEM_RE = re.compile(r"\b(?:" + "|".join(f"(?P<{k}>{v})" for k, v in _ITEMS.ite
                       r"(?!\s+(?:" + _alt(LEXICON["not_item_after"]) + r")\b)")
 _OFF_MENU = re.compile(r"\b(?:(?:a|an|some|two|three)\s+)?(?:" + _alt(LEXICON["off_menu"]) + r")\b")
 _COUNT_BEFORE = re.compile(r".*\b(" + _NUM + r")\s+((?:[\w']+\s+){0,3})$")
-_NOT_ORDER_BEFORE = re.compile(r"\b(?:no(?!\s+(?:wait|sorry|actually|make|i mean|scratch|hang on)\b)|without|not|minus|hold the|skip the|instead of|rather than|in place of"
+_NOT_ORDER_BEFORE = re.compile(r"\b(?:(?<!wait )(?<!oh )no(?!\s+(?:wait|sorry|actually|make|i mean|scratch|hang on)\b)|without|not|minus|hold the|skip the|instead of|rather than|in place of"
                                r"|(?:doesn'?t|don'?t|dont|doesnt|won'?t|can'?t|cannot|never|rather not|better not)\s+(?:drink|want|like|have|take|eat|do|get)\w*"
                                r"|(?:into|onto|out of|over) (?:my|his|her|our|their|your)"
                                r"|(?:fine|ok|okay|good|sorted|set|alright|all right|covered)\s+(?:for|on|with)(?:\s+the)?"
@@ -1295,8 +1295,12 @@ def _correct(a: dict, before: list[dict]) -> None:
     if prev is None:
         return
     last = next((b for b in reversed(before) if b["source"] != "correction"), None)
-    if last is not None and (last["source"] == "off-menu" or last.get("cancel")) and a["items"] and not _SWAP.search(a["text"]):
+    if last is not None and (last["source"] == "off-menu" or last.get("cancel") or last.get("unavailable")) and a["items"] and not _SWAP.search(a["text"]):
         return  # "a water, a brownie, no? a croissant then": the croissant stands for the brownie the cafe does not have
+    if (last is not None and a["items"] and not (last["items"] or last["clean"] or last["devices"]) and a["sentence"] - last["sentence"] <= 1
+            and last["sentence"] < a["sentence"] and not re.search(r"\bones?$", last["text"])
+            and re.fullmatch(r"(?:(?:and|or|plus)\s+)?(?:a|an|some|one|two|the)\s+[\w'-]+(?:\s+[\w'-]+)?", last["text"])):
+        return  # "a warm milk, and a pain au... no, just a plain croissant": the croissant is what the unfinished words were
     named = bool(_ITEM_RE.search(a["text"]))
     swap = _SWAP.search(a["text"])
     if a["items"] and named and swap:
@@ -1408,6 +1412,43 @@ def _restatements(clauses: list[dict]) -> None:
             for c in had:
                 c["items"] = [x for x in c["items"] if x[0] not in said]
             b.update(refs=list(had[-1]["refs"]), self=had[-1]["self"], source="restated")
+
+
+_UNAVAILABLE = re.compile(r"\b(?:(?:you|u|they|we)\s+(?:don'?t|do not|dont|doesn'?t|does not)\s+(?:do|have|serve|sell|make|stock|carry)\b"
+                          r"|(?:not|isn'?t|aren'?t)\s+on\s+(?:the|your)\s+menu|off\s+the\s+menu|(?:you'?re|you are|you'?ve|you have)\s+"
+                          r"(?:all\s+)?(?:run\s+)?out\s+of\b|sold\s+out|none\s+left)")
+"""The cafe said not to have what was just asked for ("a scone... not on the menu?", "you don't do that")."""
+_ONLY_GOT = re.compile(r"\b(?:you'?ve|you have|there'?s|you|they)\s+(?:only|just)\s+(?:got|have|do)\b")
+
+
+def _unavailable(clauses: list[dict]) -> None:
+    """What the cafe does not have is not ordered: a clause saying so right after an order ("a scone... not on the menu?
+    a croissant then", "a pretzel... no pretzel? then a bread roll", "a bacon roll, oh you only do plain rolls? just a
+    roll then") takes the thing out of that order, and what is asked for next stands for it (a correction of it, not of
+    another item of the order). A thing the cafe never had ("you don't do tea?") leaves the order as it is."""
+    for i, a in enumerate(clauses):
+        named = {m.lastgroup for m in _ITEM_RE.finditer(a["text"])}
+        no_x = named and not a["items"] and re.fullmatch(rf"(?:(?:oh|ah|sorry|so|hmm|what)\s+)*no\s+(?:more\s+)?(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", a["text"])
+        gone, only = _UNAVAILABLE.search(a["text"]), _ONLY_GOT.search(a["text"])
+        if not (no_x or gone or only) or re.search(r"\bif\b", a["text"]) or (a["items"] and not only):
+            continue  # "toast then, if you don't do toasties": said after what stands for it
+        k = i - 1
+        while k >= 0 and clauses[k]["source"] == "none" and re.fullmatch(r"(?:oh|ah|er|hmm|right|sorry|wait|oh wait|ok|okay)", clauses[k]["text"]):
+            k -= 1  # "a sausage roll, ah, you've only got plain ones"
+        x = clauses[k] if k >= 0 else None
+        if x is None or a["sentence"] - x["sentence"] > 1 or not (x["items"] or x["source"] == "off-menu"):
+            continue
+        replaced = any(b["items"] for b in clauses[i + 1:] if b["sentence"] - a["sentence"] <= 1)
+        if x["source"] == "off-menu" or _OFF_MENU.search(a["text"]):  # "a hot chocolate, no wait you don't do that, a milk"
+            a["unavailable"] = x["source"] == "off-menu"
+            if only and a["items"] and replaced:  # "a cheese toastie, ah, you've only got plain toast, plain toast then"
+                a.update(items=[], source="not on the menu")
+            continue
+        kinds = [j for j in range(len(x["items"])) if x["items"][j][0] in named] if named else [len(x["items"]) - 1]
+        if kinds and (no_x or gone and (named or re.search(r"\b(?:that|those|these|it|them|ones?)\b", a["text"])
+                                        or len(a["text"].split()) <= 5) or only and replaced):
+            del x["items"][kinds[-1]]
+            a.update(unavailable=True, items=[], source="not on the menu")
 
 
 def _summed(b: dict, sentence: int) -> bool:
@@ -1713,6 +1754,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             if told:  # else the clause is read as it stands ("could you sort that out for me?" is a vague wish)
                 a.update(clean=list(told["clean"]), refs=list(told["refs"]), self=told["self"], items=[], devices=[],
                          unknown=None, source="same mess")
+    _unavailable(clauses)
     for i, a in enumerate(clauses):
         j = i - 1  # "four lattes, no wait, Tom's gone home, so three lattes": the mark reaches past a clause that says why
         if j > 0 and clauses[j]["source"] == "none" and not clauses[j].get("correction") and a["items"]:
