@@ -876,13 +876,18 @@ def test_session13_wording(text, want):
     ("three mochas wait no two mochas", ["served:coffee@3"] * 2),
     ("I need a coffee, a big one, actually make it two coffees", ["served:coffee@3"] * 2),
     ("a flat white and a pain au... no, just a croissant", ["served:coffee@3", "served:bread@3"]),
+    # a request of its own to take something to another table does not take the speaker's order with it
+    ("a slice of toast and a cappuccino, and could you take a milk to the boy at table 10",
+     ["served:bread@3", "served:coffee@3", "served:milk@10"]),
+    ("could you bring a water and a latte to table 6 for my dad please", ["served:water@6", "served:coffee@6"]),
 ])
 def test_session14_wording(text, want):
     """Session 14: a total said after a change of mind ("..., so three americanos and a water") is the whole order,
     also where it is smaller than what was said before; a total over orders for two places only counts them. Round 2:
     what the cafe does not have ("not on the menu?", "no bagels?", "you only do plain rolls") comes out of the order and
     what is asked next stands for it; "wait no two mochas" corrects; "a pain au... no, just a croissant" names what the
-    unfinished words were."""
+    unfinished words were. Round 3: "..., and could you take a milk to the boy at table 10" is a request of its own,
+    the speaker's order before it stays at the speaker's table."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 def test_tidy_that_with_nothing_told_is_asked_about():

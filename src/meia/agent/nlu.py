@@ -274,6 +274,9 @@ _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meetin
                               r"|both)\s+)?table(?:\s*&\s*table)*(?:\s+together)?"
                               r"|\btable(?:\s*&\s*table)*\s+(?:is|are|'s|'re)\s+(?:ours|mine|us|taken|reserved|booked)\b")
 """People said to be at a table ("hen party on table 11", "we sit together on table 10"): where they are, not a chore."""
+_SEND = re.compile(r"(?:(?:and|then|also|oh|so|plus)\s+)*(?:(?:could|can|would|will)\s+(?:you|u|someone|somebody)\s+(?:please\s+)?(?:also\s+)?|please\s+)"
+                   r"(?:bring|send|take|get|fetch|carry|pop|run)\b")
+"""A request of its own to take something somewhere ("..., and could you take a milk to the little girl at table 10")."""
 _FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our|the|those|these)\s+"
                        r"(?:\w+\s+)?" + _PERSON + r")\b")
 """The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
@@ -1884,7 +1887,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                            and b["refs"] and (not b["self"] or re.search(r"\b(?:me|us)\s+(?:here\s+)?(?:at|on)\s+table\b", b["text"]))
                            and not (j > i and b["source"] == "carry")
                            and not (j > i and not _OTHERS.search(a["text"]) and re.search(
-                               _MY_PERSON + r"\s+(?:(?:who'?s|who is|sitting|sat|seated|over)\s+)*(?:at|on)\s+table\b", b["text"]))),
+                               _MY_PERSON + r"\s+(?:(?:who'?s|who is|sitting|sat|seated|over)\s+)*(?:at|on)\s+table\b", b["text"]))
+                           and not (j > i and not _OTHERS.search(a["text"]) and not _PERSON_AT_TABLE.search(a["text"])
+                                    and _SEND.match(b["text"]))),
                           key=lambda j: (abs(j - i), j > i))  # "... an americano to me at table 12" is a place said
             scene = _recent(clauses, i, lambda b: b["refs"] and not b["family"] and b["source"] in ("none", "embedding", "vague")
                             and not b["self"])
