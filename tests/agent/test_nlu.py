@@ -880,6 +880,17 @@ def test_session13_wording(text, want):
     ("a slice of toast and a cappuccino, and could you take a milk to the boy at table 10",
      ["served:bread@3", "served:coffee@3", "served:milk@10"]),
     ("could you bring a water and a latte to table 6 for my dad please", ["served:water@6", "served:coffee@6"]),
+    # round 4: bare numbers after "to", things left on a table, "there's no oat", "too much", "my wife and I should",
+    # "the air", a table's people as "them", people about to sit at a table as "they"
+    ("can you bring a water to 4 and 7 please", ["served:water@4", "served:water@7"]),
+    ("our table still has a pile of dirty mugs on it", ["table_clean:3"]),
+    ("an oat flat white... oh there's no oat? fine, a normal flat white then", ["served:coffee@3"]),
+    ("a mocha please... actually no, a milk, I've had too much coffee today", ["served:milk@3"]),
+    ("my wife and I should love a croissant each", ["served:bread@3"] * 2),
+    ("turn off the air please, it's freezing", ["ac:off"]),
+    ("table 8 are asking for the lights on, and could you take them two waters", ["lights:on"] + ["served:water@8"] * 2),
+    ("could you mop by table 6 before my parents sit down, and could they have two lattes ready",
+     ["floor_clean:6"] + ["served:coffee@6"] * 2),
 ])
 def test_session14_wording(text, want):
     """Session 14: a total said after a change of mind ("..., so three americanos and a water") is the whole order,
@@ -887,7 +898,10 @@ def test_session14_wording(text, want):
     what the cafe does not have ("not on the menu?", "no bagels?", "you only do plain rolls") comes out of the order and
     what is asked next stands for it; "wait no two mochas" corrects; "a pain au... no, just a croissant" names what the
     unfinished words were. Round 3: "..., and could you take a milk to the boy at table 10" is a request of its own,
-    the speaker's order before it stays at the speaker's table."""
+    the speaker's order before it stays at the speaker's table. Round 4: "a water to 4 and 7" with no word "table"; a
+    table that "still has" cups or plates on it; "there's no oat" before what stands for it; "too much coffee" is no
+    "too"; "my wife and I should love ..."; "turn off the air"; "table 8 are asking ..." and people about to sit at a
+    table as "them" and "they"."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 def test_tidy_that_with_nothing_told_is_asked_about():

@@ -762,6 +762,10 @@ def _cleaning(t: str) -> list[str]:
     if table and not floor and re.search(rf"\b(?:has|have|got|there'?s|there is|with)\s+(?:some\s+)?(?:{_ANY_ITEM})\s+(?:all\s+)?(?:on|over|across)\s+"
                            rf"(?:it|them)\b", t):  # "my table has water on it"
         return ["table_clean"]
+    if table and not floor and not chairs and re.search(r"\btables?\s*(?:'s|\s+is|\s+are)?\s+(?:still\s+|all\s+|just\s+)?(?:has|have|got|full of|covered in|covered with|piled with|stacked with)\s+"
+                                                       r"(?:[\w']+\s+){0,4}?(?:cups|mugs|glasses|plates|dishes|saucers|crockery|trays|bottles"
+                                                       r"|cans|wrappers|napkins|leftovers)\b", t):
+        return ["table_clean"]  # "my table still has someone's old plates on it", "the table's full of the last people's cups"
     if re.search(r"\b(?:clear\w*|take|taking|remove|collect|grab|get)\s+(?:away\s+)?(?:all\s+)?(?:(?:the|those|these|our|my|some|their)\s+)?"
                  r"(?:(?:dirty|empty|used|old|finished)\s+)?(?:mugs|cups|plates|glasses|dishes|crockery|bottles|cans|trays|wrappers)"
                  r"\s+(?:away\s+)?(?:off|from)\s+", t):
@@ -803,9 +807,9 @@ _ANCHORED_BARE = re.compile(r"(\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|
 no table was named with the word."""
 _BARE_TO = re.compile(r"(\b(?:" + _ANY_ITEM + r"|them|it|those|these|ones?|over|across|round)"
                       r"\s+to\s+)(" + _TNUM + r")" + _NOT_TIME)
-_BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
+_BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around|to)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
                         r"(?:,|\band\b|&|\bor\b)\s*)(" + _TNUM + r")" + _NOT_TIME
-                        + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|are|is|were|was|need|needs|have|has|look|looks|too|as well|please|both"
+                        + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|are|is|were|was|need|needs|have|has|look|looks|too|as well|please|both|one each|each|apiece"
                           r"|'s|'re)\b))")
 
 
@@ -847,7 +851,7 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
         text = _BARE_NUMBER.sub(bare, text)
         text = _BARE_TO.sub(bare, text)  # "two fresh waters to 6"
     else:  # "the couple at 11", "the chairs at 2": a bare number said of people or a place is a table anyway
-        text = _ANCHORED_BARE.sub(bare, text)
+        text = _BARE_TO.sub(bare, _ANCHORED_BARE.sub(bare, text))  # "bring water to 3 and 9"
     if names:  # "the chairs at 2 and 3", "by 4, 5 or 6": the rest of a list of tables
         for _ in range(4):
             text, n = _BARE_LIST.subn(bare, text)
@@ -940,8 +944,8 @@ def _normalise(text: str) -> str:
     t = re.sub(r"\bthem\s+(curtains|blinds|lights|lamps|chairs|tables)\b", r"the \1", t)  # "shut them curtains"
     t = re.sub(r"\bcan not\b", "cannot", t)
     t = re.sub(r"\b(\d+)\s*x\b(?=\s+[a-z])", r"\1", t)  # "2x americano"
-    t = re.sub(r"(?:^|(?<=[.!?,;]\s))(?:me|i) and (?:my|our) [a-z]+(?= (?:would|will|'d|'ll|want|wants|like|need|are|both)\b)"
-               r"|(?:^|(?<=[.!?,;]\s))(?:my|our) [a-z]+ and (?:i|me)(?= (?:would|will|'d|'ll|want|like|need|are|both)\b)", "the two of us", t)
+    t = re.sub(r"(?:^|(?<=[.!?,;]\s))(?:me|i) and (?:my|our) [a-z]+(?= (?:would|will|'d|'ll|want|wants|like|need|are|both|should|shall|could|can|'re|love|fancy)\b)"
+               r"|(?:^|(?<=[.!?,;]\s))(?:my|our) [a-z]+ and (?:i|me)(?= (?:would|will|'d|'ll|want|like|need|are|both|should|shall|could|can|'re|love|fancy)\b)", "the two of us", t)
     t = re.sub(r"(?<=\w)\s+w/?\s+(?=\w)", " with ", t)  # "a latte w oat milk"
     t = re.sub(r"\b(is|are|was|were|'s|so|pretty|absolutely|totally|utterly|bit|really|just|proper)\s+rubbish\b(?!\s+(?:on|under|by|near"
                r"|all|everywhere|bins?|lying|left|in|round|around|behind|beside|next))", r"\1 awful", t)  # "the wifi is rubbish"
@@ -963,6 +967,8 @@ def _normalise(text: str) -> str:
     t = re.sub(rf"\b({_ANY_ITEM})\s+(that'?s|thats|which is|which makes|making)\s+(?=(?:{_TNUM})\s+(?:[\w-]+\s+)?(?:{_ANY_ITEM})\b)", r"\1, \2 ",
                t)  # "a latte a mocha and an espresso thats three coffees": the total, said after the list
     t = re.sub(r"\b(it|tablet|screen|app|machine|laptop|phone|card reader)\s+(keeps|kept|keep)\s+freezing\b", r"\1 \2 crashing", t)
+    t = re.sub(r"\b((?:turn|switch|put|shut|flick|knock)\w*\s+(?:on|off|down|up)\s+the)\s+air\b(?!\s*(?:freshener|fryer|hockey|con|condition))"
+               r"|\b((?:turn|switch|put|shut|flick|knock)\w*\s+the)\s+air(?=\s+(?:on|off)\b)", lambda m: (m.group(1) or m.group(2)) + " aircon", t)  # "switch off the air"
     t = re.sub(r"\bair[\s-]*condition(?:ing|ers?|ed)?\b|\bair[\s-]*con\b|\ba/c\b|\bac\b", "aircon", re.sub(r"\s+-+\s+", ", ", t))
     t = re.sub(r"\bfor (?:me|you) and (?:(?:my|our) [a-z]+|(?:a|the) (?:friend|mate|colleague|partner|kid|child|wife|husband"
                r"|boss|boyfriend|girlfriend|missus|missis|other half|better half|hubby)|gran|granny|grandma|grandad|grandpa|nan|nana|mum|mom|dad|hubby|wifey)\b(?!\s+(?:at|on|by|over)\b)"
@@ -1236,7 +1242,7 @@ def _split(t: str, names: list[str]) -> list[dict]:
                 nxt_piece = pieces[k + 1] if k + 1 < len(pieces) else ""  # "wait, 4, my brother come also": nor one in a
                 end = sentence.find(nxt_piece, start + len(piece)) if nxt_piece else -1  # reason after the clause after it
                 rest = sentence[start:end + len(nxt_piece)] if end >= 0 else sentence[start:start + len(piece)]
-                if a.get("correction") and re.search(r"\b(?:also|too|as well|another|more|extra)\b", rest) and not re.search(
+                if a.get("correction") and re.search(r"\b(?:also|too(?!\s+(?:many|much|strong|hot|cold|sweet|weak|big|late|early|long|far|bitter|milky)\b)|as well|another|more|extra)\b", rest) and not re.search(
                         r"\binstead\b|\brather than\b|\bin place of\b", piece):
                     a["correction"] = None  # "actually, could you also bring a roll": one more, not instead
                     if a["source"] == "correction":
@@ -1419,7 +1425,7 @@ def _restatements(clauses: list[dict]) -> None:
 
 _UNAVAILABLE = re.compile(r"\b(?:(?:you|u|they|we)\s+(?:don'?t|do not|dont|doesn'?t|does not)\s+(?:do|have|serve|sell|make|stock|carry)\b"
                           r"|(?:not|isn'?t|aren'?t)\s+on\s+(?:the|your)\s+menu|off\s+the\s+menu|(?:you'?re|you are|you'?ve|you have)\s+"
-                          r"(?:all\s+)?(?:run\s+)?out\s+of\b|sold\s+out|none\s+left)")
+                          r"(?:all\s+)?(?:run\s+)?out\s+of\b|sold\s+out|none\s+left|there'?s\s+no\b|there\s+is\s+no\b|(?:you|u)\s+(?:have|got)\s+no\b)")
 """The cafe said not to have what was just asked for ("a scone... not on the menu?", "you don't do that")."""
 _ONLY_GOT = re.compile(r"\b(?:you'?ve|you have|there'?s|you|they)\s+(?:only|just)\s+(?:got|have|do)\b")
 
@@ -1448,7 +1454,7 @@ def _unavailable(clauses: list[dict]) -> None:
                 a.update(items=[], source="not on the menu")
             continue
         kinds = [j for j in range(len(x["items"])) if x["items"][j][0] in named] if named else [len(x["items"]) - 1]
-        if kinds and (no_x or gone and (named or re.search(r"\b(?:that|those|these|it|them|ones?)\b", a["text"])
+        if kinds and (no_x or gone and (named or replaced or re.search(r"\b(?:that|those|these|it|them|ones?)\b", a["text"])
                                         or len(a["text"].split()) <= 5) or only and replaced):
             del x["items"][kinds[-1]]
             a.update(unavailable=True, items=[], source="not on the menu")
@@ -1697,6 +1703,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             a["refs"], a["self"] = [person], False
         elif len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(a["text"]):
             person = a["refs"][0]  # "the guy at table 2 says his table's gross ... get him a water"
+        elif len(a["refs"]) == 1 and re.match(r"(?:(?:and|so|oh|but|now)\s+)?(?:the\s+)?table\s+(?:are|were|have|'ve|want|wanted|would|'d"
+                                              r"|say|said|keep|reckon|asked)\b", a["text"]):
+            person = a["refs"][0]  # "Table 10 are complaining the AC is off ... send them a milk": the people at it
+        elif re.search(r"\bbefore\s+(?:my|our|the|his|her|their)\s+(?:[\w']+\s+)?" + _PERSON + r"\s+(?:sit|arrive|get here|come|turn up|show up)",
+                       a["text"]) and (named := a if a["refs"] else _recent(clauses, i, lambda b: b["refs"])):
+            person = named["refs"][0]  # "wipe it before my friends sit down? and could they have two waters waiting"
         elif not a["refs"] and re.search(rf"\b(?:the|those|these|that)\s+(?:[\w']+\s+)?{_PERSON}\s+(?:over\s+)?there\b", a["text"]) and (
                 named := _recent(clauses, i, lambda b: b["refs"])):
             person = named["refs"][0]  # "could you clean up table 10? ... the couple there ... wanted a mocha"
