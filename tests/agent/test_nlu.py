@@ -891,6 +891,16 @@ def test_session13_wording(text, want):
     ("table 8 are asking for the lights on, and could you take them two waters", ["lights:on"] + ["served:water@8"] * 2),
     ("could you mop by table 6 before my parents sit down, and could they have two lattes ready",
      ["floor_clean:6"] + ["served:coffee@6"] * 2),
+    # round 5
+    ("the air cons off, could you put it on", ["ac:on"]),
+    ("the strip lights are too harsh, switch them off and open the curtains so we get some light in", ["lights:off", "curtains:open"]),
+    ("could you put the lamps back on, somebody's turned them off", ["lights:on"]),
+    ("someone's left their plate all over our table", ["table_clean:3"]),
+    ("my son dropped his toast, could he have another piece", ["floor_clean:3", "served:bread@3"]),
+    ("three flat whites, actually one of them wants a water, so just two flat whites", ["served:coffee@3"] * 2 + ["served:water@3"]),
+    ("two milks please, one for me and one for my nephew at table 6", ["served:milk@3", "served:milk@6"]),
+    ("a water, a latte and a mocha. The latte's for my boss at table 9.", ["served:water@3", "served:coffee@3", "served:coffee@9"]),
+    ("table 4 is filthy, we'd like to sit there, bring a pot of coffee over to it after", ["table_clean:4", "served:coffee@4"]),
 ])
 def test_session14_wording(text, want):
     """Session 14: a total said after a change of mind ("..., so three americanos and a water") is the whole order,
@@ -901,7 +911,10 @@ def test_session14_wording(text, want):
     the speaker's order before it stays at the speaker's table. Round 4: "a water to 4 and 7" with no word "table"; a
     table that "still has" cups or plates on it; "there's no oat" before what stands for it; "too much coffee" is no
     "too"; "my wife and I should love ..."; "turn off the air"; "table 8 are asking ..." and people about to sit at a
-    table as "them" and "they"."""
+    table as "them" and "they". Round 5: "the air cons off"; light let in by the curtains is not the lamps; "somebody's
+    turned them off" is how it is; a single plate or tray left on a table; "another piece"; "so just two flat whites";
+    a total broken down with one of it for someone at another table; "the latte's for my boss at table 9" sends one of
+    the order there; "bring ... over to it" is the table just told."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 def test_tidy_that_with_nothing_told_is_asked_about():

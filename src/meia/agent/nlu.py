@@ -631,7 +631,7 @@ _STATE_SAID = tuple(re.compile(p) for p in (
     rf"(?!\s+(?:please|pls|now|for|thanks|thank|too|as well)\b)",
     rf"(?P<none>\b(?:not (?:one|a single)|no|none of the)\s+){_STATE_DEV}\s+{_STATE_WORD}",
     rf"^(?:(?:the|my|our|those|these)\s+)?{_STATE_DEV}\s+(?:still|all|already)\s+{_STATE_WORD}",
-    rf"(?<!could )(?<!can )(?<!would )(?<!will )(?<!to )\b(?:someone|somebody|they|he|she|the\s+[\w']+)\s+(?:(?:has|have|'s|just|must have|went and)\s+)*"
+    rf"(?<!could )(?<!can )(?<!would )(?<!will )(?<!to )\b(?:someone|somebody|they|he|she|the\s+[\w']+)(?:'s|'ve)?\s+(?:(?:has|have|'s|just|must have|went and)\s+)*"
     rf"(?:switched|turned|flicked|pulled|knocked|(?:has|have|'s|just|must have)\s+(?:put|shut))\s+(?:(?:the|all the|those|these|our|my)\s+)?"
     rf"{_STATE_DEV}\s+(?P<state>off|out|on|open|shut|closed|down|up)\b",
     rf"\b{_STATE_DEV}\s+(?:(?:have|has|'ve|'s|just|suddenly|all|keep|keeps|kept)\s+)*(?:gone|went|going|cut|cutting|conked)\s+(?P<state>off|out|down)\b",
@@ -695,6 +695,8 @@ def _devices_asked(t: str, cold_sentence: bool, sunny_sentence: bool) -> list[tu
         lights = None
         if not curtains:
             out.append(("curtains", "closed", 1))
+    if lights and curtains and curtains[0] == "open" and lights[0] == "on" and re.search(r"\blight\s+in\b", t):
+        lights = None  # "open the curtains so we get a bit of light in": why the curtains, not the lamps
     if lights and not (curtains and curtains[0] == "open" and lights[1] == 1 and lights[0] == "on"):
         out.append(("lights", *lights))
     return out + _ac(t, cold_sentence)
@@ -731,7 +733,7 @@ def _table_places(t: str) -> tuple[bool, bool, bool]:
     return near, bool(top), subject
 
 
-_LEFT_THINGS = re.compile(r"\b(?:cups|mugs|glasses|plates|dishes|saucers|bottles|cans|wrappers|napkins|leftovers|trays|crockery)\b"
+_LEFT_THINGS = re.compile(r"\b(?:cups?|mugs?|glasses|plates?|dishes|saucers?|bottles?|cans|wrappers?|napkins|leftovers|trays?|crockery)\b"
                           r"(?:\s+[\w']+){0,3}?\s+(?:all over|everywhere|on (?:the|their|our|my|that|this) table|piled|stacked|left)\b"
                           r"|\b(?:left|piled|stacked)\s+(?:[\w']+\s+){0,2}?(?:cups|mugs|glasses|plates|dishes|crockery)\b"
                           r"|\bring\s+(?:from|on|left)\b")
@@ -949,7 +951,7 @@ def _normalise(text: str) -> str:
     t = re.sub(r"(?<=\w)\s+w/?\s+(?=\w)", " with ", t)  # "a latte w oat milk"
     t = re.sub(r"\b(is|are|was|were|'s|so|pretty|absolutely|totally|utterly|bit|really|just|proper)\s+rubbish\b(?!\s+(?:on|under|by|near"
                r"|all|everywhere|bins?|lying|left|in|round|around|behind|beside|next))", r"\1 awful", t)  # "the wifi is rubbish"
-    t = re.sub(r"\baircons\b", "aircon's", t)
+    t = re.sub(r"\baircons\b|\bair[\s-]*cons\b", "aircon's", t)  # "the air cons off"
     t = re.sub(r"\b(she|he|there)s\b", r"\1's", re.sub(r"\btheyr?e\b|\btheys\b", "they're", t))  # "shes over at table 8"
     t = re.sub(r"\ban\b(?=\s+(?:the|a|an|my|our|some|then|i|we|me)\b)", "and", t)  # "an' a roll", "an the chairs"
     t = re.sub(r"\bn\b(?!')", "and", re.sub(r"\br\b(?!')", "are", re.sub(r"\bu\b(?!')", "you", re.sub(r"\bur\b", "your", t))))
@@ -1373,8 +1375,9 @@ def _restatements(clauses: list[dict]) -> None:
         for b in clauses[i + 1:]:
             if b["sentence"] == a["sentence"] and not after and not b["items"] and not _POLITE.sub("", b["text"]).strip(" ,'"):
                 continue  # "three coffees, please: two lattes and an americano"
-            split = b["source"] == "carry" and not b["refs"] and re.fullmatch(
-                rf"(?:and\s+)?(?:{_TNUM}|a)\s+(?:each\s+)?for\s+(?:me|myself|him|her|each of (?:us|them|you)|all of (?:us|them)|everyone|the\s+\w+|my\s+\w+|\w+)", b["text"])
+            split = b["source"] == "carry" and re.fullmatch(
+                rf"(?:and\s+)?(?:{_TNUM}|a)\s+(?:each\s+)?for\s+(?:me|myself|him|her|each of (?:us|them|you)|all of (?:us|them)|everyone|the\s+\w+|my\s+\w+|\w+)"
+                + (r"\s+(?:(?:over|sitting|sat|who'?s|just)\s+)*(?:at|on)\s+table" if b["refs"] else ""), b["text"])
             if (b["sentence"] != a["sentence"] or not (_BARE_ITEMS.fullmatch(b["text"]) or split) or not b["items"]
                     or b.get("correction") == "yes"):
                 break
@@ -1387,6 +1390,12 @@ def _restatements(clauses: list[dict]) -> None:
         if (n >= 2 and _count(a["text"]) == n and after and all(x[0] == item for b in after for x in b["items"])
                 and sum(m for b in after for _, m in b["items"]) == n
                 and not words & {w for b in after for w in _ITEM_WORD.findall(b["text"])}):
+            if any(b["refs"] for b in after):  # "two coffees, one for me and one for my mate at table 3": where each goes
+                for b in after:
+                    if not b["refs"]:
+                        b["refs"], b["self"] = list(a["refs"]), a["self"] or b["self"]
+                a.update(items=[], source="restated")
+                continue
             for b in after:  # the breakdown of a total
                 b.update(items=[], source="restated")
             continue
@@ -1505,6 +1514,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
     if guest is not None and not domain.is_table(guest):
         raise BadInput(f"context.guest_table {guest!r} is not a table of this cafe (tables: {domain.tables_text()})")
     clauses = _split(*_ground(_normalise(text), domain.tables, context))
+    _unavailable(clauses)
     party = party or next((a["group"] for a in clauses if a["group"]), None)
     default = guest
     for i, a in enumerate(clauses):  # "the mocha? ok, one mocha": a companion asked, then the order said
@@ -1577,7 +1587,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                                                    r"|if you can|thanks|ta|pls|if you could))*", a["text"]):
             a.update(devices=[], clean=[], source="item detail")  # "a glass of milk, cold if poss"
         if not a["items"] and not a["clean"] and re.search(
-                r"\b(?:(?:a\s+)?(?:fresh|new|clean|replacement)\s+one|another\s+one|a\s+(?:refill|replacement))\b"
+                r"\b(?:(?:a\s+)?(?:fresh|new|clean|replacement)\s+one|another\s+(?:one|slice|piece|cup|glass|mug|bit)|a\s+(?:refill|replacement))\b"
                 r"|^(?:(?:and|then|so|could you|can you|would you|please|pls)\s+)*(?:bring|get|fetch|grab|make)\s+(?:me\s+|us\s+|him\s+|her\s+|them\s+)?"
                 r"another(?:\s+(?:please|pls|too|as well|for \w+))?$", a["text"]):
             said = [m.lastgroup for b in clauses[max(0, i - 4):i] for m in _ITEM_RE.finditer(b["text"])]
@@ -1725,8 +1735,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
         if a["items"] and not a["refs"] and not re.search(r"\b(?:me|us|here|mine|ours|myself)\b", a["text"]) and re.search(
-                r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)|\b(?:waiting|ready|sat|sitting|set out)\s+on\s+it\b", a["text"]):
-            there = _recent(clauses, i, lambda b: b["refs"] and (b["clean"] or b.get("person_at")))
+                r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)|\b(?:waiting|ready|sat|sitting|set out)\s+on\s+it\b|\b(?:over\s+to|onto)\s+it\b", a["text"]):
+            there = _recent(clauses, i, lambda b: b["refs"] and (b["clean"] or b.get("person_at"))) or (next(
+                (b for b in reversed(clauses[:i]) if b["refs"] and b["clean"] and a["sentence"] - b["sentence"] <= 2), None)
+                if re.search(r"\b(?:over\s+to|onto)\s+it\b", a["text"]) else None)  # "table 2's a state ... bring two coffees over to it"
             if there:  # "push the chairs in at table 12 and give it a wipe, then two espressos and a water there"
                 a["refs"], a["self"] = list(there["refs"]), False
                 for b in reversed(clauses[:i]):  # the whole list said before "there"
@@ -1769,7 +1781,6 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             if told:  # else the clause is read as it stands ("could you sort that out for me?" is a vague wish)
                 a.update(clean=list(told["clean"]), refs=list(told["refs"]), self=told["self"], items=[], devices=[],
                          unknown=None, source="same mess")
-    _unavailable(clauses)
     for i, a in enumerate(clauses):
         j = i - 1  # "four lattes, no wait, Tom's gone home, so three lattes": the mark reaches past a clause that says why
         if j > 0 and clauses[j]["source"] == "none" and not clauses[j].get("correction") and a["items"]:
@@ -1798,7 +1809,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 why.update(items=[], source="reason")  # "two croissants? No, actually, three, my husband wants one as well"
     for i, a in enumerate(clauses):  # "I'd like an espresso. My friend will have one too, so two espressos": the total
         if not (a["items"] and len({x[0] for x in a["items"]}) == 1 and a.get("correction") != "yes"
-                and re.match(rf"(?:so|so that'?s|that'?s|that makes|which makes|making|makes)\s+(?:{_TNUM})\s", a["text"])):
+                and re.match(rf"(?:so|so that'?s|that'?s|that makes|which makes|making|makes)\s+(?:just\s+|only\s+)?(?:{_TNUM})\s", a["text"])):
             continue
         item = a["items"][0][0]
         had = [b for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1 and any(x[0] == item for x in b["items"])]
@@ -1818,6 +1829,15 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         elif listed and changed:  # "five coffees, hang on, one of them a water instead, so four coffees and one water"
             a["restated"] = True
     _restatements(clauses)
+    for i, a in enumerate(clauses):  # "a latte, an espresso and a mocha. The mocha's for my sister at table 10": that one goes there
+        if len(a["items"]) == 1 and a["items"][0][1] == 1 and a["refs"] and re.match(
+                rf"(?:(?:and|oh|oh and)\s+)?the\s+(?:[\w'-]+\s+)?(?:{_ANY_ITEM})(?:'s|\s+is)\s+(?:(?:actually|really|meant)\s+)?for\b", a["text"]):
+            item = a["items"][0][0]
+            had = _recent(clauses, i, lambda b: not b["refs"] and any(x[0] == item for x in b["items"]))
+            if had:
+                k = max(j for j, x in enumerate(had["items"]) if x[0] == item)
+                n = had["items"][k][1]
+                had["items"] = had["items"][:k] + ([(item, n - 1)] if n > 1 else []) + had["items"][k + 1:]
     for i, a in enumerate(clauses):  # "you have milk? 2 milk for kids": asking whether there is any, then the order
         ask = re.fullmatch(rf"(?:(?:and|so|oh)\s+)?(?:do\s+)?(?:you|u)\s+(?:have|got|do|serve|sell)\s+(?:any\s+)?(?:{_ANY_ITEM})(?:\s+(?:here|too|as well))?"
                            rf"|(?:have|got)\s+(?:you\s+)?(?:got\s+)?(?:any\s+)?(?:{_ANY_ITEM})", a["text"])
