@@ -901,6 +901,12 @@ def test_session13_wording(text, want):
     ("two milks please, one for me and one for my nephew at table 6", ["served:milk@3", "served:milk@6"]),
     ("a water, a latte and a mocha. The latte's for my boss at table 9.", ["served:water@3", "served:coffee@3", "served:coffee@9"]),
     ("table 4 is filthy, we'd like to sit there, bring a pot of coffee over to it after", ["table_clean:4", "served:coffee@4"]),
+    # round 6: the same thing said again in a later sentence is one thing; a list, another, or someone else's is more
+    ("Could I have a latte? A latte, please, nice and hot.", ["served:coffee@3"]),
+    ("I'll have a croissant. Just a croissant, thanks.", ["served:bread@3"]),
+    ("I'll have a croissant. My wife also a croissant.", ["served:bread@3"] * 2),
+    ("A latte please. Another latte for my friend.", ["served:coffee@3"] * 2),
+    ("espresso, espresso, flat white please", ["served:coffee@3"] * 3),
 ])
 def test_session14_wording(text, want):
     """Session 14: a total said after a change of mind ("..., so three americanos and a water") is the whole order,
@@ -914,7 +920,8 @@ def test_session14_wording(text, want):
     table as "them" and "they". Round 5: "the air cons off"; light let in by the curtains is not the lamps; "somebody's
     turned them off" is how it is; a single plate or tray left on a table; "another piece"; "so just two flat whites";
     a total broken down with one of it for someone at another table; "the latte's for my boss at table 9" sends one of
-    the order there; "bring ... over to it" is the table just told."""
+    the order there; "bring ... over to it" is the table just told. Round 6: one unit named by the same word again in a
+    later sentence, with nothing that adds or changes, is said again, not ordered again."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 def test_tidy_that_with_nothing_told_is_asked_about():

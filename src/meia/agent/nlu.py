@@ -1469,6 +1469,37 @@ def _unavailable(clauses: list[dict]) -> None:
             a.update(unavailable=True, items=[], source="not on the menu")
 
 
+_MORE = re.compile(r"^(?:and|plus|also|oh and|then)\b|\b(?:another|more|extra|too|also|as well|again|second|each|both|instead|rather"
+                   r"|actually|make (?:it|that)|change)\b|\bfor\s+(?:me|myself|him|her|them|us|(?:my|our|the|his|her|their)\s+(?:[\w']+\s+)?"
+                   + _PERSON + r"\b)")
+"""What makes an item said again one more, or a change, rather than the same thing said twice."""
+
+
+def _item_lemma(text: str, item: str) -> str | None:
+    """The word a clause names `item` by ("a little jug of milk" -> "milk", "a currant bun" -> "bun")."""
+    words = [m.group(0).split()[-1].rstrip("s") for m in _ITEM_RE.finditer(text) if m.lastgroup == item]
+    return words[-1] if len(set(words)) == 1 else None
+
+
+def _said_again(clauses: list[dict]) -> None:
+    """The same thing said twice is one thing ("I'd like a glass of milk. A glass of milk, warm if you can."; "Some milk,
+    dear? Just a little jug of milk."): one unit named by the same word again in a later sentence for the same place, with no
+    word that adds ("another", "too", "and", "for my friend") or changes ("instead", "actually"), orders nothing more. A
+    list in one sentence ("espresso, espresso, flat white") is counted as said."""
+    for i, a in enumerate(clauses):
+        if len(a["items"]) != 1 or a["items"][0][1] != 1 or (_count(a["text"]) or 1) != 1 or a.get("mult") or a.get("correction"):
+            continue
+        item = a["items"][0][0]
+        word = _item_lemma(a["text"], item)
+        if not word or _MORE.search(a["text"]) or _OTHERS.search(a["text"]) or (
+                i and clauses[i - 1]["sentence"] == a["sentence"] and _OTHERS.search(clauses[i - 1]["text"])):
+            continue  # "My husband also americano": his
+        same = next((b for b in reversed(clauses[:i]) if 1 <= a["sentence"] - b["sentence"] <= 2 and any(x[0] == item for x in b["items"])
+                     and _item_lemma(b["text"], item) == word and b["refs"] == a["refs"] and not b.get("mult")), None)
+        if same:
+            a.update(items=[], source="said again")
+
+
 def _summed(b: dict, sentence: int) -> bool:
     """Whether clause `b` goes on a total's list in its sentence ("so three americanos, one water, one milk"): a count and a
     menu word, no table of its own, nothing that adds one more."""
@@ -1829,6 +1860,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         elif listed and changed:  # "five coffees, hang on, one of them a water instead, so four coffees and one water"
             a["restated"] = True
     _restatements(clauses)
+    _said_again(clauses)
     for i, a in enumerate(clauses):  # "a latte, an espresso and a mocha. The mocha's for my sister at table 10": that one goes there
         if len(a["items"]) == 1 and a["items"][0][1] == 1 and a["refs"] and re.match(
                 rf"(?:(?:and|oh|oh and)\s+)?the\s+(?:[\w'-]+\s+)?(?:{_ANY_ITEM})(?:'s|\s+is)\s+(?:(?:actually|really|meant)\s+)?for\b", a["text"]):
