@@ -112,6 +112,19 @@ makes a clause one more wish, not a reason; a device someone else switched, one 
 feel shut, dark outside, daylight and the sun's heat are how things are, not requests; "can it go off", "I'd rather it
 were off". And the classifier vetoes any prototype guess it gives less than `CLASSIFIER_VETO_P`.
 
+Session 14: a total said after a change of mind is the whole order ("five coffees ... the best man wants a water
+instead, so four coffees and one water"), also where it is smaller than what was said, and a total over orders for two
+places only counts them; what the cafe does not have comes out of the order said just before it ("a scone... not on the
+menu? a croissant then", "no bagels?", "you only do plain rolls", "there's no oat, is there") and what is asked next
+stands for it, not for another item; "wait no two mochas" corrects; a correction after unfinished words ("a pain au...
+no, just a croissant") replaces them; a request of its own to take something to another table ("..., and could you send
+a coffee to table 11 for my boss") does not lend that table to the speaker's order before it; a bare number after "to"
+is a table also where no table was named ("a water to 4 and 7"); a table that still has cups or plates on it is dirty;
+"Table 10 are complaining ... send them" and "before my friends sit down ... could they have" place the order; "the
+latte's for my boss at table 9" sends one of the order there; a total broken down with one for someone at another table;
+"bring ... over to it"; "the air cons off", "turn off the air", "somebody's turned them off"; light let in by the
+curtains is not the lamps; one unit named by the same word again in a later sentence is said again, not ordered again.
+
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
 read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
