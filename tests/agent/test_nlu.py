@@ -907,6 +907,12 @@ def test_session13_wording(text, want):
     ("I'll have a croissant. My wife also a croissant.", ["served:bread@3"] * 2),
     ("A latte please. Another latte for my friend.", ["served:coffee@3"] * 2),
     ("espresso, espresso, flat white please", ["served:coffee@3"] * 3),
+    # round 7: a total two sentences after the order it corrects; one of a round changing their mind
+    ("Four lattes for table 6. Hang on, one of them wants a milk instead. So three lattes and a milk.",
+     ["served:coffee@6"] * 3 + ["served:milk@6"]),
+    ("A coffee each please, there's three of us, but Ben's changed his mind, he just wants a water.",
+     ["served:coffee@3"] * 2 + ["served:water@3"]),
+    ("two mochas for me and my sister, oh and she'd rather have a milk actually", ["served:coffee@3", "served:milk@3"]),
 ])
 def test_session14_wording(text, want):
     """Session 14: a total said after a change of mind ("..., so three americanos and a water") is the whole order,
@@ -921,7 +927,9 @@ def test_session14_wording(text, want):
     turned them off" is how it is; a single plate or tray left on a table; "another piece"; "so just two flat whites";
     a total broken down with one of it for someone at another table; "the latte's for my boss at table 9" sends one of
     the order there; "bring ... over to it" is the table just told. Round 6: one unit named by the same word again in a
-    later sentence, with nothing that adds or changes, is said again, not ordered again."""
+    later sentence, with nothing that adds or changes, is said again, not ordered again. Round 7: a total reaches two
+    sentences back past a change of mind; "Ben's changed his mind, he just wants a water" and "she'd rather have a milk"
+    swap one of a round."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
 
 def test_tidy_that_with_nothing_told_is_asked_about():

@@ -123,7 +123,9 @@ is a table also where no table was named ("a water to 4 and 7"); a table that st
 "Table 10 are complaining ... send them" and "before my friends sit down ... could they have" place the order; "the
 latte's for my boss at table 9" sends one of the order there; a total broken down with one for someone at another table;
 "bring ... over to it"; "the air cons off", "turn off the air", "somebody's turned them off"; light let in by the
-curtains is not the lamps; one unit named by the same word again in a later sentence is said again, not ordered again.
+curtains is not the lamps; one unit named by the same word again in a later sentence is said again, not ordered again;
+a total reaches two sentences back past a change of mind; "Ben's changed his mind, he just wants a water" and "she'd
+rather have a milk" swap one of a round.
 
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
@@ -1659,6 +1661,21 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and prev["items"][-1][1] > 1):
             n = prev["items"][-1][1]
             _kind_of_some(a, prev, _number(a["text"].split()[1] if a["text"].startswith("and ") else a["text"].split()[0]), n)
+    for i, a in enumerate(clauses):  # "a coffee each, there's four of us, but Dave's changed his mind, he just wants water"
+        prev = _recent(clauses, i, lambda b: b["items"])
+        size = (party if prev and prev.get("mult") == "party" else prev.get("mult") if prev and isinstance(prev.get("mult"), int)
+                else prev["items"][-1][1] if prev and prev["items"] and prev["items"][-1][1] > 1 else None) if prev else None
+        before = clauses[i - 1] if i else None
+        if (size and size > 1 and len(a["items"]) == 1 and a["items"][0][1] == 1 and _count(a["text"]) is None and not a["refs"]
+                and a.get("correction") != "yes" and prev["items"][-1][0] != a["items"][0][0]
+                and re.match(r"(?:(?:but|and|so|oh)\s+)*(?:he|she|[a-z]+)(?:'s|\s+is|\s+has)?(?:\s+(?:just|only|now|actually))*\s*(?:wants?|'ll have"
+                             r"|will have|would like|'d like|'d rather|would rather|prefers?|fancies|is having|'s having)\b", a["text"])
+                and (re.search(r"\b(?:instead|rather|actually)\b", a["text"]) or before and before["sentence"] == a["sentence"]
+                     and re.search(r"\bchanged\s+(?:his|her|their)\s+mind\b", before["text"]))):
+            if prev["items"][-1][1] == 1:  # one each for the party: that many of it, one of which changes
+                prev["items"][-1] = (prev["items"][-1][0], size)
+            prev["mult"] = None  # the count is said now ("two mochas for the two of us": two, not four)
+            _kind_of_some(a, prev, 1, size)
     for i, a in enumerate(clauses):  # "four lattes ... Doreen says hers must be decaf": which kind one of them is
         prev = _recent(clauses, i, lambda b: b["items"])
         if (a["items"] and len(a["items"]) == 1 and a["items"][0][1] == 1 and prev and a["sentence"] - prev["sentence"] <= 1
@@ -1856,7 +1873,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and re.match(rf"(?:so|so that'?s|that'?s|that makes|which makes|making|makes)\s+(?:just\s+|only\s+)?(?:{_TNUM})\s", a["text"])):
             continue
         item = a["items"][0][0]
-        had = [b for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1 and any(x[0] == item for x in b["items"])]
+        changed = any(b.get("correction") for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1)  # after a change of mind
+        had = [b for b in clauses[:i] if a["sentence"] - b["sentence"] <= (2 if changed else 1) and any(x[0] == item for x in b["items"])]
         if a["refs"] and not (had and a["refs"] == had[-1]["refs"]):  # "so two coffees for table 5" is an order of its own
             continue
         if len({(tuple(b["refs"]), b["self"]) for b in had}) > 1:  # "a latte for me and a mocha for table 4, so two coffees"
@@ -1864,7 +1882,6 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 a.update(items=[], source="restated")  # the count of what went to both places, not a third order
             continue
         listed = i + 1 < len(clauses) and _summed(clauses[i + 1], a["sentence"])  # "so four coffees and one water": the list
-        changed = any(b.get("correction") for b in clauses[:i] if a["sentence"] - b["sentence"] <= 1)  # after a change of mind
         if had and (listed or changed or sum(n for b in had for x, n in b["items"] if x == item) <= a["items"][0][1]):
             for b in had:
                 b["items"] = [x for x in b["items"] if x[0] != item]
