@@ -1522,6 +1522,12 @@ def _summed(b: dict, sentence: int) -> bool:
                 and not re.search(r"\b(?:too|more|another|extra|also|as well|again)\b", b["text"]))
 
 
+def _units(b: dict, party: int | None) -> int:
+    """How many units clause `b`'s last order is: its count, else one for each of the party or of a group said."""
+    n, mult = b["items"][-1][1], b.get("mult")
+    return n if n > 1 else party if mult == "party" and party else mult if isinstance(mult, int) else 1
+
+
 def _kind_of_some(a: dict, prev: dict, k: int, size: int) -> None:
     """Clause `a` says which kind `k` of the `size` units of `prev`'s last order are: the same kind is a detail ("three
     coffees, one of them decaf"), another kind takes that many out of it ("two lattes, one of them a milk")."""
@@ -1663,10 +1669,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             _kind_of_some(a, prev, _number(a["text"].split()[1] if a["text"].startswith("and ") else a["text"].split()[0]), n)
     for i, a in enumerate(clauses):  # "a coffee each, there's four of us, but Dave's changed his mind, he just wants water"
         prev = _recent(clauses, i, lambda b: b["items"])
-        size = (party if prev and prev.get("mult") == "party" else prev.get("mult") if prev and isinstance(prev.get("mult"), int)
-                else prev["items"][-1][1] if prev and prev["items"] and prev["items"][-1][1] > 1 else None) if prev else None
+        size = _units(prev, party) if prev else 1
         before = clauses[i - 1] if i else None
-        if (size and size > 1 and len(a["items"]) == 1 and a["items"][0][1] == 1 and _count(a["text"]) is None and not a["refs"]
+        if (size > 1 and len(a["items"]) == 1 and a["items"][0][1] == 1 and _count(a["text"]) is None and not a["refs"]
                 and a.get("correction") != "yes" and prev["items"][-1][0] != a["items"][0][0]
                 and re.match(r"(?:(?:but|and|so|oh)\s+)*(?:he|she|[a-z]+)(?:'s|\s+is|\s+has)?(?:\s+(?:just|only|now|actually))*\s*(?:wants?|'ll have"
                              r"|will have|would like|'d like|'d rather|would rather|prefers?|fancies|is having|'s having)\b", a["text"])
@@ -1682,9 +1687,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and a.get("correction") != "yes" and re.search(
                 rf"\b(?:hers|his|mine|theirs|the other(?: one)?|one)(?:\s+(?:(?:must|should|has to|needs to|will|can|could|is to|'s to)\s+be|is)|\s*'s)\s+"
                 rf"(?:(?:a|an)\s+)?(?:[\w-]+\s+){{0,2}}?(?:{_ANY_ITEM})(?:\s+(?:please|pls|thanks|though|instead))?$", a["text"])):
-            n = prev["items"][-1][1]
-            _kind_of_some(a, prev, 1, n if n > 1 else (party if prev.get("mult") == "party" and party else prev.get("mult")
-                                                       if isinstance(prev.get("mult"), int) else 1))
+            _kind_of_some(a, prev, 1, _units(prev, party))
     for i, a in enumerate(clauses):  # "the glare is blinding me. Could you do something about the curtains?": the complaint's way
         dev = _DEVICE_WORD.search(a["text"]) if a["source"] == "vague" or (  # "bit dark in here. lights please"
             a["source"] == "none" and _BARE_DEVICE.fullmatch(_POLITE.sub("", a["text"]).strip(" ,'"))) else None
@@ -1795,11 +1798,12 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 _recent(clauses, i, lambda b: b["refs"]) if re.search(r"\bover there\b", a["text"]) else None)
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
-        if a["items"] and not a["refs"] and not re.search(r"\b(?:me|us|here|mine|ours|myself)\b", a["text"]) and re.search(
-                r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)|\b(?:waiting|ready|sat|sitting|set out)\s+on\s+it\b|\b(?:over\s+to|onto)\s+it\b", a["text"]):
+        to_it = re.search(r"\b(?:over\s+to|onto)\s+it\b", a["text"])
+        if a["items"] and not a["refs"] and not re.search(r"\b(?:me|us|here|mine|ours|myself)\b", a["text"]) and (to_it or re.search(
+                r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)|\b(?:waiting|ready|sat|sitting|set out)\s+on\s+it\b", a["text"])):
             there = _recent(clauses, i, lambda b: b["refs"] and (b["clean"] or b.get("person_at"))) or (next(
                 (b for b in reversed(clauses[:i]) if b["refs"] and b["clean"] and a["sentence"] - b["sentence"] <= 2), None)
-                if re.search(r"\b(?:over\s+to|onto)\s+it\b", a["text"]) else None)  # "table 2's a state ... bring two coffees over to it"
+                if to_it else None)  # "table 2's a state ... bring two coffees over to it"
             if there:  # "push the chairs in at table 12 and give it a wipe, then two espressos and a water there"
                 a["refs"], a["self"] = list(there["refs"]), False
                 for b in reversed(clauses[:i]):  # the whole list said before "there"
@@ -1877,12 +1881,13 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         had = [b for b in clauses[:i] if a["sentence"] - b["sentence"] <= (2 if changed else 1) and any(x[0] == item for x in b["items"])]
         if a["refs"] and not (had and a["refs"] == had[-1]["refs"]):  # "so two coffees for table 5" is an order of its own
             continue
+        said_before = sum(n for b in had for x, n in b["items"] if x == item)
         if len({(tuple(b["refs"]), b["self"]) for b in had}) > 1:  # "a latte for me and a mocha for table 4, so two coffees"
-            if sum(n for b in had for x, n in b["items"] if x == item) == a["items"][0][1]:
+            if said_before == a["items"][0][1]:
                 a.update(items=[], source="restated")  # the count of what went to both places, not a third order
             continue
         listed = i + 1 < len(clauses) and _summed(clauses[i + 1], a["sentence"])  # "so four coffees and one water": the list
-        if had and (listed or changed or sum(n for b in had for x, n in b["items"] if x == item) <= a["items"][0][1]):
+        if had and (listed or changed or said_before <= a["items"][0][1]):
             for b in had:
                 b["items"] = [x for x in b["items"] if x[0] != item]
             a["refs"], a["self"] = list(had[-1]["refs"]), had[-1]["self"]
