@@ -936,3 +936,23 @@ def test_session14_wording(text, want):
 def test_tidy_that_with_nothing_told_is_asked_about():
     u = understand("Hmm, could you sort that out for me?", HERE)
     assert u.goals == [] and u.unknown, u.trace
+
+
+@pytest.mark.parametrize("text, want", [
+    # round 1: something strewn near a table, or carried in on shoes, is a mess on the floor there, whatever it is
+    ("there are peanut shells all round table 2", ["floor_clean:2"]),
+    ("sorry, bits of paper everywhere under our table, the kids tore up a napkin", ["floor_clean:3"]),
+    ("my dog's brought half the beach in on his paws, sorry, it's all under the table", ["floor_clean:3"]),
+    ("someone's trampled a muffin into the carpet by table 9", ["floor_clean:9"]),
+    ("the chairs are everywhere around table 4", ["chairs_straight:4"]),
+    # what "and" joins to an order for a table goes there with it
+    ("a latte for table 2, and a water and a croissant for table 8", ["served:coffee@2", "served:water@8", "served:bread@8"]),
+    ("two espressos for table 5, a milk and a roll for table 6, and a mocha for me",
+     ["served:coffee@5"] * 2 + ["served:milk@6", "served:bread@6", "served:coffee@3"]),
+    ("table 1 would like a mocha and a scone and table 2 wants a water", ["served:coffee@1", "served:bread@1", "served:water@2"]),
+])
+def test_session15_wording(text, want):
+    """Session 15. Round 1: a thing strewn everywhere or all round a place near a table, or dirt carried in on shoes or
+    paws or trodden into the floor, is a mess on the floor there, whatever the thing is; an order joined by "and" to an
+    order for a table ("..., a water and a roll for table 8") goes to that table, not the one said before it."""
+    assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -759,6 +759,16 @@ _SPREAD = re.compile(r"\b(?:went|gone|go|got|poured|ran|run)\s+(?:all\s+)?(?:ove
 _IN_A_STATE = re.compile(r"\b(?:is|are|'s|'re|looks?|look)\s+(?:both\s+|all\s+|just\s+)?(?:in\s+)?a\s+(?:right\s+|real\s+|proper\s+"
                          r"|total\s+|complete\s+|bit of a\s+)?(?:state|tip|mess|disgrace|pigsty)\b")
 """A place said to be in a state ("tables 3 and 4 are both a right state"): a mess."""
+_STREWN = re.compile(r"\b(?:everywhere|all\s+(?:over|under|underneath|round|around|along))\b")
+"""Something strewn ("bits of paper everywhere under us", "peanut shells all round table 2"): said with a place near a
+table, a mess on the floor there, whatever the thing is."""
+_TRACKED_IN = re.compile(r"\b(?:in|inside)\s+on\s+(?:my|me|his|her|their|our|your|the|everyone'?s|people'?s)\s+"
+                         r"(?:boots|shoes|feet|wellies|wellingtons|trainers|paws)\b"
+                         r"|\b(?:trod|trodden|treads?|treading|trampl\w*|tramped|trail\w*|track\w*|traips\w*|ground|squashed|squished"
+                         r"|mashed)\b(?:\s+[\w']+){0,5}?\s+(?:into|in|across|through|onto|all over)\s+(?:the\s+|our\s+|my\s+)?"
+                         r"(?:floor|carpet|rug|tiles|ground|here|the place)\b")
+"""Dirt carried in or trodden down ("I've brought half the beach in on my shoes", "someone's trampled a muffin into the
+carpet"): a mess on the floor."""
 
 
 def _cleaning(t: str) -> list[str]:
@@ -799,6 +809,8 @@ def _cleaning(t: str) -> list[str]:
                  or (near and mess and not chairs and not top and not subject)
                  or (mess and not top and under_it)
                  or (not table and not chairs and re.search(r"\bdropped\b", t)))
+    floor_hit = floor_hit or _TRACKED_IN.search(t) or (near and _STREWN.search(t) and not top and not subject and not (
+        chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t)))
     if floor_hit:
         out.append("floor_clean")
     if floor_hit or chairs:  # "mop the floor by table 3": the table is only where the spill is
@@ -1259,6 +1271,8 @@ def _split(t: str, names: list[str]) -> list[dict]:
                 nxt_piece = pieces[k + 1] if k + 1 < len(pieces) else ""  # "wait, 4, my brother come also": nor one in a
                 end = sentence.find(nxt_piece, start + len(piece)) if nxt_piece else -1  # reason after the clause after it
                 rest = sentence[start:end + len(nxt_piece)] if end >= 0 else sentence[start:start + len(piece)]
+                a["and_next"] = end >= 0 and bool(re.fullmatch(r"\s*(?:and|&)\s*", sentence[start + len(piece):end]) and re.match(
+                    rf"(?:{_NUM}|a|an|some)\s+[\w' -]*?\b(?:for|to|at|on)\s+tblref\d+\s*$", nxt_piece.strip()))  # "a water and a roll for table 8"
                 if a.get("correction") and re.search(r"\b(?:also|too(?!\s+(?:many|much|strong|hot|cold|sweet|weak|big|late|early|long|far|bitter|milky)\b)|as well|another|more|extra)\b", rest) and not re.search(
                         r"\binstead\b|\brather than\b|\bin place of\b", piece):
                     a["correction"] = None  # "actually, could you also bring a roll": one more, not instead
@@ -1989,7 +2003,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                                _MY_PERSON + r"\s+(?:(?:who'?s|who is|sitting|sat|seated|over)\s+)*(?:at|on)\s+table\b", b["text"]))
                            and not (j > i and not _OTHERS.search(a["text"]) and not _PERSON_AT_TABLE.search(a["text"])
                                     and _SEND.match(b["text"]))),
-                          key=lambda j: (abs(j - i), j > i))  # "... an americano to me at table 12" is a place said
+                          key=lambda j: (abs(j - i), (j > i) != bool(a.get("and_next"))))
+            # "... an americano to me at table 12" is a place said; "two lattes for table 6, a water and a roll for table 8":
+            # what "and" joins to an order for a table goes there with it
             scene = _recent(clauses, i, lambda b: b["refs"] and not b["family"] and b["source"] in ("none", "embedding", "vague")
                             and not b["self"])
             if a["unk"]:
@@ -2026,7 +2042,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         seen.add(tuple(g.items()))
         out.append(g)
     out = [g.to_dict() for g in parse_goals(domain, out)]
-    trace = [{k: a[k] for k in ("text", "source", "intent", "score") if k in a} | ({"p": a["p"]} if a.get("p") is not None else {})
+    trace = [{k: a[k] for k in ("text", "source", "intent", "score", "and_next") if k in a} | ({"p": a["p"]} if a.get("p") is not None else {})
              for a in clauses]
     return Understanding(out, [_request(g) for g in out], unknown, trace)
 
