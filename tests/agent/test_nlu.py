@@ -950,9 +950,16 @@ def test_tidy_that_with_nothing_told_is_asked_about():
     ("two espressos for table 5, a milk and a roll for table 6, and a mocha for me",
      ["served:coffee@5"] * 2 + ["served:milk@6", "served:bread@6", "served:coffee@3"]),
     ("table 1 would like a mocha and a scone and table 2 wants a water", ["served:coffee@1", "served:bread@1", "served:water@2"]),
+    # round 2: the speaker's own table said beside another one is a second place of the same thing
+    ("the stools at my table and at table 11 have been knocked over", ["chairs_straight:3", "chairs_straight:11"]),
+    ("someone dropped a glass, there's bits under table 4 and under ours", ["floor_clean:4", "floor_clean:3"]),
+    ("table 2 and our table are both covered in crumbs", ["table_clean:2", "table_clean:3"]),
+    ("the chairs at 5 are everywhere and my table has dirty plates on it", ["chairs_straight:5", "table_clean:3"]),
 ])
 def test_session15_wording(text, want):
     """Session 15. Round 1: a thing strewn everywhere or all round a place near a table, or dirt carried in on shoes or
     paws or trodden into the floor, is a mess on the floor there, whatever the thing is; an order joined by "and" to an
-    order for a table ("..., a water and a roll for table 8") goes to that table, not the one said before it."""
+    order for a table ("..., a water and a roll for table 8") goes to that table, not the one said before it. Round 2:
+    the speaker's own table said beside another one ("at our table and at table 5", "under table 9 and under ours") is
+    a second place of what is said, unless it starts a statement of its own ("... and my table has dirty plates")."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

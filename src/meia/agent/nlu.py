@@ -848,6 +848,15 @@ _APPOSED = re.compile(r"\b(?:the\s+)?(?:other\s+|next\s+)?table\s+(?:(?:right\s+
 """A table described and then numbered ("the table next to us, 7, ..."): the number is the table."""
 
 
+_OWN_FIRST = re.compile(r"\b(?:our|my|this) table\s+(?:and|&)\s+(?=(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?tblref\d+)")
+_OWN_AFTER = re.compile(r"(tblref\d+)\s+(?:and|&)\s+(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?"
+                        r"(?:our table|my table|this table|ours|mine)\b(?!\s*'s)"
+                        r"(?!\s+(?:has|have|had|got|is|are|was|were|needs?|looks?|could|can|'re)\b(?!\s+(?:both|too|also)\b))")
+"""The speaker's own table said beside another one: both are places of what is said ("the chairs at our table and at
+table 5", "under table 9 and under ours", "table 6 and our table are both sticky"), unless the own table starts a
+statement of its own ("the chairs at 3 are messy and my table has old cups")."""
+
+
 def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, list[str]]:
     """Replace table mentions with ``tblrefN`` (N indexes the returned names) or ``tblunk``; raise on bad tables."""
     names: list[str] = []
@@ -886,6 +895,10 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
             text, n = _BARE_LIST.subn(bare, text)
             if not n:
                 break
+    guest = context.get("guest_table")
+    if names and guest in tables:  # "the chairs at our table and table 6", "under table 9 and under ours": two places
+        text = _OWN_FIRST.sub(lambda m: ref(guest) + " and ", text)
+        text = _OWN_AFTER.sub(lambda m: m.group(1) + " and " + ref(guest), text)
     return _UNGROUNDED.sub(lambda m: f" tblunk {m.group(0)} tblunk ", text), names
 
 
@@ -1146,7 +1159,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
                                   r"|the|all|everything|it all|them all|to|for|thx|ta|pls|so|too|as well|same|goes|does)\b|&", "",
                                   _POLITE.sub("", re.sub(rf"\b{_BESIDE_US}\b", "", plain))).strip(" ,'"):  # "..., and so is table 7's": one more there; "for table 6 behind me"
         a["bare"], a["source"] = True, "table"
-    elif a["refs"] and re.fullmatch(rf"(?:(?:it'?s|it is|that'?s|they'?re|it was|right|just|over|down|somewhere|all)\s+)*"
+    elif a["refs"] and re.fullmatch(rf"(?:(?:there'?s|there is|there are)\s+(?:[\w']+\s+){{0,3}}?)?"
+                                    rf"(?:(?:it'?s|it is|that'?s|they'?re|it was|right|just|over|down|somewhere|all|everywhere)\s+)*"
                                     rf"(?:{_NEAR})\s+table(?:\s*&\s*table)*", _POLITE.sub("", plain).strip(" ,'")):
         a["source"] = "place"  # "Could you mop the floor? It's by table 8.": where the previous clause's mess is
     elif _OFF_MENU.search(plain):
