@@ -955,11 +955,21 @@ def test_tidy_that_with_nothing_told_is_asked_about():
     ("someone dropped a glass, there's bits under table 4 and under ours", ["floor_clean:4", "floor_clean:3"]),
     ("table 2 and our table are both covered in crumbs", ["table_clean:2", "table_clean:3"]),
     ("the chairs at 5 are everywhere and my table has dirty plates on it", ["chairs_straight:5", "table_clean:3"]),
+    # round 3: tables said as bare numbers, and what goes to each of them
+    ("the choir is spread across tables 2 4 and 9, could each table have a jug of water", ["served:water@2", "served:water@4", "served:water@9"]),
+    ("we've split over two tables, 6 and 8, so a latte on each one please", ["served:coffee@6", "served:coffee@8"]),
+    ("the girls are at 10 and 11, can each table get a milk and a bun",
+     ["served:milk@10", "served:milk@11", "served:bread@10", "served:bread@11"]),
+    ("we're sitting at 2 and 5 together. three teas - no, three lattes for 2 and one for 5",
+     ["served:coffee@2"] * 3 + ["served:coffee@5"]),
 ])
 def test_session15_wording(text, want):
     """Session 15. Round 1: a thing strewn everywhere or all round a place near a table, or dirt carried in on shoes or
     paws or trodden into the floor, is a mess on the floor there, whatever the thing is; an order joined by "and" to an
     order for a table ("..., a water and a roll for table 8") goes to that table, not the one said before it. Round 2:
     the speaker's own table said beside another one ("at our table and at table 5", "under table 9 and under ours") is
-    a second place of what is said, unless it starts a statement of its own ("... and my table has dirty plates")."""
+    a second place of what is said, unless it starts a statement of its own ("... and my table has dirty plates").
+    Round 3: "tables 5 6 and 7" and "three tables, 4 5 and 6" are lists of tables; "we're at 3 and 4", "our group's at
+    9" place people at tables with no word "table"; people spread over tables are no chore; "for 10" once table 10 was
+    said is that table; what "each table" gets, the bare conjunct after it gets too."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

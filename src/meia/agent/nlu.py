@@ -283,6 +283,8 @@ _PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?
 _PEOPLE_AT_TABLE = re.compile(r"\b(?:" + _PERSON + r"|party|hen|stag|club|meeting|birthday|we|i|i'?m|we'?re|us|sit|sat|sitting|seated"
                               r"|together|treat\w*|join\w*|booked|reserved|waiting)\b(?:\s+[\w']+){0,3}?\s+(?:at|on)\s+(?:(?:my|our|the"
                               r"|this|that)\s+)?table\b|\b(?:hen|stag) (?:do|party|night)\s+(?:at\s+|on\s+)?table\b"
+                              r"|\b(?:spread|split|divided|scattered|dotted|spilling)\s+(?:out\s+)?(?:over|across|between|among|around|at)\s+"
+                              r"(?:(?:two|three|four|five|\d+|the|a few|several)\s+)?table\b"
                               r"|\b(?:we|i)(?:'ve| have)?\s+(?:just\s+|already\s+)?(?:taken over|taken|got|grabbed|claimed|nabbed|bagged"
                               r"|commandeered|booked|reserved|pushed together|joined|moved to|moved over to|pushed|pulled|put|parked|settled|set up|sat down"
                               r"|plonked|camped|landed)\s+(?:(?:at|on|by|to)\s+)?(?:(?:the|our|two"
@@ -310,7 +312,7 @@ _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like
                   r"|get (?:me|us)|i'?ll have|i'?d love|we'?d love)\s+(.+?)(?:\s+(?:please|for|to|thanks)\b|$)")
 _POLITE = re.compile(r"\b(?:" + _alt(LEXICON["polite_words"]) + r")\b")
 _TABLE_REF = re.compile(r"\btables?\s*(?:number\s*|no\.?\s*|#\s*)?(" + _TNUM + r")\b")
-_TABLE_LIST = re.compile(r"\btables\s+(" + _TNUM + r")((?:\s*(?:,|and|&)\s*(?:" + _TNUM + r")\b)+)"
+_TABLE_LIST = re.compile(r"\btables\s*,?\s+(" + _TNUM + r")((?:(?:\s*(?:,|and|&)\s*|\s+)(?:" + _TNUM + r")\b)*(?:\s*(?:,|and|&)\s*(?:" + _TNUM + r")\b))"
                          r"|\btable\s+(" + _TNUM + r")((?:\s*(?:,|and|&|or)\s*(?:" + _TNUM + r")\b)+)(?=\s*(?:$|[,.!?;:]"
                          r"|(?:please|as well|both|are|is|need|needs|have|has|could|would|thanks|before|when|were|was|we|we're|they"
                          r"|so|because|cos|since|too|also|then|if|ta|cheers|pls|now|first|asap)\b))")
@@ -829,8 +831,9 @@ _BARE_NUMBER = re.compile(r"\b((?:at|" + _alt(LEXICON["cleaning"]["near_words"])
 
 
 _NOT_TIME = r"\b(?!\s*(?:" + _NOT_TABLE_AFTER + r"|sharp|tonight|today|tomorrow|this (?:morning|evening|afternoon))\b)"
-_ANCHORED_BARE = re.compile(r"(\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)\s+"
-                            r"(?:(?:who(?:'s| is| are)|are|is|'re|'s|sitting|sat|seated|over|waiting|just|all)\s+)*(?:at|on|by|near|next to|under)\s+)("
+_ANCHORED_BARE = re.compile(r"((?:\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)(?:'s|'re)?|\b(?:we'?re|we are|i'?m|i am)|^were)\s+"
+                            r"(?:(?:who(?:'s| is| are)|are|is|'re|'s|sitting|sat|seated|over|waiting|just|all|both|revising|working|studying"
+                            r"|here|over here)\s+)*(?:at|on|by|near|next to|under)\s+)("
                             + _TNUM + r")" + _NOT_TIME)
 """A bare number after people or a place ("the couple at 11 want two croissants", "the chairs at 2"): a table, also when
 no table was named with the word."""
@@ -838,7 +841,7 @@ _BARE_TO = re.compile(r"(\b(?:" + _ANY_ITEM + r"|them|it|those|these|ones?|over|
                       r"\s+to\s+)(" + _TNUM + r")" + _NOT_TIME)
 _BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around|to)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
                         r"(?:,|\band\b|&|\bor\b)\s*)(" + _TNUM + r")" + _NOT_TIME
-                        + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|are|is|were|was|need|needs|have|has|look|looks|too|as well|please|both|one each|each|apiece"
+                        + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|are|is|were|was|need|needs|have|has|look|looks|too|as well|please|both|one each|each|apiece|together"
                           r"|'s|'re)\b))")
 
 
@@ -848,6 +851,8 @@ _APPOSED = re.compile(r"\b(?:the\s+)?(?:other\s+|next\s+)?table\s+(?:(?:right\s+
 """A table described and then numbered ("the table next to us, 7, ..."): the number is the table."""
 
 
+_BARE_FOR = re.compile(r"(\bfor\s+)(" + _TNUM + r")" + _NOT_TIME + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|please|pls|too|as well|thanks|ta|cheers)\b))")
+"""'for 10' where table 10 was said: that table."""
 _OWN_FIRST = re.compile(r"\b(?:our|my|this) table\s+(?:and|&)\s+(?=(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?tblref\d+)")
 _OWN_AFTER = re.compile(r"(tblref\d+)\s+(?:and|&)\s+(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?"
                         r"(?:our table|my table|this table|ours|mine)\b(?!\s*'s)"
@@ -895,6 +900,9 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
             text, n = _BARE_LIST.subn(bare, text)
             if not n:
                 break
+    if names:  # "two lattes for 9 and two for 10" once table 9 and 10 were said: a table said again by its number
+        text = _BARE_FOR.sub(lambda m: m.group(1) + ref(f"table_{_number(m.group(2))}") if f"table_{_number(m.group(2))}" in names
+                             else m.group(0), text)
     guest = context.get("guest_table")
     if names and guest in tables:  # "the chairs at our table and table 6", "under table 9 and under ours": two places
         text = _OWN_FIRST.sub(lambda m: ref(guest) + " and ", text)
@@ -1169,7 +1177,8 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
         a["source"] = "party size"
     elif len(re.findall(r"[a-z]+", _POLITE.sub("", plain))) >= 3:  # a bare noun ("the menu") is no complaint
         intent, a["score"], a["p"] = _classify(plain)
-        rest = re.sub(r"\b(?:taken|took|take|moved|move)\s+over\b", "took", plain)  # "we've taken over tables 3 and 4"
+        rest = re.sub(r"\b(?:taken|took|take|moved|move)\s+over\b|\b(?:spread|split|scattered|dotted)\s+(?:out\s+)?(?:over|across)\b",
+                      "took", plain)  # "we've taken over tables 3 and 4", "we're spread over tables 5, 6 and 7"
         if intent in ("table_clean", "floor_clean", "chairs_straight") and _PEOPLE_AT_TABLE.search(plain) and not (
                 _MESS.search(rest) or re.search(rf"\b(?:{_TABLE_CUE}|{_FLOOR_CUE}|{_CHAIR_CUE}|{_CHAIR}|{_FLOOR})\b", rest)):
             intent = None  # "hen party on table 11", "we sit together on table 10": people at a table, no chore
@@ -1732,6 +1741,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 a["refs"], a["self"] = list(dict.fromkeys(both["refs"])), False
             elif len(spread) >= 2:  # "a milk at table 10 and one at table 11, and a roll at each of those tables"
                 a["refs"], a["self"] = spread, False
+            for b in clauses[i + 1:] if len(a["refs"]) >= 2 else []:  # "can each table get a water and a coffee": both
+                if b["sentence"] != a["sentence"] or not b["items"] or b["refs"] or b["self"] or not _BARE_ITEMS.fullmatch(b["text"]):
+                    break
+                b["refs"] = list(a["refs"])
     for i, a in enumerate(clauses):  # "four lattes and a milk. Can you bring it all to table 3?": where they go
         if a.get("bring_it"):
             for b in clauses[:i]:
