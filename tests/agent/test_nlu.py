@@ -962,6 +962,13 @@ def test_tidy_that_with_nothing_told_is_asked_about():
      ["served:milk@10", "served:milk@11", "served:bread@10", "served:bread@11"]),
     ("we're sitting at 2 and 5 together. three teas - no, three lattes for 2 and one for 5",
      ["served:coffee@2"] * 3 + ["served:coffee@5"]),
+    # round 4: who the people are
+    ("boys on table 8 are soaked from the rain, could you bring them two waters", ["served:water@8"] * 2),
+    ("two mochas, and a milk for our coach driver, he's sitting on his own at table 11", ["served:coffee@3"] * 2 + ["served:milk@11"]),
+    ("the children at table 4 are busy drawing. And a milk for the boy in the red jumper.", ["served:milk@4"]),
+    ("table 9 is sticky and the ladies who've just sat down there look cross. They'd like two lattes.",
+     ["table_clean:9"] + ["served:coffee@9"] * 2),
+    ("Could you wipe table 12? The minister's about to sit there. And a coffee for her.", ["table_clean:12", "served:coffee@12"]),
 ])
 def test_session15_wording(text, want):
     """Session 15. Round 1: a thing strewn everywhere or all round a place near a table, or dirt carried in on shoes or
@@ -971,5 +978,8 @@ def test_session15_wording(text, want):
     a second place of what is said, unless it starts a statement of its own ("... and my table has dirty plates").
     Round 3: "tables 5 6 and 7" and "three tables, 4 5 and 6" are lists of tables; "we're at 3 and 4", "our group's at
     9" place people at tables with no word "table"; people spread over tables are no chore; "for 10" once table 10 was
-    said is that table; what "each table" gets, the bare conjunct after it gets too."""
+    said is that table; what "each table" gets, the bare conjunct after it gets too. Round 4: people at a table said
+    at the start of a clause ("lads on table 10 ..."), "he's sat on his own at table 6" after an order for "our driver",
+    "a milk for the girl" after the kids at a table, "the folks who've just sat down there" and "the vicar's about to
+    sit there" are who "them", "they" and "him" are, and an order said before someone else's is not lent their table."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

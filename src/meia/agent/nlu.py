@@ -270,13 +270,14 @@ _OTHERS = re.compile(r"\b(?:her|him|them|she|he|they)\b|" + _MY_PERSON)
 """Someone other than the speaker ("send her a latte", "my mates want ..."): where a clause says they sit, their table."""
 _PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\s+(?:\w+\s+)?" + _PERSON
               + r"\s*(?:is|are|'s|'re)|(?:that'?s|that is|those are|these are)\s+(?:my|our)\s+(?:\w+\s+)?" + _PERSON
-              + r")\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now)\s+)*")
+              + r")\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now|on (?:his|her|their) own|by (?:himself|herself|themselves)"
+              r"|all alone|alone)\s+)*")
 _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there"
                         r"|too))*(?:\s+(?:with|on|reading|working|doing|having|by)\s+(?:her|his|their|the|some|a|an)\s+[\w' ]{1,20})?"
                         r"(?:\s+(?:because|cos|cause|as|since|so)\b.*)?$")
 _BESIDE_US = r"(?:right\s+)?(?:behind|beside|next to|near|opposite|across from|in front of)\s+(?:me|us)"
 """Where someone or a table is from the speaker ("the people behind me at table 5", "for table 6 behind me")."""
-_PERSON_AT_TABLE = re.compile(r"\b(?:the|my|our|those|these|that|this|some)\s+(?:[\w']+\s+)?" + _PERSON
+_PERSON_AT_TABLE = re.compile(r"(?:\b(?:the|my|our|those|these|that|this|some)\s+(?:[\w']+\s+)?|^(?:(?:and|so|oh|right|ok)\s+)?)" + _PERSON
                               + r"\s+(?:(?:who (?:are|is)|who'?s|sitting|sat|seated|over|waiting|already|just|" + _BESIDE_US
                               + r")\s+)*(?:at|on)\s+table\b")
 """Someone other than the speaker said to sit at a table, inside a longer clause ("treat the couple at table 9")."""
@@ -306,8 +307,11 @@ _THANKS_FOR = re.compile(r"(?:(?:oh|and|so|hi|hey)\s+)*(?:thanks|thank you|thank
                          r"for\s+(?:the|my|our|that|those|these|his|her|their)\s+")
 """Thanks for what was brought ("cheers for the water earlier"): no new order, but what "another one" refers to."""
 _PERSON_THERE = re.compile(_PERSON_IS + r"(?:(?:about|going|gonna|coming|due|planning|wanting|hoping) to (?:sit|be)(?:\s+down)?\s+)?"
-                           r"(?:over\s+)?there$")
-"""Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there"): no goal."""
+                           r"(?:over\s+)?there$"
+                           r"|^(?:so\s+)?(?:the|our|my|a)\s+(?:[\w']+\s+)?[a-z]+(?:'s|'re|\s+is|\s+are)\s+(?:just\s+)?(?:about|going|gonna|coming|due)"
+                           r"\s+to\s+(?:sit|be)(?:\s+down)?\s+(?:over\s+)?there$")
+"""Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there", "the
+minister's about to sit there"): no goal."""
 _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like|we'?d like|i want|we want|bring (?:me|us)"
                   r"|get (?:me|us)|i'?ll have|i'?d love|we'?d love)\s+(.+?)(?:\s+(?:please|for|to|thanks)\b|$)")
 _POLITE = re.compile(r"\b(?:" + _alt(LEXICON["polite_words"]) + r")\b")
@@ -780,6 +784,9 @@ def _cleaning(t: str) -> list[str]:
     out = []
     chairs, floor, table = (re.search(p, t) for p in (rf"\b(?:{_CHAIR})\b", rf"\b(?:{_FLOOR})\b", r"\btables?\b"))
     near, top, subject = _table_places(t)
+    seated = re.search(rf"\b{_PERSON}\s+(?:(?:who'?re|who are|sitting|sat|seated|over)\s+)*(?:at|on)\s+tables?\b", t)
+    if seated and not re.search(r"\b(?:on|onto|all over|across|over)\s+(?:the|their|our|my|its|that|this)\s+tables?\b|\btops?\b|\bsurface\b", t):
+        top = False  # "boys on table 8 are soaked from the rain": where they sit, not a mess on the table top
     if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) and not (re.search(
             rf"\b(?:{_NEAR})\s+(?:my|our|the|his|her|their|your|a)\s+(?:{_CHAIR})\b", t) and _MESS.search(t)):
         out.append("chairs_straight")  # but "the coffee I knocked over by my chair" is on the floor there
@@ -818,7 +825,7 @@ def _cleaning(t: str) -> list[str]:
     if floor_hit or chairs:  # "mop the floor by table 3": the table is only where the spill is
         hit = top or (subject and not floor and not under_it and re.search(rf"\b(?:{_TABLE_CUE})\b", t))
     else:
-        hit = (top and mess) or (top or subject or (table and not near) or re.search(r"\bwipe\b", t)) and re.search(
+        hit = (top and mess) or (top or subject or (table and not near and not seated) or re.search(r"\bwipe\b", t)) and re.search(
             r"\b(?:" + _TABLE_CUE + r"|messy|mess|state|tip|disgrace|pigsty|bombsite)\b", t)
     return out + ["table_clean"] if hit else out
 
@@ -1809,13 +1816,16 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             # two lattes"; "my mother is sitting at table 12 and would love a milk"
             before = clauses[i - 1] if i else None  # "an espresso for my husband, he's at table 4"
             if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
-                    _OTHERS.search(before["text"]) or _FOR_NAME.search(before["text"])):
-                before["refs"], before["self"] = [person], False
-        elif a.get("person_there") and (named := _recent(clauses, i, lambda b: b["refs"])):
+                    _OTHERS.search(before["text"]) or _FOR_NAME.search(before["text"]) or re.search(
+                        r"\bfor\s+(?:my|our|his|her|their)\s+(?:[\w']+\s+)?[a-z]+$", before["text"])):  # "a water for our driver, he's at 6"
+                before["refs"], before["self"], before["theirs"] = [person], False, True
+        elif a.get("person_there") and (named := next((b for b in reversed(clauses[:i]) if b["refs"] and a["sentence"] - b["sentence"] <= 2), None)):
             person, behalf = named["refs"][0], None  # "the chairs at table 2 are a mess, my friends are about to sit there"
-        elif person and not a["refs"] and (a["items"] or a["clean"]) and _OTHERS.search(a["text"]) and not re.search(
-                r"\b(?:here|this table|with me|with us)\b", a["text"]):
-            a["refs"], a["self"] = [person], False
+        elif person and not a["refs"] and (a["items"] or a["clean"]) and (
+                (_OTHERS.search(a["text"]) and not re.search(r"\b(?:here|this table|with me|with us)\b", a["text"]))
+                or (re.search(r"\bfor\s+the\s+(?:[\w']+\s+)?" + _PERSON + r"\b", a["text"])
+                    and not re.search(r"\b(?:here|me|us|i|we|my|our|mine|ours)\b", a["text"]))):
+            a["refs"], a["self"] = [person], False  # "the kids at table 10 ... and a milk for the girl who's had nothing"
         elif len(a["refs"]) == 1 and _PERSON_AT_TABLE.search(a["text"]):
             person = a["refs"][0]  # "the guy at table 2 says his table's gross ... get him a water"
         elif len(a["refs"]) == 1 and re.match(r"(?:(?:and|so|oh|but|now)\s+)?(?:the\s+)?table\s+(?:are|were|have|'ve|want|wanted|would|'d"
@@ -1824,7 +1834,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         elif re.search(r"\bbefore\s+(?:my|our|the|his|her|their)\s+(?:[\w']+\s+)?" + _PERSON + r"\s+(?:sit|arrive|get here|come|turn up|show up)",
                        a["text"]) and (named := a if a["refs"] else _recent(clauses, i, lambda b: b["refs"])):
             person = named["refs"][0]  # "wipe it before my friends sit down? and could they have two waters waiting"
-        elif not a["refs"] and re.search(rf"\b(?:the|those|these|that)\s+(?:[\w']+\s+)?{_PERSON}\s+(?:over\s+)?there\b", a["text"]) and (
+        elif not a["refs"] and re.search(rf"\b(?:the|those|these|that)\s+(?:[\w']+\s+)?{_PERSON}\s+(?:(?:who'?ve|who have|who'?re|who are|who|just|sat"
+                                         rf"|sitting|sat down|down|over|right)\s+)*there\b", a["text"]) and (
                 named := _recent(clauses, i, lambda b: b["refs"])):
             person = named["refs"][0]  # "could you clean up table 10? ... the couple there ... wanted a mocha"
         elif behalf and behalf[1] <= a["sentence"] <= behalf[1] + behalf[2] and a["items"] and not a["refs"] and not a["self"]:
@@ -2025,7 +2036,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if a["family"] and not targets:
             near = sorted((j for j, b in enumerate(clauses) if b["sentence"] == a["sentence"] and b["family"] == a["family"]
                            and b["refs"] and (not b["self"] or re.search(r"\b(?:me|us)\s+(?:here\s+)?(?:at|on)\s+table\b", b["text"]))
-                           and not (j > i and b["source"] == "carry")
+                           and not (j > i and (b["source"] == "carry" or b.get("theirs")))
                            and not (j > i and not _OTHERS.search(a["text"]) and re.search(
                                _MY_PERSON + r"\s+(?:(?:who'?s|who is|sitting|sat|seated|over)\s+)*(?:at|on)\s+table\b", b["text"]))
                            and not (j > i and not _OTHERS.search(a["text"]) and not _PERSON_AT_TABLE.search(a["text"])
