@@ -969,6 +969,10 @@ def test_tidy_that_with_nothing_told_is_asked_about():
     ("table 9 is sticky and the ladies who've just sat down there look cross. They'd like two lattes.",
      ["table_clean:9"] + ["served:coffee@9"] * 2),
     ("Could you wipe table 12? The minister's about to sit there. And a coffee for her.", ["table_clean:12", "served:coffee@12"]),
+    # round 5: a swap after a count said again adds; an order said for a table; a table put right before anything
+    ("four flat whites, sorry make that three, my son wants a milk instead", ["served:coffee@3"] * 3 + ["served:milk@3"]),
+    ("Order for table 11: two lattes and a roll.", ["served:coffee@11"] * 2 + ["served:bread@11"]),
+    ("Table six - no sorry, I mean table seven, that's us. A mocha please.", ["served:coffee@7"]),
 ])
 def test_session15_wording(text, want):
     """Session 15. Round 1: a thing strewn everywhere or all round a place near a table, or dirt carried in on shoes or
@@ -981,5 +985,8 @@ def test_session15_wording(text, want):
     said is that table; what "each table" gets, the bare conjunct after it gets too. Round 4: people at a table said
     at the start of a clause ("lads on table 10 ..."), "he's sat on his own at table 6" after an order for "our driver",
     "a milk for the girl" after the kids at a table, "the folks who've just sat down there" and "the vicar's about to
-    sit there" are who "them", "they" and "him" are, and an order said before someone else's is not lent their table."""
+    sit there" are who "them", "they" and "him" are, and an order said before someone else's is not lent their table.
+    Round 5: "three americanos - actually make that two - and a water for her instead": after a count said again, the
+    item said instead is one more, not a replacement; "Order for table 8: ..." sends what follows there; "Table nine -
+    sorry, I mean table four" before any order puts the speaker at table four."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

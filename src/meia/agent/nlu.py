@@ -1113,7 +1113,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
             re.search(rf"\b(?:{_CHAIR}|{_FLOOR})\b", bare)) and not _cleaning(plain):  # "I'd like to treat the couple at table 9"
         return a | {"source": "person place", "person_at": True, "for_them": bool(_FOR_THEM.search(bare) or bare.startswith("for "))}
     if a["refs"] and _ORDER_FOR.fullmatch(bare):
-        return a | {"source": "person place", "person_at": True,  # "could I order for table 1?": "they" sit there
+        return a | {"source": "person place", "person_at": True, "order_for": True,  # "could I order for table 1?": "they" sit there
                     "send_to": bool(re.match(r"(?:(?:could|can|may)\s+(?:i|we)\s+)?send\b", bare))}
     if _COUNT_ONLY.fullmatch(bare):
         return a | {"source": "count", "correction": "yes"}  # "three croissants - sorry, two"; "that's two glasses"
@@ -1384,6 +1384,12 @@ def _correct(a: dict, before: list[dict]) -> None:
             prev["items"][-1] = (item, n - k)
             a["items"], a["mult"] = [(a["items"][0][0], k)], None
         a["source"] = "correction"
+    elif a["items"] and named and re.search(r"\binstead\b(?!\s+of)", a["text"]) and {x[0] for x in a["items"]}.isdisjoint(
+            x[0] for x in prev["items"]) and any(b["source"] == "correction" and b["sentence"] >= a["sentence"] - 1 and (not b["items"] or b is prev)
+                                                 and _count(b["text"]) is not None for b in before[-3:]):
+        if not a["refs"] and not a["self"]:  # "three americanos - actually make that two - and a water for her instead": the
+            a["refs"], a["self"] = list(prev["refs"]), prev["self"]  # count said again already took hers out; the water is hers
+        a["source"] = "correction"
     elif a["items"] and named:
         old = re.search(r"\b(?:instead of|rather than|in place of)\s+(.*)", a["text"])
         swapped = re.search(r"\b(?:make|change|swap) (?:the|my|our|that) ([\w ]{1,25}?) (?:a|an|into|to|for) ", a["text"])
@@ -1648,6 +1654,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             went["refs"], went["self"] = list(a["refs"]), False  # "Three waters, sorry make it four, for table 3, they just sat down"
         elif a["bare"]:
             default = a["refs"][0]
+        elif (a["source"] == "correction" and len(a["refs"]) == 1 and not any(b["items"] or b["clean"] for b in clauses[:i]) and any(
+                b.get("bare") and default in b["refs"] and b["sentence"] == a["sentence"] for b in clauses[:i])):
+            default = a["refs"][0]  # "Table nine - sorry, I mean table four, that's me. Two croissants": table 4
         if a["source"] == "place" and prev and prev["clean"] and not prev["refs"] and a["sentence"] - prev["sentence"] <= 1:
             prev["refs"], prev["self"] = a["refs"], False
         last = next((b["items"] or b["was"] for b in reversed(clauses[:i]) if b["items"] or b.get("was")), [])
@@ -1811,8 +1820,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             nxt1 = clauses[i + 1] if i + 1 < len(clauses) else None
             subjectless = nxt1 and nxt1["sentence"] == a["sentence"] and re.match(
                 r"(?:and\s+)?(?:would|wants?|needs?|'d|will|is having|fancies|fancy|likes?|loves?|could (?:do with|use))\b", nxt1["text"])
-            behalf = (person, a["sentence"], 2 if a.get("send_to") else 0) if a.get("for_them") or subjectless or a.get(
-                "send_to") else None  # "can I send something over to table 1? ... a latte"; "... asked me to order for them:
+            behalf = (person, a["sentence"], 2 if a.get("send_to") else 1 if a.get("order_for") else 0) if a.get(
+                "for_them") or subjectless or a.get("send_to") or a.get("order_for") else None  # "can I send something over to table 1? ... a latte"; "... asked me to order for them:
             # two lattes"; "my mother is sitting at table 12 and would love a milk"
             before = clauses[i - 1] if i else None  # "an espresso for my husband, he's at table 4"
             if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
