@@ -973,6 +973,12 @@ def test_tidy_that_with_nothing_told_is_asked_about():
     ("four flat whites, sorry make that three, my son wants a milk instead", ["served:coffee@3"] * 3 + ["served:milk@3"]),
     ("Order for table 11: two lattes and a roll.", ["served:coffee@11"] * 2 + ["served:bread@11"]),
     ("Table six - no sorry, I mean table seven, that's us. A mocha please.", ["served:coffee@7"]),
+    # round 6: the lamps
+    ("could you turn the lights off? my son keeps looking up at them", ["lights:off"]),
+    ("can you drop the lights a bit for the film", ["lights:off"]),
+    ("we don't need the lights on, it's lovely and sunny", ["lights:off"]),
+    ("the lamps are off at the back and it's so gloomy, and could you open the blinds too", ["lights:on", "curtains:open"]),
+    ("turn the aircon on, it's roasting, and the lights off as well please", ["ac:on", "lights:off"]),
 ])
 def test_session15_wording(text, want):
     """Session 15. Round 1: a thing strewn everywhere or all round a place near a table, or dirt carried in on shoes or
@@ -988,5 +994,7 @@ def test_session15_wording(text, want):
     sit there" are who "them", "they" and "him" are, and an order said before someone else's is not lent their table.
     Round 5: "three americanos - actually make that two - and a water for her instead": after a count said again, the
     item said instead is one more, not a replacement; "Order for table 8: ..." sends what follows there; "Table nine -
-    sorry, I mean table four" before any order puts the speaker at table four."""
+    sorry, I mean table four" before any order puts the speaker at table four. Round 6: "up at them" is no brighter
+    lamps; "drop the lights" dims them; "we don't need the lights on" asks them off; a command said "as well" does not
+    silence a complaint of the same need ("the lamps are off ... so gloomy, and open the blinds too": both)."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

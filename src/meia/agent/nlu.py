@@ -329,6 +329,9 @@ _DEVICE_PRED = ("lights", "curtains", "ac")
 _AC_CLASH = {frozenset(p) for p in (("on", "off"), ("cooler", "warmer"), ("cooler", "off"), ("warmer", "off"))}
 _DEV, _CLEAN = LEXICON["devices"], LEXICON["cleaning"]
 _CURTAIN, _LAMP, _HOT, _COLD = (_alt(_DEV[k]) for k in ("curtain_nouns", "lamp_nouns", "hot_words", "cold_words"))
+_NO_NEED_LAMPS = re.compile(rf"\b(?:won'?t|will not|wouldn'?t|would not|don'?t|do not)\s+(?:really\s+)?need\s+(?:the\s+|those\s+|any\s+)?"
+                            rf"(?:{_LAMP})(?:\s+on)?\b")
+"""'we don't need the lights on, the sun's doing the job': off, not a declined request."""
 _HEAT, _VAGUE_VERB = _alt(_DEV["heat_nouns"]), _alt(_DEV["vague_verbs"])
 _CHAIR, _CHAIR_CUE, _FLOOR, _FLOOR_CUE, _TABLE_CUE, _NEAR, _FLOOR_THINGS = (
     _alt(_CLEAN[k]) for k in ("chair_nouns", "chair_cues", "floor_nouns", "floor_cues", "table_cues", "near_words",
@@ -561,6 +564,8 @@ def _lights(t: str) -> tuple[str, int] | None:
     if _LET_IN.search(t) or _WINDOW_LIGHT.search(t):  # "let some light in", "the light from that window" are the curtains
         return None
     lamp = re.search(rf"\b(?:{_LAMP})\b", t)
+    if lamp and _NO_NEED_LAMPS.search(t):
+        return "off", 2  # "we don't need the lights on, the sun's doing the job"
     if lamp:
         state = _switch(t, _LAMP)
         if state:
@@ -569,7 +574,7 @@ def _lights(t: str) -> tuple[str, int] | None:
             return "on", 1
         if re.search(rf"\b(?:like|love|prefer|want|keep|have)\s+(?:it|them|(?:the\s+)?(?:{_LAMP}))\s+(?:\w+\s+)?(?:dim|dark|low|soft|off|down)\b", t):
             return "off", 2  # "we like it dim and calm"
-        if re.search(rf"\b(?:dim|lower|turn down|tone down)\w*\s+(?:[\w']+\s+){{0,2}}?(?:{_LAMP})\b"
+        if re.search(rf"\b(?:dim|lower|turn down|tone down|drop)\w*\s+(?:[\w']+\s+){{0,2}}?(?:{_LAMP})\b"
                      rf"|\b(?:{_LAMP})\s+(?:[\w']+\s+)?(?:down|dimmer|lower|softer)\b", t):
             return "off", 2
         if re.search(rf"\b(?:won'?t|will not|wouldn'?t|would not|don'?t|do not)\s+(?:really\s+)?need\s+(?:the\s+|those\s+|any\s+)?(?:{_LAMP})\b", t):
@@ -577,7 +582,8 @@ def _lights(t: str) -> tuple[str, int] | None:
         if re.search(r"\b(?:bright\w*|harsh|strong|glaring|blinding|intense|dazzling)\b", t) and not re.search(
                 r"\b(?:brighter|brighten\w*|not bright|more)\b", t):
             return "off", 1
-        if re.search(rf"\b(?:more|some|extra|a bit of|a little|bit more|brighter|brighten\w*|up)\b"
+        if re.search(rf"\b(?:more|some|extra|a bit of|a little|bit more|brighter|brighten\w*)\b|\b(?:turn|put|bring|crank|switch|whack|pump)\w*\s+(?:[\w']+\s+){{0,2}}?up\b"
+                     rf"|\b(?:{_LAMP})\s+up\b"
                      rf"|\b(?:{_LAMP})\b.{{0,20}}\b(?:help|needed|nice|good)\b|\b(?:dim|dark|gloomy)\b", t):
             return "on", 2
         return None
@@ -1098,7 +1104,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) or x.group(2) for x in _CANCEL.finditer(plain)))), None)
     if re.fullmatch(rf"(?:(?:no|oh|sorry)\s+)*not\s+(?:the|a|an|that|my)\s+(?:{_ANY_ITEM})", plain):
         a["cancel"] = _ITEM_RE.search(plain).lastgroup  # "a cappuccino, no, not the cappuccino, a mocha"
-    if _NEG.search(plain) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
+    if (_NEG.search(plain) and not _NO_NEED_LAMPS.search(plain)) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
         return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
     if _THANKS_FOR.match(plain) and _ITEM_RE.search(plain):  # "cheers for the water earlier, could we get another one"
         return a | {"source": "thanks", "was": [(m.lastgroup, 1) for m in _ITEM_RE.finditer(plain)][-1:]}
@@ -2036,6 +2042,14 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if ("ac", "cooler", 1) in a["devices"] and shut and re.search(r"\bsun\w*\b", a["text"]) and not re.search(
                 r"\b(?:aircon|air|ac)\b", a["text"]):
             a["devices"].remove(("ac", "cooler", 1))  # "draw the curtains, the sun's baking us": the curtains stop that heat
+    for i, a in enumerate(clauses):  # "the lights are off and it's pitch dark, and could you open the curtains as well": both
+        asked = {d[0] for d in a["devices"] if d[2] >= 2}
+        need = {_REMEDY[(p, v)] for p, v, s_ in a["devices"] if s_ >= 2}
+        if asked and re.search(r"\b(?:as well|too|also)\b", a["text"]):
+            for b in clauses[:i]:
+                if b["sentence"] == a["sentence"]:
+                    b["devices"] = [(p, v, 2) if s_ < 2 and p not in asked and _REMEDY[(p, v)] in need else (p, v, s_)
+                                    for p, v, s_ in b["devices"]]
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
     goals: list[tuple[int, dict, int, bool]] = []  # (clause, goal, strength, item inferred by the embeddings)
