@@ -2048,7 +2048,8 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if asked and re.search(r"\b(?:as well|too|also)\b", a["text"]):
             for b in clauses[:i]:
                 if b["sentence"] == a["sentence"]:
-                    b["devices"] = [(p, v, 2) if s_ < 2 and p not in asked and _REMEDY[(p, v)] in need else (p, v, s_)
+                    named = {_device_pred(w) for w in _DEVICE_WORD.findall(b["text"])}  # "the lamps are off ...", not "it's gloomy"
+                    b["devices"] = [(p, v, 2) if s_ < 2 and p not in asked and p in named and _REMEDY[(p, v)] in need else (p, v, s_)
                                     for p, v, s_ in b["devices"]]
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
@@ -2103,7 +2104,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         seen.add(tuple(g.items()))
         out.append(g)
     out = [g.to_dict() for g in parse_goals(domain, out)]
-    trace = [{k: a[k] for k in ("text", "source", "intent", "score", "and_next") if k in a} | ({"p": a["p"]} if a.get("p") is not None else {})
+    trace = [{k: a[k] for k in ("text", "source", "intent", "score") if k in a} | ({"p": a["p"]} if a.get("p") is not None else {})
              for a in clauses]
     return Understanding(out, [_request(g) for g in out], unknown, trace)
 
