@@ -979,6 +979,10 @@ def test_tidy_that_with_nothing_told_is_asked_about():
     ("we don't need the lights on, it's lovely and sunny", ["lights:off"]),
     ("the lamps are off at the back and it's so gloomy, and could you open the blinds too", ["lights:on", "curtains:open"]),
     ("turn the aircon on, it's roasting, and the lights off as well please", ["ac:on", "lights:off"]),
+    # round 7: tables spread over with no word "table"; who an order is for, said with a negation
+    ("the family's spread over 4, 7 and 8. The twins at 7 want a milk each, and at 8 just the one latte",
+     ["served:milk@7"] * 2 + ["served:coffee@8"]),
+    ("a latte please, and a water for my friend who doesn't drink coffee", ["served:coffee@3", "served:water@3"]),
 ])
 def test_session15_wording(text, want):
     """Session 15. Round 1: a thing strewn everywhere or all round a place near a table, or dirt carried in on shoes or
@@ -996,5 +1000,7 @@ def test_session15_wording(text, want):
     item said instead is one more, not a replacement; "Order for table 8: ..." sends what follows there; "Table nine -
     sorry, I mean table four" before any order puts the speaker at table four. Round 6: "up at them" is no brighter
     lamps; "drop the lights" dims them; "we don't need the lights on" asks them off; a command said "as well" does not
-    silence a complaint of the same need ("the lamps are off ... so gloomy, and open the blinds too": both)."""
+    silence a complaint of the same need ("the lamps are off ... so gloomy, and open the blinds too": both). Round 7:
+    "spread over 6, 10 and 11" names tables with no word "table", and bare numbers after them are tables too; "a milk
+    for the one who doesn't do caffeine" says who it is for and declines nothing."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

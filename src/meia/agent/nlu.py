@@ -844,7 +844,8 @@ _BARE_NUMBER = re.compile(r"\b((?:at|" + _alt(LEXICON["cleaning"]["near_words"])
 
 
 _NOT_TIME = r"\b(?!\s*(?:" + _NOT_TABLE_AFTER + r"|sharp|tonight|today|tomorrow|this (?:morning|evening|afternoon))\b)"
-_ANCHORED_BARE = re.compile(r"((?:\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)(?:'s|'re)?|\b(?:we'?re|we are|i'?m|i am)|^were)\s+"
+_ANCHORED_BARE = re.compile(r"((?:\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)(?:'s|'re)?|\b(?:we'?re|we are|i'?m|i am)|^were"
+                            r")\s+"
                             r"(?:(?:who(?:'s| is| are)|are|is|'re|'s|sitting|sat|seated|over|waiting|just|all|both|revising|working|studying"
                             r"|here|over here)\s+)*(?:at|on|by|near|next to|under)\s+)("
                             + _TNUM + r")" + _NOT_TIME)
@@ -852,7 +853,10 @@ _ANCHORED_BARE = re.compile(r"((?:\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|flo
 no table was named with the word."""
 _BARE_TO = re.compile(r"(\b(?:" + _ANY_ITEM + r"|them|it|those|these|ones?|over|across|round)"
                       r"\s+to\s+)(" + _TNUM + r")" + _NOT_TIME)
-_BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around|to)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
+_SPREAD_OVER = re.compile(r"(\b(?:spread|split|scattered|dotted)(?:\s+out)?\s+(?:over|across|between)\s+)(" + _TNUM + r")" + _NOT_TIME
+                          + r"(?=\s*(?:,|and|&))")
+"""'the party's spread over 6, 10 and 11': tables, also with no word "table"."""
+_BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around|to|over|across|between)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
                         r"(?:,|\band\b|&|\bor\b)\s*)(" + _TNUM + r")" + _NOT_TIME
                         + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|are|is|were|was|need|needs|have|has|look|looks|too|as well|please|both|one each|each|apiece|together"
                           r"|'s|'re)\b))")
@@ -903,11 +907,11 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
         name = f"table_{_number(m.group(2))}"
         return m.group(1) + (ref(name) if name in tables else m.group(2))
 
+    if not names:  # "the couple at 11", "the chairs at 2": a bare number said of people or a place is a table anyway
+        text = _BARE_TO.sub(bare, _ANCHORED_BARE.sub(bare, _SPREAD_OVER.sub(bare, text)))  # "bring water to 3 and 9"
     if names:  # "the chairs at 6", "the floor by eight": a bare number where a table was named is a table
         text = _BARE_NUMBER.sub(bare, text)
         text = _BARE_TO.sub(bare, text)  # "two fresh waters to 6"
-    else:  # "the couple at 11", "the chairs at 2": a bare number said of people or a place is a table anyway
-        text = _BARE_TO.sub(bare, _ANCHORED_BARE.sub(bare, text))  # "bring water to 3 and 9"
     if names:  # "the chairs at 2 and 3", "by 4, 5 or 6": the rest of a list of tables
         for _ in range(4):
             text, n = _BARE_LIST.subn(bare, text)
@@ -1104,7 +1108,10 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) or x.group(2) for x in _CANCEL.finditer(plain)))), None)
     if re.fullmatch(rf"(?:(?:no|oh|sorry)\s+)*not\s+(?:the|a|an|that|my)\s+(?:{_ANY_ITEM})", plain):
         a["cancel"] = _ITEM_RE.search(plain).lastgroup  # "a cappuccino, no, not the cappuccino, a mocha"
-    if (_NEG.search(plain) and not _NO_NEED_LAMPS.search(plain)) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
+    neg = _NEG.search(plain)
+    if neg and re.search(r"\b(?:who|that)\s*$", plain[:neg.start()]) and _ITEM_RE.search(plain[:neg.start()]):
+        neg = None  # "a milk for the one who doesn't do caffeine": who it is for, not a declined order
+    if (neg and not _NO_NEED_LAMPS.search(plain)) or re.match(r"(?:(?:oh|and|but|so)\s+)*no\s+(?:more\s+)?(?:" + _ANY_ITEM + r")\b", plain):
         return a | {"source": "negated"}  # "and no coffee thanks": declined, not "no, a coffee"
     if _THANKS_FOR.match(plain) and _ITEM_RE.search(plain):  # "cheers for the water earlier, could we get another one"
         return a | {"source": "thanks", "was": [(m.lastgroup, 1) for m in _ITEM_RE.finditer(plain)][-1:]}
