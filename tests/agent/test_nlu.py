@@ -983,6 +983,16 @@ def test_tidy_that_with_nothing_told_is_asked_about():
     ("the family's spread over 4, 7 and 8. The twins at 7 want a milk each, and at 8 just the one latte",
      ["served:milk@7"] * 2 + ["served:coffee@8"]),
     ("a latte please, and a water for my friend who doesn't drink coffee", ["served:coffee@3", "served:water@3"]),
+    # what these rounds must not read (a review of them)
+    ("two lattes for our table, my husband's at table 6", ["served:coffee@3"] * 2),
+    ("I'm on 2 sugars, a latte please", ["served:coffee@3"]),
+    ("we're waiting at 5 for our friends, a mocha please", ["served:coffee@3"]),
+    ("the couple at table 5 left a mess, could you clean it", ["table_clean:5"]),
+    ("the wrappers on table 4 are disgusting, could you clean them up", ["table_clean:4"]),
+    ("there are wasps everywhere near table 6, a water please", ["served:water@3"]),
+    ("the kids are running all around table 4 again", []),
+    ("we don't need the lights off, we're reading", []),
+    ("a latte to table 5 and mine a mocha", ["served:coffee@5", "served:coffee@3"]),
 ])
 def test_session15_wording(text, want):
     """Session 15. Round 1: a thing strewn everywhere or all round a place near a table, or dirt carried in on shoes or

@@ -127,6 +127,20 @@ curtains is not the lamps; one unit named by the same word again in a later sent
 a total reaches two sentences back past a change of mind; "Ben's changed his mind, he just wants a water" and "she'd
 rather have a milk" swap one of a round.
 
+Session 15: something strewn everywhere or all round a place near a table ("popcorn everywhere under our table"), and
+dirt carried in on shoes or trodden into the floor, is a floor mess there whatever the thing is; what "and" joins to an
+order for a table goes there with it ("two flat whites for table 6, a water and a croissant for table 8"); the
+speaker's own table said beside another ("the chairs at our table and at table 5", "under table 9 and under ours") is a
+second place of what is said; "tables 5 6 and 7", "three tables, 4 5 and 6", "spread over 6, 10 and 11" are lists;
+"we're at 3 and 4", "our group's at 9" place people with no word "table", and people spread over tables are no chore;
+"for 10" once table 10 was said; what "each table" gets, the bare conjunct after it gets too; "lads on table 10 ...",
+"he's sat on his own at table 6" after an order for "our driver", "a milk for the girl" after the kids at a table, "the
+folks who've just sat down there" and "the vicar's about to sit there" say who "them", "they" and "him" are; people on
+a table are no mess on its top; after a count said again, the item said "instead" is one more; "Order for table 8:
+..."; "Table nine - sorry, I mean table four" before any order; "drop the lights", "we don't need the lights on"; "up
+at them" is no brighter lamps; a command said "as well" keeps a complaint that names its device; "a milk for the one
+who doesn't do caffeine" declines nothing.
+
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
 read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
@@ -262,6 +276,8 @@ _PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
            r"|grandparents|grand(?:son|daughter|child|kid)s?|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils"
            r"|visitors|tourists|cast|others|lot"
            r"|[a-z]{3,}(?:ers|ists|ors|ians))")
+_PEOPLE = _PERSON.replace(r"|[a-z]{3,}(?:ers|ists|ors|ians)", "")
+"""The people words without the catch-all of agent nouns ("wrappers" and "stickers" are no people)."""
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want|need)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
@@ -309,7 +325,7 @@ _THANKS_FOR = re.compile(r"(?:(?:oh|and|so|hi|hey)\s+)*(?:thanks|thank you|thank
 _PERSON_THERE = re.compile(_PERSON_IS + r"(?:(?:about|going|gonna|coming|due|planning|wanting|hoping) to (?:sit|be)(?:\s+down)?\s+)?"
                            r"(?:over\s+)?there$"
                            r"|^(?:so\s+)?(?:the|our|my|a)\s+(?:[\w']+\s+)?[a-z]+(?:'s|'re|\s+is|\s+are)\s+(?:just\s+)?(?:about|going|gonna|coming|due)"
-                           r"\s+to\s+(?:sit|be)(?:\s+down)?\s+(?:over\s+)?there$")
+                           r"\s+to\s+sit(?:\s+down)?\s+(?:over\s+)?there$")
 """Where someone else sits said with "there" ("send two pastries to table 10, my mates are sitting there", "the
 minister's about to sit there"): no goal."""
 _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like|we'?d like|i want|we want|bring (?:me|us)"
@@ -330,7 +346,7 @@ _AC_CLASH = {frozenset(p) for p in (("on", "off"), ("cooler", "warmer"), ("coole
 _DEV, _CLEAN = LEXICON["devices"], LEXICON["cleaning"]
 _CURTAIN, _LAMP, _HOT, _COLD = (_alt(_DEV[k]) for k in ("curtain_nouns", "lamp_nouns", "hot_words", "cold_words"))
 _NO_NEED_LAMPS = re.compile(rf"\b(?:won'?t|will not|wouldn'?t|would not|don'?t|do not)\s+(?:really\s+)?need\s+(?:the\s+|those\s+|any\s+)?"
-                            rf"(?:{_LAMP})(?:\s+on)?\b")
+                            rf"(?:{_LAMP})(?:\s+on\b|\s*$|\s+(?:with|now|any ?more|today|because|since|as|if)\b)")
 """'we don't need the lights on, the sun's doing the job': off, not a declined request."""
 _HEAT, _VAGUE_VERB = _alt(_DEV["heat_nouns"]), _alt(_DEV["vague_verbs"])
 _CHAIR, _CHAIR_CUE, _FLOOR, _FLOOR_CUE, _TABLE_CUE, _NEAR, _FLOOR_THINGS = (
@@ -574,7 +590,7 @@ def _lights(t: str) -> tuple[str, int] | None:
             return "on", 1
         if re.search(rf"\b(?:like|love|prefer|want|keep|have)\s+(?:it|them|(?:the\s+)?(?:{_LAMP}))\s+(?:\w+\s+)?(?:dim|dark|low|soft|off|down)\b", t):
             return "off", 2  # "we like it dim and calm"
-        if re.search(rf"\b(?:dim|lower|turn down|tone down|drop)\w*\s+(?:[\w']+\s+){{0,2}}?(?:{_LAMP})\b"
+        if re.search(rf"\b(?:dim|lower|turn down|tone down)\w*\s+(?:[\w']+\s+){{0,2}}?(?:{_LAMP})\b|\bdrop(?:ping)?\s+(?:the\s+)?(?:{_LAMP})\b"
                      rf"|\b(?:{_LAMP})\s+(?:[\w']+\s+)?(?:down|dimmer|lower|softer)\b", t):
             return "off", 2
         if re.search(rf"\b(?:won'?t|will not|wouldn'?t|would not|don'?t|do not)\s+(?:really\s+)?need\s+(?:the\s+|those\s+|any\s+)?(?:{_LAMP})\b", t):
@@ -772,13 +788,16 @@ _IN_A_STATE = re.compile(r"\b(?:is|are|'s|'re|looks?|look)\s+(?:both\s+|all\s+|j
                          r"|total\s+|complete\s+|bit of a\s+)?(?:state|tip|mess|disgrace|pigsty)\b")
 """A place said to be in a state ("tables 3 and 4 are both a right state"): a mess."""
 _STREWN = re.compile(r"\b(?:everywhere|all\s+(?:over|under|underneath|round|around|along))\b")
+_ALIVE = re.compile(rf"\b(?:{_PEOPLE}|wasps?|flies|bees|ants|pigeons?|birds?|dogs?|puppies|cats?|mice)\b"
+                    r"|\b(?:running|racing|playing|crawling|buzzing|flying|chasing|dashing|sitting|queu\w*)\b")
+"""Who or what moves about ("the kids are running all around table 4", "wasps everywhere near table 6"): no mess."""
 """Something strewn ("bits of paper everywhere under us", "peanut shells all round table 2"): said with a place near a
 table, a mess on the floor there, whatever the thing is."""
 _TRACKED_IN = re.compile(r"\b(?:in|inside)\s+on\s+(?:my|me|his|her|their|our|your|the|everyone'?s|people'?s)\s+"
                          r"(?:boots|shoes|feet|wellies|wellingtons|trainers|paws)\b"
-                         r"|\b(?:trod|trodden|treads?|treading|trampl\w*|tramped|trail\w*|track\w*|traips\w*|ground|squashed|squished"
-                         r"|mashed)\b(?:\s+[\w']+){0,5}?\s+(?:into|in|across|through|onto|all over)\s+(?:the\s+|our\s+|my\s+)?"
-                         r"(?:floor|carpet|rug|tiles|ground|here|the place)\b")
+                         r"|\b(?:trod|trodden|treads?|treading|trampl\w*|tramped|trailed|trailing|tracked|tracking|traipsed|squashed|squished"
+                         r"|mashed)\b(?:\s+[\w']+){0,5}?\s+(?:(?:into|across|through|onto|all over)\s+(?:the\s+|our\s+|my\s+)?"
+                         r"(?:floor|carpet|rug|tiles|ground)|(?:in|through)\s+here)\b")
 """Dirt carried in or trodden down ("I've brought half the beach in on my shoes", "someone's trampled a muffin into the
 carpet"): a mess on the floor."""
 
@@ -790,8 +809,10 @@ def _cleaning(t: str) -> list[str]:
     out = []
     chairs, floor, table = (re.search(p, t) for p in (rf"\b(?:{_CHAIR})\b", rf"\b(?:{_FLOOR})\b", r"\btables?\b"))
     near, top, subject = _table_places(t)
-    seated = re.search(rf"\b{_PERSON}\s+(?:(?:who'?re|who are|sitting|sat|seated|over)\s+)*(?:at|on)\s+tables?\b", t)
-    if seated and not re.search(r"\b(?:on|onto|all over|across|over)\s+(?:the|their|our|my|its|that|this)\s+tables?\b|\btops?\b|\bsurface\b", t):
+    seated = re.search(rf"\b{_PEOPLE}\s+(?:(?:who'?re|who are|sitting|sat|seated|over)\s+)*(?:at|on)\s+tables?\b", t) and not re.search(
+        r"\b(?:on|onto|all over|across|over)\s+(?:(?:the|their|our|my|its|that|this)\s+tables?|it|them)\b|\btops?\b|\bsurface\b"
+        r"|\b(?:left|made|leaving|making)\s+(?:a|an|such a|some|quite a)\s+(?:[\w']+\s+)?(?:mess|state|tip)\b", t)
+    if seated:
         top = False  # "boys on table 8 are soaked from the rain": where they sit, not a mess on the table top
     if chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t) and not (re.search(
             rf"\b(?:{_NEAR})\s+(?:my|our|the|his|her|their|your|a)\s+(?:{_CHAIR})\b", t) and _MESS.search(t)):
@@ -825,7 +846,7 @@ def _cleaning(t: str) -> list[str]:
                  or (mess and not top and under_it)
                  or (not table and not chairs and re.search(r"\bdropped\b", t)))
     floor_hit = floor_hit or _TRACKED_IN.search(t) or (near and _STREWN.search(t) and not top and not subject and not (
-        chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t)))
+        chairs and re.search(rf"\b(?:{_CHAIR_CUE})\b", t)) and not _ALIVE.search(t))
     if floor_hit:
         out.append("floor_clean")
     if floor_hit or chairs:  # "mop the floor by table 3": the table is only where the spill is
@@ -844,11 +865,12 @@ _BARE_NUMBER = re.compile(r"\b((?:at|" + _alt(LEXICON["cleaning"]["near_words"])
 
 
 _NOT_TIME = r"\b(?!\s*(?:" + _NOT_TABLE_AFTER + r"|sharp|tonight|today|tomorrow|this (?:morning|evening|afternoon))\b)"
-_ANCHORED_BARE = re.compile(r"((?:\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)(?:'s|'re)?|\b(?:we'?re|we are|i'?m|i am)|^were"
-                            r")\s+"
-                            r"(?:(?:who(?:'s| is| are)|are|is|'re|'s|sitting|sat|seated|over|waiting|just|all|both|revising|working|studying"
-                            r"|here|over here)\s+)*(?:at|on|by|near|next to|under)\s+)("
+_ANCHORED_BARE = re.compile(r"(\b(?:" + _PERSON[3:-1] + r"|chairs?|seats?|floor|ones|lot|bunch|pair)(?:'s|'re)?\s+"
+                            r"(?:(?:who(?:'s| is| are)|are|is|'re|'s|sitting|sat|seated|over|waiting|just|all)\s+)*(?:at|on|by|near|next to|under)\s+)("
                             + _TNUM + r")" + _NOT_TIME)
+_WE_AT = re.compile(r"((?:\b(?:we'?re|we are|i'?m|i am)|^were)\s+(?:(?:sitting|sat|seated|both|all|just|revising|over here|here)\s+)*at\s+)("
+                    + _TNUM + r")(?=\s*(?:$|[,.!?;&]|(?:and|together|with|by|near|next to|please|pls|thanks|too)\b))")
+"""'we're at 3 and 4', 'I'm sat at 9 by the window': where the speaker sits, with no word "table"."""
 """A bare number after people or a place ("the couple at 11 want two croissants", "the chairs at 2"): a table, also when
 no table was named with the word."""
 _BARE_TO = re.compile(r"(\b(?:" + _ANY_ITEM + r"|them|it|those|these|ones?|over|across|round)"
@@ -872,7 +894,7 @@ _BARE_FOR = re.compile(r"(\bfor\s+)(" + _TNUM + r")" + _NOT_TIME + r"(?=\s*(?:$|
 """'for 10' where table 10 was said: that table."""
 _OWN_FIRST = re.compile(r"\b(?:our|my|this) table\s+(?:and|&)\s+(?=(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?tblref\d+)")
 _OWN_AFTER = re.compile(r"(tblref\d+)\s+(?:and|&)\s+(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?"
-                        r"(?:our table|my table|this table|ours|mine)\b(?!\s*'s)"
+                        r"(?:our table|my table|this table|ours|mine)\b(?!\s*'s)(?!\s+(?:a|an|some|one|two|three|just|only|is|was)\b)"
                         r"(?!\s+(?:has|have|had|got|is|are|was|were|needs?|looks?|could|can|'re)\b(?!\s+(?:both|too|also)\b))")
 """The speaker's own table said beside another one: both are places of what is said ("the chairs at our table and at
 table 5", "under table 9 and under ours", "table 6 and our table are both sticky"), unless the own table starts a
@@ -907,11 +929,13 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
         name = f"table_{_number(m.group(2))}"
         return m.group(1) + (ref(name) if name in tables else m.group(2))
 
-    if not names:  # "the couple at 11", "the chairs at 2": a bare number said of people or a place is a table anyway
-        text = _BARE_TO.sub(bare, _ANCHORED_BARE.sub(bare, _SPREAD_OVER.sub(bare, text)))  # "bring water to 3 and 9"
     if names:  # "the chairs at 6", "the floor by eight": a bare number where a table was named is a table
         text = _BARE_NUMBER.sub(bare, text)
         text = _BARE_TO.sub(bare, text)  # "two fresh waters to 6"
+    else:  # "the couple at 11", "the chairs at 2": a bare number said of people or a place is a table anyway
+        text = _BARE_TO.sub(bare, _WE_AT.sub(bare, _ANCHORED_BARE.sub(bare, _SPREAD_OVER.sub(bare, text))))  # "water to 3 and 9"
+        if names:  # "my mates are at 6 and 7, a milk at 6 and two at 7": once tables were named so, the rest of them too
+            text = _BARE_NUMBER.sub(bare, text)
     if names:  # "the chairs at 2 and 3", "by 4, 5 or 6": the rest of a list of tables
         for _ in range(4):
             text, n = _BARE_LIST.subn(bare, text)
@@ -1839,7 +1863,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             before = clauses[i - 1] if i else None  # "an espresso for my husband, he's at table 4"
             if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
                     _OTHERS.search(before["text"]) or _FOR_NAME.search(before["text"]) or re.search(
-                        r"\bfor\s+(?:my|our|his|her|their)\s+(?:[\w']+\s+)?[a-z]+$", before["text"])):  # "a water for our driver, he's at 6"
+                        r"\bfor\s+(?:my|our|his|her|their)\s+(?:[\w']+\s+)?(?!table\b|tables\b|place\b|lot\b|order\b)[a-z]+$", before["text"])):  # "a water for our driver, he's at 6"
                 before["refs"], before["self"], before["theirs"] = [person], False, True
         elif a.get("person_there") and (named := next((b for b in reversed(clauses[:i]) if b["refs"] and a["sentence"] - b["sentence"] <= 2), None)):
             person, behalf = named["refs"][0], None  # "the chairs at table 2 are a mess, my friends are about to sit there"
