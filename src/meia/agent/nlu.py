@@ -269,15 +269,14 @@ _CARRY = re.compile(r"^\s*(?:and\s+)?(" + _NUM + r")\s+(?:more\s+)?(?:ones?\b|fo
                     r"|^\s*(?:and\s+)?(?:a second|a third|another|one more)(?:\s+one)?\s+(?:for|to|at)\b"
                     r"|\b(?:wants?|needs?|would like|'d like|will have|'ll have|takes?|gets?|could use)\s+(" + _NUM + r")"
                     r"(?:\s+(?:more|too|as well|also|of (?:those|them|the same)|please))*\s*$")
-_PERSON = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
+_PEOPLE = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents|colleagues?|co-?workers?|wife|husband"
            r"|partner|kids?|children|toddlers?|bab(?:y|ies)|little ones|grandkids|grandchildren|teens|teenagers|son|daughter|boss|boyfriend|girlfriend|family|aunt|uncle|gran|granny|grandma|grandad"
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
            r"|gentlemen|man|men|woman|women|people|gang|crew|lads?|girls?|boys?|guy|blokes?|chaps?|fell(?:a|ow)s?|gents?|doctors?|nurses?|teachers?|(?:dr|mr|mrs|ms|prof)\.?\s+[a-z]+|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|grand(?:son|daughter|child|kid)s?|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils"
-           r"|visitors|tourists|cast|others|lot"
-           r"|[a-z]{3,}(?:ers|ists|ors|ians))")
-_PEOPLE = _PERSON.replace(r"|[a-z]{3,}(?:ers|ists|ors|ians)", "")
+           r"|visitors|tourists|cast|others|lot)")
 """The people words without the catch-all of agent nouns ("wrappers" and "stickers" are no people)."""
+_PERSON = _PEOPLE[:-1] + r"|[a-z]{3,}(?:ers|ists|ors|ians))"
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want|need)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
 _SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
