@@ -54,6 +54,7 @@ def _served(u: Understanding, item: str, table: str) -> int:
                                            ("heldout-v7.jsonl", 40), ("heldout-v8.jsonl", 40), ("heldout-v9.jsonl", 40),
                                            ("heldout-v10.jsonl", 40), ("heldout-v11.jsonl", 40), ("heldout-v12.jsonl", 40),
                                            ("heldout-v13.jsonl", 40), ("heldout-v14.jsonl", 40),
+                                           ("heldout-v15.jsonl", 40),
                                            ("planning-v1.jsonl", 40)])
 def test_case_files_follow_design_format_and_are_plannable(name, minimum):
     cases = _cases(name)
