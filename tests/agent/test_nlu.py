@@ -1015,3 +1015,22 @@ def test_session15_wording(text, want):
     "spread over 6, 10 and 11" names tables with no word "table", and bare numbers after them are tables too; "a milk
     for the one who doesn't do caffeine" says who it is for and declines nothing."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace
+
+
+@pytest.mark.parametrize("text, want", [
+    # round 1: how many people an "each" is for, when the people are counted apart from the order
+    ("we have three kids with us, a water each please", ["served:water@3"] * 3),
+    ("I've got two nephews here, one croissant each", ["served:bread@3"] * 2),
+    ("a roll for the boys at table 6, one each, there are four of them", ["served:bread@6"] * 4),
+    ("a pot of coffee for our table, one for each of the five of us", ["served:coffee@3"] * 5),
+    ("two of ours are sitting at table 8 and they'd like a milk each", ["served:milk@8"] * 2),
+    # ... and what the rules must NOT read as a party
+    ("we have two tables booked later, a water please", ["served:water@3"]),
+    ("a latte, one each is plenty", ["served:coffee@3"]),
+    ("three of the chairs at table 4 are knocked over", ["chairs_straight:4"]),
+])
+def test_session16_wording(text, want):
+    """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
+    table 2", "there's three of them") are how many an "each" is for, also when "one each" or "one for each of the
+    three of us" comes in a clause of its own after the order; "N of ours are sat at table 2" is where "they" sit."""
+    assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -285,7 +285,8 @@ _OTHERS = re.compile(r"\b(?:her|him|them|she|he|they)\b|" + _MY_PERSON)
 """Someone other than the speaker ("send her a latte", "my mates want ..."): where a clause says they sit, their table."""
 _PERSON_IS = (r"^(?:so\s+)?(?:(?:she|he|they)(?:'s|'re|\s+is|\s+are)|(?:my|our)\s+(?:\w+\s+)?" + _PERSON
               + r"\s*(?:is|are|'s|'re)|(?:that'?s|that is|those are|these are)\s+(?:my|our)\s+(?:\w+\s+)?" + _PERSON
-              + r")\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now|on (?:his|her|their) own|by (?:himself|herself|themselves)"
+              + r"|(?:" + _TNUM + r"|some|a few|a couple|most|half|the rest|all)\s+of\s+(?:ours|us|them|(?:my|our)\s+(?:\w+\s+)?" + _PERSON
+              + r")\s*(?:is|are|'s|'re))\s+(?:(?:already|just|sitting|sat|seated|over|waiting|now|on (?:his|her|their) own|by (?:himself|herself|themselves)"
               r"|all alone|alone)\s+)*")
 _PERSON_AT = re.compile(_PERSON_IS + r"(?:at|on|by)\s+table(?:\s*&\s*table)*(?:\s+(?:already|actually|now|over there|there"
                         r"|too))*(?:\s+(?:with|on|reading|working|doing|having|by)\s+(?:her|his|their|the|some|a|an)\s+[\w' ]{1,20})?"
@@ -878,7 +879,7 @@ _SPREAD_OVER = re.compile(r"(\b(?:spread|split|scattered|dotted)(?:\s+out)?\s+(?
                           + r"(?=\s*(?:,|and|&))")
 """'the party's spread over 6, 10 and 11': tables, also with no word "table"."""
 _BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around|to|over|across|between)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
-                        r"(?:,|\band\b|&|\bor\b)\s*)(" + _TNUM + r")" + _NOT_TIME
+                        r"(?:,|\band\b|&|\bor\b)\s*)(?!one\s+(?:each|apiece)\b)(" + _TNUM + r")" + _NOT_TIME
                         + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|are|is|were|was|need|needs|have|has|look|looks|too|as well|please|both|one each|each|apiece|together"
                           r"|'s|'re)\b))")
 
@@ -1126,8 +1127,10 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     elif re.search(r"\btwins\b", plain) or re.search(r"\bcouple\b", plain) and _DISTRIB.search(plain):
         a["group"] = 2  # "the twins"; "the couple at 8 would like a milk each"
     elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
-            rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain):  # "a milk for each of my three kids", "these two toddlers"
-        a["group"] = _number(each.group(1))
+            rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain) or re.search(
+            rf"^(?:(?:so|and|right|ok|well)\s+)*(?:we|i)(?:'ve|'ve got| have| have got| got|'re| are)\s+(?:got\s+)?({_TNUM})\s+(?:[\w']+\s+)?{_PEOPLE}\b", plain) or re.search(
+            rf"^(?:(?:so|and|right|ok|well)\s+)*({_TNUM})\s+of\s+(?:ours|mine|us|them|theirs)\b", plain):
+        a["group"] = _number(each.group(1))  # "a milk for each of my three kids", "these two toddlers", "we've got four kids here", "three of ours are at table 2"
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) or x.group(2) for x in _CANCEL.finditer(plain)))), None)
     if re.fullmatch(rf"(?:(?:no|oh|sorry)\s+)*not\s+(?:the|a|an|that|my)\s+(?:{_ANY_ITEM})", plain):
         a["cancel"] = _ITEM_RE.search(plain).lastgroup  # "a cappuccino, no, not the cappuccino, a mocha"
@@ -1802,6 +1805,17 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             for b in clauses[:i]:
                 if b["items"] and not b["refs"] and not b["self"] and a["sentence"] - b["sentence"] <= 2:
                     b["refs"] = list(a["refs"])
+    for i, a in enumerate(clauses):  # "bread for the kids please, one each, there's three of them": the bread is one each
+        nxt = clauses[i + 1] if i + 1 < len(clauses) else None
+        if not (a["items"] and len(a["items"]) == 1 and a["items"][0][1] == 1 and not a.get("mult") and _count(a["text"]) is None
+                and nxt and nxt["sentence"] == a["sentence"] and not nxt["refs"]):
+            continue
+        if not nxt["items"] and re.fullmatch(r"(?:and\s+)?(?:(?:one|1)\s+)?(?:each|apiece)(?:\s+(?:please|pls|thanks|then))?", nxt["text"]):
+            a["mult"] = "party"
+        elif nxt["source"] == "carry" and (m := re.fullmatch(
+                rf"(?:and\s+)?(?:one|a|1)\s+(?:each\s+)?for\s+(?:each of\s+|every one of\s+|all of\s+)?(?:(?:the|us|you)\s+)?(?:({_TNUM})\s+of\s+)?(?:us|you|them)", nxt["text"])):
+            a["mult"] = _number(m.group(1)) if m.group(1) else "party"  # "a round of coffee to this table, one for each of the three of us"
+            nxt.update(items=[], source="restated")
     for i, a in enumerate(clauses):  # "they'd each like a milk and a roll": the roll is each too
         prev = clauses[i - 1] if i else None
         if (a["items"] and prev and prev["items"] and prev["sentence"] == a["sentence"] and prev.get("mult") == "party"
