@@ -1028,9 +1028,18 @@ def test_session15_wording(text, want):
     ("we have two tables booked later, a water please", ["served:water@3"]),
     ("a latte, one each is plenty", ["served:coffee@3"]),
     ("three of the chairs at table 4 are knocked over", ["chairs_straight:4"]),
+    # round 2: a place said again after a chore, with nothing of its own, gets the same chore
+    ("the stools at table 10 are all over the place, and the ones at 11 as well", ["chairs_straight:10", "chairs_straight:11"]),
+    ("table 7 has jam smeared on it, and ours is just as bad too", ["table_clean:7", "table_clean:3"]),
+    ("the seats at table 2 have been pushed into the aisle, could you fix them, and the ones at table 4 are the same",
+     ["chairs_straight:2", "chairs_straight:4"]),
+    ("the chairs at table 9 are a mess, and the people at table 10 are leaving too", ["chairs_straight:9"]),
+    ("table 6 is covered in crumbs, and the couple at table 5 want a latte too", ["table_clean:6", "served:coffee@5"]),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
     table 2", "there's three of them") are how many an "each" is for, also when "one each" or "one for each of the
-    three of us" comes in a clause of its own after the order; "N of ours are sat at table 2" is where "they" sit."""
+    three of us" comes in a clause of its own after the order; "N of ours are sat at table 2" is where "they" sit. Round 2: a place
+    said again after a chore with nothing of its own ("..., and the ones at 9 as well", "and ours are all over the place
+    too", "the ones at table five are the same") gets the same chore."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

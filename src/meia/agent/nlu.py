@@ -1634,6 +1634,15 @@ def _recent(clauses: list[dict], i: int, wanted) -> dict | None:
     return next((b for b in reversed(clauses[:i]) if wanted(b) and clauses[i]["sentence"] - b["sentence"] <= 1), None)
 
 
+_ELLIPTIC_PLACE = re.compile(
+    r"(?:(?:and|but|oh|plus)\s+)*(?:(?:the|those)\s+(?:ones?|chairs|seats|stools)\s+(?:(?:at|on|by|near|under|round|around|next to)\s+)?table|(?:at|on|by|near|under|round|around)\s+table|table"
+    r"|(ours|mine|ours here|mine here|ours over here))"
+    r"(?:\s+(?!(?:want|wants|need|needs|would|'d|like|likes|have|has|leaving|going|coming|sitting|sat|waiting|moving|paying|ordering|getting)\b)[\w']+){0,5}?"
+    r"\s+(?:too|as well|also|the same|same|likewise|ditto)(?:\s+(?:please|though|mate|sorry))?")
+"""A place said again after a chore, with nothing of its own ("..., and the ones at 9 as well", "and ours are all over the
+place too", "and the ones at table five are the same"): the same chore there. Group 1 is the speaker's own table."""
+
+
 def _same_mess(a: dict, prev: dict) -> bool:
     """Whether clause `a` can only be saying more about `prev`'s mess: its cleaning is the same, or it names no chairs,
     floor or table of its own ("..., someone's going to fall" vs "..., and his chairs are pushed out")."""
@@ -1722,6 +1731,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 rf"(?:(?:{_NEAR})\s+table\b|(?:with|for|goes for|at)\s+(?:(?:the|those)\s+(?:ones?|chairs|floor)\s+)?(?:(?:at|{_NEAR})\s+)?table\b)",
                 a["text"]):
             a.update(clean=list(told["clean"]), source="carry")  # "a mess under table 5 and another under table 6"
+        if (told and not a["items"] and not a["clean"] and not a["devices"] and a["sentence"] - told["sentence"] <= 1
+                and (m := _ELLIPTIC_PLACE.fullmatch(a["text"])) and (a["refs"] if m.group(1) is None else not a["refs"])):
+            a.update(clean=list(told["clean"]), source="carry")  # "the chairs at 8 ..., and the ones at 9 as well"; "and ours are all over the place too"
         if prev and prev["items"] and prev["sentence"] == a["sentence"] and re.fullmatch(
                 r"(?:(?:and|because|cos|as)\s+)?(?:i|we)\s+(?:really\s+|so\s+|badly\s+|desperately\s+)?(?:need|could do with|could use|deserve|want)"
                 r"\s+(?:one|it|that|them)(?:\s+(?:today|now|right now|badly|so badly|after that|lol))?", a["text"]):
