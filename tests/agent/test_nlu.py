@@ -1035,11 +1035,22 @@ def test_session15_wording(text, want):
      ["chairs_straight:2", "chairs_straight:4"]),
     ("the chairs at table 9 are a mess, and the people at table 10 are leaving too", ["chairs_straight:9"]),
     ("table 6 is covered in crumbs, and the couple at table 5 want a latte too", ["table_clean:6", "served:coffee@5"]),
+    # round 3: the table top said in other ways
+    ("the juice went over, it's all across the floor and the table", ["floor_clean:3", "table_clean:3"]),
+    ("our teapot leaked, it's running off the table and there's a pool on the floor", ["table_clean:3", "floor_clean:3"]),
+    ("could you see to table 10, there's sugar and spilt milk all over it", ["table_clean:10"]),
+    ("the top's all greasy from the last lot", ["table_clean:3"]),
+    ("the plates are still sitting on our table from breakfast", ["table_clean:3"]),
+    # ... and what the rules must NOT read as the table top
+    ("I knocked my cup off the table, it's all over the floor", ["floor_clean:3"]),
+    ("the floor by table 4 has mud on it", ["floor_clean:4"]),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
     table 2", "there's three of them") are how many an "each" is for, also when "one each" or "one for each of the
     three of us" comes in a clause of its own after the order; "N of ours are sat at table 2" is where "they" sit. Round 2: a place
     said again after a chore with nothing of its own ("..., and the ones at 9 as well", "and ours are all over the place
-    too", "the ones at table five are the same") gets the same chore."""
+    too", "the ones at table five are the same") gets the same chore. Round 3: the table top said in other ways: "it's
+    on the floor and the table", a spill "dripping off the table" with a puddle below (both places), "could you sort out
+    table 12, there's cups all over it", "the top's covered in crumbs", "the cups are still sat on the table"."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -762,6 +762,7 @@ def _table_places(t: str) -> tuple[bool, bool, bool]:
     near = any(not re.search(r"\btables?\s+(?:right\s+)?$", t[:m.start()])  # "the table next to us has ...": where the table is
                for m in re.finditer(rf"\b(?:{_NEAR})\s+{det}(?:tables?|us|me|here)\b", t))
     top = re.search(rf"\b(?:on|onto|on top of|all over|across|over)\s+{det}tables?\b|\b(?:on|all over|across|over)\s+the\s+top\b|\btable\s*tops?\b|\btops? of {det}tables?"
+                    rf"|\b(?:the|its|our|my|this|that)\s+top(?:'s|\s+is|\s+has|\s+was|\s+of it)\b"
                     rf"|\btables?\b.*\b(?:has|have|got|with)\s+(?:a|an|the|its)\s+(?:\w+\s+){{0,2}}tops?\b"
                     rf"|\bsurface\b|\b(?:wip\w*|clean\w*|wash\w*|scrub\w*|clear\w*|tidy\w*|sort\w*)\s+(?:down\s+|off\s+"
                     rf"|up\s+|over\s+)?{det}tables?\b", t)
@@ -829,10 +830,18 @@ def _cleaning(t: str) -> list[str]:
                                                        r"(?:[\w']+\s+){0,4}?(?:cups|mugs|glasses|plates|dishes|saucers|crockery|trays|bottles"
                                                        r"|cans|wrappers|napkins|leftovers)\b", t):
         return ["table_clean"]  # "my table still has someone's old plates on it", "the table's full of the last people's cups"
+    if table and not floor and not chairs and not _ITEM_RE.search(t) and re.search(
+            r"\b(?:cups|mugs|glasses|plates|dishes|saucers|crockery|trays|bottles|cans|wrappers|leftovers)\s+(?:[\w']+\s+){0,3}?"
+            r"(?:are|is|'re|been|left|sat|sitting|lying|piled|stacked|still)\s+(?:[\w']+\s+){0,2}?(?:on|all over|across)\s+"
+            r"(?:(?:the|our|my|this|that|their)\s+)?tables?\b", t) and not re.search(r"\b(?:put|bring|set|place|pop|leave)\b", t):
+        return ["table_clean"]  # "the cups are all still sat on the table"
     if re.search(r"\b(?:clear\w*|take|taking|remove|collect|grab|get)\s+(?:away\s+)?(?:all\s+)?(?:(?:the|those|these|our|my|some|their)\s+)?"
                  r"(?:(?:dirty|empty|used|old|finished)\s+)?(?:mugs|cups|plates|glasses|dishes|crockery|bottles|cans|trays|wrappers)"
                  r"\s+(?:away\s+)?(?:off|from)\s+", t):
         return ["table_clean"]  # "could you clear the mugs off our table"
+    if table and re.search(r"\b(?:dripping|running|pouring|trickling|leaking|seeping|dribbling)\s+(?:off|down|over)\s+(?:the\s+)?"
+                           r"(?:edge of\s+|side of\s+)?(?:the|our|my|this|that)\s+table\b", t):
+        return (["floor_clean"] if floor else []) + ["table_clean"]  # "it's dripping off the table": wet on top
     if re.search(r"\b(?:knock\w*|fell|fall\w*|dropp?\w*|tipp?\w*|push\w*|slid\w*|came|roll\w*|swept|throw\w*|threw|chuck\w*"
                  r"|flung|fling\w*|flick\w*|sent|brush\w*|spill\w*|spilt|splash\w*)\b.{0,40}\boff\s+(?:(?:the|our|my"
                  r"|this|that|their|your)\s+)?tables?\b", t):
@@ -1954,7 +1963,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         if (prev and prev["sentence"] == a["sentence"] and (prev["clean"] or _MESS.search(prev["text"])) and not (
                 a["items"] or a["devices"] or a["refs"]) and "table_clean" not in prev["clean"] + a["clean"] and re.fullmatch(
                     r"(?:(?:and|also|plus|but)\s+)?(?:(?:mostly|mainly|partly|some|a load|loads|lots|most of it|half of it|a bit)\s+)?"
-                    r"(?:all\s+)?(?:on|onto|over|across|all over)\s+(?:the|our|my)\s+(?:table|table\s*top)(?:\s+(?:too|as well|itself))?", a["text"])):
+                    r"(?:all\s+)?(?:(?:on|onto|over|across|all over)\s+)?(?:the|our|my)\s+(?:table|table\s*top)(?:\s+(?:too|as well|itself))?", a["text"])
+                and (re.search(r"\b(?:on|onto|over|across|all over)\s+(?:the|our|my)\s+table", a["text"]) or re.search(
+                    rf"\b(?:on|onto|over|across|all over)\s+(?:the\s+)?(?:{_FLOOR})\s*$", prev["text"]))):
             a.update(clean=["table_clean"], refs=list(prev["refs"]), self=prev["self"], source="second place")
     for i, a in enumerate(clauses):  # "it's all over the table and the floor": the floor is a second place of that mess
         prev = clauses[i - 1] if i else None
@@ -2051,6 +2062,16 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         elif a["source"] == "embedding" and (prev["clean"] or prev["items"] or prev["devices"] or prev["source"] == "negated"
                                              ) and not _ADDED.search(a["text"]):  # "don't turn the heat up, it's warm"
             a.update(clean=[], items=[], devices=[], source="elaboration")
+    for i, a in enumerate(clauses):  # "could you sort out table 12, there's cups and crisp packets all over it": its top
+        if (a["refs"] or a["items"] or a["devices"] or a["self"] or not re.search(r"\b(?:all over|on|across|covering)\s+it\b", a["text"])
+                or re.search(rf"\b(?:{_CHAIR}|{_FLOOR}|under|underneath|beneath|below|near|next to|by)\b", a["text"])
+                or not (_MESS.search(a["text"]) or any(re.match(r"(?:(?:and|plus|also)\s+)?(?:there'?s|there are|theres|it'?s got|it has)\s+", b["text"])
+                                                      for b in clauses[max(0, i - 1):i + 1] if b["sentence"] == a["sentence"]))):
+            continue  # (also "there's cups and crisp packets all over it", split at "and")
+        b = next((b for b in reversed(clauses[:i]) if b["sentence"] == a["sentence"] and (b["refs"] or b["self"])), None)
+        if b and len(b["refs"]) <= 1 and not b["items"] and re.search(r"\btables?\b", b["text"]) and not re.search(
+                rf"\b(?:{_CHAIR}|{_FLOOR}|{_NEAR}|at|on)\b", b["text"]):
+            a.update(clean=["table_clean"], refs=list(b["refs"]), self=b["self"], source="on it")
     for i, a in enumerate(clauses):  # "the floor by 5 is wet, someone's going to fall"; "leave the curtains, I like the view"
         prev = clauses[i - 1] if i else None
         if prev and prev["sentence"] == a["sentence"] and not a["refs"] and a["source"] == "embedding" and (
@@ -2061,7 +2082,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
         nxt = next((b for b in clauses[i + 1:] if b["clean"] or b["items"] or b["devices"]), None)
         if a["source"] == "embedding" and a["clean"] and nxt and nxt["sentence"] == a["sentence"] and nxt["clean"] and nxt.get(
                 "placed") and nxt["refs"] in ([], a["refs"]) and not re.search(rf"\b(?:{_TABLE_CUE}|{_CHAIR}|{_FLOOR})\b", a["text"]) and not any(
-                _table_places(a["text"])[:2]) and not (a["clean"] == ["table_clean"] and re.match(
+                _table_places(a["text"])[:2]) and not (a["clean"] == ["table_clean"] and re.search(
+                r"\b(?:dripping|running|pouring|trickling|leaking|seeping|dribbling)\s+(?:off|down|over)\s+(?:the\s+)?(?:edge of\s+|side of\s+)?"
+                r"(?:the|our|my|this)\s+table\b", a["text"])) and not (a["clean"] == ["table_clean"] and re.match(
                 r"(?:tblref\d+|table)\s*(?:'s|is|has)\b.*\b(?:on|all over|across)\s+(?:it|its top|the top)\b", a["text"])):
             nxt["refs"], nxt["self"] = list(a["refs"]) or nxt["refs"], nxt["self"] and not a["refs"]
             a.update(clean=[], source="same mess")
