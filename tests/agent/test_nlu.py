@@ -1044,6 +1044,17 @@ def test_session15_wording(text, want):
     # ... and what the rules must NOT read as the table top
     ("I knocked my cup off the table, it's all over the floor", ["floor_clean:3"]),
     ("the floor by table 4 has mud on it", ["floor_clean:4"]),
+    # round 4: whose order it is and where it goes
+    ("could you bring the postman a cappuccino, he's at table 11", ["served:coffee@11"]),
+    ("table 4 has ketchup all over it, could you wipe it, then carry three waters to it", ["table_clean:4"] + ["served:water@4"] * 3),
+    ("the chairs at table 9 are in a heap. Can you sort them? My parents are on their way, so two lattes on there",
+     ["chairs_straight:9"] + ["served:coffee@9"] * 2),
+    ("can you take a mocha and a scone to my friends at table 2, and a water for me", ["served:coffee@2", "served:bread@2", "served:water@3"]),
+    ("a flat white, and one for my sister at table 8", ["served:coffee@3", "served:coffee@8"]),
+    # ... and what the rules must NOT move
+    ("could I have a latte with cinnamon on it, and wipe table 6 please", ["served:coffee@3", "table_clean:6"]),
+    ("could I get a milk and a croissant, plus a flat white for my colleague at table 10",
+     ["served:milk@3", "served:bread@3", "served:coffee@10"]),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1052,5 +1063,9 @@ def test_session16_wording(text, want):
     said again after a chore with nothing of its own ("..., and the ones at 9 as well", "and ours are all over the place
     too", "the ones at table five are the same") gets the same chore. Round 3: the table top said in other ways: "it's
     on the floor and the table", a spill "dripping off the table" with a puddle below (both places), "could you sort out
-    table 12, there's cups all over it", "the top's covered in crumbs", "the cups are still sat on the table"."""
+    table 12, there's cups all over it", "the top's covered in crumbs", "the cups are still sat on the table". Round 4:
+    "take the vicar a flat white, he's at table nine" is the vicar's order; "bring two coffees to it" and "two waters
+    on there" after a chore at a table go there, also two sentences on; "could you take a milk and a bread roll to my
+    colleagues at table 7" sends the whole list; "an americano, and one for my husband at table twelve" keeps the first
+    one for the speaker."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -314,6 +314,9 @@ _SEND = re.compile(r"(?:(?:and|then|also|oh|so|plus)\s+)*(?:(?:could|can|would|w
 _FOR_THEM = re.compile(r"\b(?:order|ordering|get|getting|bring|fetch)\w*\s+(?:\w+\s+){0,2}?for\s+(?:them|him|her|(?:my|our|the|those|these)\s+"
                        r"(?:\w+\s+)?" + _PERSON + r")\b")
 """The speaker ordering on someone's behalf ("they asked me to order for them"): the order that follows is theirs."""
+_GIVE_SOMEONE = re.compile(r"\b(?:take|bring|get|send|give|pour|fetch|grab|make)\s+(?:the|that|this|our|my|those|these)\s+(?!table\b|tables\b)[a-z]+"
+                           r"\s+(?:a|an|some|one|two|three|four|\d+)\s+(?:[\w'-]+\s+)?(?:" + _ANY_ITEM + r")\b")
+"""An order given to someone by a double object ("take the vicar a flat white, he's at table nine"): theirs."""
 _FOR_NAME = re.compile(r"\bfor\s+(?!(?:me|us|myself|ourselves|here|now|later|then|today|tonight|everyone|all|the|a|an|one|two|table"
                        r"|tblref\d+|please|pls|thanks|starters|dessert|breakfast|lunch|dinner|takeaway)\b)[a-z]+$")
 """An order for someone named ("one coffee for Jess, she's at table 3"): theirs, where the next clause says they sit."""
@@ -1855,12 +1858,17 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and not re.search(r"\b(?:a|an|one|another)\s+(?:[\w'-]+\s+)?$", a["text"][:word.start()])):
             a["mult"] = group  # "lattes for table 4, there's three of them": one each
     for i, a in enumerate(clauses):  # "a baguette and a black coffee for my husband on table 2": the whole list is his
-        if (a["items"] and len(set(a["refs"])) == 1 and not a["self"] and re.fullmatch(
-                rf"(?:(?:and|plus|&)\s+)?(?:{_TNUM}|a|an|some)\s+[\w' -]*?\bfor\s+(?:(?:my|our|the|his|her|their)\s+)?(?:[\w']+\s+)?{_PERSON}"
+        if (a["items"] and len(set(a["refs"])) == 1 and not a["self"] and a["source"] != "carry" and re.fullmatch(
+                rf"(?:(?:and|plus|&)\s+)?(?:{_TNUM}|a|an|some)\s+[\w' -]*?\b(?:for|to)\s+(?:(?:my|our|the|his|her|their)\s+)?(?:[\w']+\s+)?{_PERSON}"
                 r"\s+(?:(?:who'?s|who is|sitting|sat|seated|over)\s+)*(?:at|on)\s+table(?:\s+(?:please|pls|thanks))?", a["text"])):
             run = []
             for b in reversed(clauses[:i]):
                 if b["sentence"] != a["sentence"]:
+                    break
+                if b["items"] and not b["refs"] and not b["self"] and re.fullmatch(
+                        rf"(?:(?:could|can|would|will)\s+you\s+(?:please\s+)?)?(?:take|bring|send|carry|pop)\s+(?:{_TNUM}|a|an|some)\s+"
+                        rf"(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})(?:\s+(?:over|across|round))?", b["text"]):
+                    run.append(b)  # "could you take a milk and a bread roll to my colleagues at table 7": the head of the list
                     break
                 if not b["items"] or b["refs"] or b["self"] or not _BARE_ITEMS.fullmatch(b["text"]):
                     run = []  # "could I get a milk and a croissant, plus a flat white for my colleague at 10": the list is mine
@@ -1896,7 +1904,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             # two lattes"; "my mother is sitting at table 12 and would love a milk"
             before = clauses[i - 1] if i else None  # "an espresso for my husband, he's at table 4"
             if before and before["sentence"] == a["sentence"] and not before["refs"] and (before["items"] or before["clean"]) and (
-                    _OTHERS.search(before["text"]) or _FOR_NAME.search(before["text"]) or re.search(
+                    _OTHERS.search(before["text"]) or _FOR_NAME.search(before["text"]) or _GIVE_SOMEONE.search(before["text"]) or re.search(
                         r"\bfor\s+(?:my|our|his|her|their)\s+(?:[\w']+\s+)?(?!table\b|tables\b|place\b|lot\b|order\b)[a-z]+$", before["text"])):  # "a water for our driver, he's at 6"
                 before["refs"], before["self"], before["theirs"] = [person], False, True
         elif a.get("person_there") and (named := next((b for b in reversed(clauses[:i]) if b["refs"] and a["sentence"] - b["sentence"] <= 2), None)):
@@ -1930,7 +1938,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 _recent(clauses, i, lambda b: b["refs"]) if re.search(r"\bover there\b", a["text"]) else None)
             if there:  # "mop under table 7? Someone spilt their soup on the floor there."
                 a["refs"], a["self"] = list(there["refs"]), False
-        to_it = re.search(r"\b(?:over\s+to|onto)\s+it\b", a["text"])
+        to_it = re.search(r"\b(?:over\s+to|onto)\s+it\b|\b(?:bring|take|send|carry|get|pop|put)\b.*\bto it\b|\b(?:on|over)\s+there\b", a["text"])
         if a["items"] and not a["refs"] and not re.search(r"\b(?:me|us|here|mine|ours|myself)\b", a["text"]) and (to_it or re.search(
                 r"(?<!^)\bthere\b(?!'s|'re|\s+(?:is|are|was|were)\b)|\b(?:waiting|ready|sat|sitting|set out)\s+on\s+it\b", a["text"])):
             there = _recent(clauses, i, lambda b: b["refs"] and (b["clean"] or b.get("person_at"))) or (next(
