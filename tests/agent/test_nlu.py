@@ -1055,6 +1055,16 @@ def test_session15_wording(text, want):
     ("could I have a latte with cinnamon on it, and wipe table 6 please", ["served:coffee@3", "table_clean:6"]),
     ("could I get a milk and a croissant, plus a flat white for my colleague at table 10",
      ["served:milk@3", "served:bread@3", "served:coffee@10"]),
+    # round 5: who "each" counts
+    ("there's three of us at table 2 and two more at table 6, the pair at 6 would each like a coffee",
+     ["served:coffee@6"] * 2),
+    ("four of my team are at table 10, could you take them a water each", ["served:water@10"] * 4),
+    ("my dad's at table 12 with his brother, they'd both like a mocha each", ["served:coffee@12"] * 2),
+    ("please bring a latte and a scone each for the three of them", ["served:coffee@3"] * 3 + ["served:bread@3"] * 3),
+    ("a water for the twins, oh they'll want one each", ["served:water@3"] * 2),
+    ("three milks for the cubs, and a roll each for them", ["served:milk@3"] * 3 + ["served:bread@3"] * 3),
+    # ... and what must stay one
+    ("a latte for me and a croissant each for the two of them", ["served:coffee@3"] + ["served:bread@3"] * 2),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1067,5 +1077,8 @@ def test_session16_wording(text, want):
     "take the vicar a flat white, he's at table nine" is the vicar's order; "bring two coffees to it" and "two waters
     on there" after a chore at a table go there, also two sentences on; "could you take a milk and a bread roll to my
     colleagues at table 7" sends the whole list; "an americano, and one for my husband at table twelve" keeps the first
-    one for the speaker."""
+    one for the speaker. Round 5: how many an "each" is for: the people said to sit at its table ("two of us here at
+    table seven and three more at table eight ... the ladies at eight would each like a milk"), "two of our lot are at
+    table 5 ... bring them a water each", "my mother's at table three with her friend"; "a coffee and a croissant each"
+    is each of both; "they'll want one each" after the order; "two milks for the mascots, and a bun each for them"."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -1141,8 +1141,14 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
             rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain) or re.search(
             rf"^(?:(?:so|and|right|ok|well)\s+)*(?:we|i)(?:'ve|'ve got| have| have got| got|'re| are)\s+(?:got\s+)?({_TNUM})\s+(?:[\w']+\s+)?{_PEOPLE}\b", plain) or re.search(
-            rf"^(?:(?:so|and|right|ok|well)\s+)*({_TNUM})\s+of\s+(?:ours|mine|us|them|theirs)\b", plain):
+            rf"^(?:(?:so|and|right|ok|well)\s+)*({_TNUM})\s+of\s+(?:ours|mine|us|them|theirs|(?:my|our)\s+(?:[\w']+\s+)?{_PEOPLE})\b", plain):
         a["group"] = _number(each.group(1))  # "a milk for each of my three kids", "these two toddlers", "we've got four kids here", "three of ours are at table 2"
+    elif more := re.fullmatch(rf"(?:(?:and|plus)\s+)?({_TNUM})\s+more\s+(?:of (?:us|them)\s+|{_PEOPLE}\s+)?(?:(?:here|there|over|sat|sitting|seated)\s+)*"
+                              rf"(?:at|on)\s+table", plain):
+        a["group"] = _number(more.group(1))  # "there's two of us here at table seven and three more at table eight"
+    elif re.match(rf"(?:(?:so|and|oh)\s+)?(?:my|our|the)\s+(?:[\w']+\s+)?[a-z]+(?<!s)(?:'s|\s+is)\s+(?:(?:sat|sitting|seated|over|already|just)\s+)*"
+                  rf"(?:at|on)\s+table\s+with\s+(?:her|his|my|our|a)\s+(?:[\w']+\s+)?[a-z]+(?<!s)\b", plain) and not _ITEM_RE.search(plain):
+        a["group"] = 2  # "my mother's at table three with her friend": the two of them
     a["cancel"] = next((m.lastgroup for m in _ITEM_RE.finditer(" ".join(x.group(1) or x.group(2) for x in _CANCEL.finditer(plain)))), None)
     if re.fullmatch(rf"(?:(?:no|oh|sorry)\s+)*not\s+(?:the|a|an|that|my)\s+(?:{_ANY_ITEM})", plain):
         a["cancel"] = _ITEM_RE.search(plain).lastgroup  # "a cappuccino, no, not the cappuccino, a mocha"
@@ -1831,11 +1837,24 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                     b["refs"] = list(a["refs"])
     for i, a in enumerate(clauses):  # "bread for the kids please, one each, there's three of them": the bread is one each
         nxt = clauses[i + 1] if i + 1 < len(clauses) else None
+        prev = clauses[i - 1] if i else None
+        if (a["items"] and a.get("mult") == "party" and not party and prev and prev["sentence"] == a["sentence"] and prev["items"]
+                and re.search(r"\bfor\s+(?:them|those|these)\b", a["text"]) and len(prev["items"]) == 1 and prev["items"][0][1] >= 2
+                and re.search(rf"\bfor\s+(?:the|my|our|those|these)\s+(?:[\w']+\s+)?(?:{_PERSON}|[a-z]+s)\b", prev["text"])):
+            a["mult"] = prev["items"][0][1]  # "two milks to table 9 for the mascots, and a bun each for them": two buns
+        if (nxt and nxt["sentence"] == a["sentence"] and nxt["items"] and isinstance(nxt.get("mult"), int) | (nxt.get("mult") == "party")
+                and a["items"] and len(a["items"]) == 1 and a["items"][0][1] == 1 and not a.get("mult") and _count(a["text"]) is None
+                and not a["refs"] and not nxt["refs"] and re.search(rf"(?:{_ANY_ITEM})$", a["text"])
+                and re.match(rf"(?:and\s+)?(?:a|an|one)\s+(?:[\w'-]+\s+)?(?:{_ANY_ITEM})\s+each\b", nxt["text"])):
+            a["mult"] = nxt["mult"]  # "could you set out a coffee and a croissant each for the two of them": both each
+            continue
         if not (a["items"] and len(a["items"]) == 1 and a["items"][0][1] == 1 and not a.get("mult") and _count(a["text"]) is None
                 and nxt and nxt["sentence"] == a["sentence"] and not nxt["refs"]):
             continue
-        if not nxt["items"] and re.fullmatch(r"(?:and\s+)?(?:(?:one|1)\s+)?(?:each|apiece)(?:\s+(?:please|pls|thanks|then))?", nxt["text"]):
-            a["mult"] = "party"
+        if not nxt["items"] and re.fullmatch(r"(?:(?:and|oh|so|but)\s+)*(?:(?:they|we|you|both)(?:'ll|'d|'re| will| would| can| could)?\s+(?:all\s+|both\s+)?"
+                                             r"(?:want|have|need|like|get|take|be having|be wanting)\s+)?(?:(?:one|1)\s+)?(?:each|apiece)"
+                                             r"(?:\s+(?:please|pls|thanks|then|of course|obviously|i think|probably))?", nxt["text"]):
+            a["mult"] = "party"  # also "a milk for the kids, oh they'll want one each, there's two of them"
         elif nxt["source"] == "carry" and (m := re.fullmatch(
                 rf"(?:and\s+)?(?:one|a|1)\s+(?:each\s+)?for\s+(?:each of\s+|every one of\s+|all of\s+)?(?:(?:the|us|you)\s+)?(?:({_TNUM})\s+of\s+)?(?:us|you|them)", nxt["text"])):
             a["mult"] = _number(m.group(1)) if m.group(1) else "party"  # "a round of coffee to this table, one for each of the three of us"
@@ -2140,6 +2159,10 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                                     for p, v, s_ in b["devices"]]
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
+    at_table = {}  # "there's two of us here at table seven and three more at table eight": how many sit at a table
+    for a in clauses:
+        if a["group"] and len(set(a["refs"])) == 1 and not a["items"] and not a["clean"]:
+            at_table.setdefault(a["refs"][0], a["group"])
     goals: list[tuple[int, dict, int, bool]] = []  # (clause, goal, strength, item inferred by the embeddings)
     unknown = [a["unknown"] for a in clauses if a["unknown"]]
     for i, a in enumerate(clauses):
@@ -2170,10 +2193,9 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 unknown.append(f"{a['text']} (which table?)")
                 continue
         for item, n in a["items"]:  # "a water for table 2 and table 5": one at each
-            if n == 1:  # "coffee for the three of us" is three; "four lattes for the four of us" is four
-                n *= (party or 1) if a.get("mult") == "party" else (a.get("mult") or 1)
-            goals += [(i, {"predicate": "served", "item": item, "target": tb}, 0, a["source"] == "embedding")
-                      for tb in targets for _ in range(n)]
+            for tb in targets:  # "coffee for the three of us" is three; "four lattes for the four of us" is four
+                k = n if n != 1 else (at_table.get(tb) or party or 1) if a.get("mult") == "party" else (a.get("mult") or 1)
+                goals += [(i, {"predicate": "served", "item": item, "target": tb}, 0, a["source"] == "embedding")] * k
         goals += [(i, {"predicate": pred, "target": tb}, 0, False) for pred in a["clean"] for tb in targets]
         goals += [(i, {"predicate": p, ("change" if p == "ac" else "state"): v}, s, False) for p, v, s in a["devices"]]
     named = {(g["item"], g["target"]) for _, g, _, inf in goals if g["predicate"] == "served" and not inf}
