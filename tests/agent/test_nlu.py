@@ -1065,6 +1065,9 @@ def test_session15_wording(text, want):
     ("three milks for the cubs, and a roll each for them", ["served:milk@3"] * 3 + ["served:bread@3"] * 3),
     # ... and what must stay one
     ("a latte for me and a croissant each for the two of them", ["served:coffee@3"] + ["served:bread@3"] * 2),
+    # round 6: "excuse me" is no self; "asked for two" is no table
+    ("excuse me, table 8 is covered in crumbs and the chairs are all over the place", ["table_clean:8", "chairs_straight:8"]),
+    ("table two ordered lattes ages ago, they asked for two", ["served:coffee@2"] * 2),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1080,5 +1083,6 @@ def test_session16_wording(text, want):
     one for the speaker. Round 5: how many an "each" is for: the people said to sit at its table ("two of us here at
     table seven and three more at table eight ... the ladies at eight would each like a milk"), "two of our lot are at
     table 5 ... bring them a water each", "my mother's at table three with her friend"; "a coffee and a croissant each"
-    is each of both; "they'll want one each" after the order; "two milks for the mascots, and a bun each for them"."""
+    is each of both; "they'll want one each" after the order; "two milks for the mascots, and a bun each for them". Round 6: "excuse me" says nothing of where the speaker is;
+    "they asked for two" is a count, not table two."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -279,7 +279,7 @@ _PEOPLE = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
 _PERSON = _PEOPLE[:-1] + r"|[a-z]{3,}(?:ers|ists|ors|ians))"
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want|need)\b")
 """The speaker ordering for themselves; it says where only after a clause of the same sentence ("..., and I'll take a milk")."""
-_SELF = re.compile(r"\b(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
+_SELF = re.compile(r"\b(?<!excuse )(?<!pardon )(?<!forgive )(?<!believe )(?<!trust )(?:here|me|us|mine|ours|myself|this table)\b|\b(?:my|our)\b(?!\s+(?:\w+\s+)?" + _PERSON + r"\b)")
 _MY_PERSON = r"\b(?:my|our)\s+(?:\w+\s+)?" + _PERSON + r"\b"
 _OTHERS = re.compile(r"\b(?:her|him|them|she|he|they)\b|" + _MY_PERSON)
 """Someone other than the speaker ("send her a latte", "my mates want ..."): where a clause says they sit, their table."""
@@ -902,7 +902,7 @@ _APPOSED = re.compile(r"\b(?:the\s+)?(?:other\s+|next\s+)?table\s+(?:(?:right\s+
 """A table described and then numbered ("the table next to us, 7, ..."): the number is the table."""
 
 
-_BARE_FOR = re.compile(r"(\bfor\s+)(" + _TNUM + r")" + _NOT_TIME + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|please|pls|too|as well|thanks|ta|cheers)\b))")
+_BARE_FOR = re.compile(r"((?<!asked )(?<!asking )(?<!ask )(?<!ordered )(?<!waiting )(?<!waited )(?<!wanted )(?<!paid )(?<!room )\bfor\s+)(" + _TNUM + r")" + _NOT_TIME + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|please|pls|too|as well|thanks|ta|cheers)\b))")
 """'for 10' where table 10 was said: that table."""
 _OWN_FIRST = re.compile(r"\b(?:our|my|this) table\s+(?:and|&)\s+(?=(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?tblref\d+)")
 _OWN_AFTER = re.compile(r"(tblref\d+)\s+(?:and|&)\s+(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?"
@@ -1835,6 +1835,14 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             for b in clauses[:i]:
                 if b["items"] and not b["refs"] and not b["self"] and a["sentence"] - b["sentence"] <= 2:
                     b["refs"] = list(a["refs"])
+    for i, a in enumerate(clauses):  # "the couple at table two are waiting for their coffees, they asked for two": how many
+        said = not a["items"] and not a["refs"] and re.fullmatch(
+            rf"(?:(?:and|so|but)\s+)?(?:they|he|she|we|i)(?:'ve|'d| have| had)?\s+(?:asked for|ordered|wanted|said|paid for)\s+({_TNUM})"
+            r"(?:\s+of (?:them|those))?(?:\s+(?:i think|earlier|already|before))?", a["text"])
+        prev = _recent(clauses, i, lambda b: b["items"])
+        if said and prev and len(prev["items"]) == 1 and prev["items"][0][1] == 1 and _count(prev["text"]) is None and not prev.get("mult"):
+            prev["items"] = [(prev["items"][0][0], _number(said.group(1)))]
+            a["source"] = "count said"
     for i, a in enumerate(clauses):  # "bread for the kids please, one each, there's three of them": the bread is one each
         nxt = clauses[i + 1] if i + 1 < len(clauses) else None
         prev = clauses[i - 1] if i else None
