@@ -1068,6 +1068,16 @@ def test_session15_wording(text, want):
     # round 6: "excuse me" is no self; "asked for two" is no table
     ("excuse me, table 8 is covered in crumbs and the chairs are all over the place", ["table_clean:8", "chairs_straight:8"]),
     ("table two ordered lattes ages ago, they asked for two", ["served:coffee@2"] * 2),
+    # round 7: tables said as bare numbers where people sit, and counts after a list of tables
+    ("the builders at 4 and 5 get a mocha each", ["served:coffee@4", "served:coffee@5"]),
+    ("Dave on eleven wants a milk", ["served:milk@11"]),
+    ("the girl with the laptop at 6 has knocked her chair over", ["chairs_straight:6"]),
+    ("milks for tables eight and nine, three at each", ["served:milk@8"] * 3 + ["served:milk@9"] * 3),
+    ("a scone each for the two at table 10", ["served:bread@10"] * 2),
+    # ... and what must stay no table
+    ("a latte at 9 would be lovely", ["served:coffee@3"]),
+    ("leave the lights on 2 is plenty, a water please", ["served:water@3"]),
+    ("we've booked tables 6 and 7 for our club, a coffee at each table", ["served:coffee@6", "served:coffee@7"]),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1084,5 +1094,8 @@ def test_session16_wording(text, want):
     table seven and three more at table eight ... the ladies at eight would each like a milk"), "two of our lot are at
     table 5 ... bring them a water each", "my mother's at table three with her friend"; "a coffee and a croissant each"
     is each of both; "they'll want one each" after the order; "two milks for the mascots, and a bun each for them". Round 6: "excuse me" says nothing of where the speaker is;
-    "they asked for two" is a count, not table two."""
+    "they asked for two" is a count, not table two. Round 7: a bare number a person sits on or at before what they
+    want or did ("Marge on nine wants ...", "the lad on the video call at 4 has kicked his chairs", "the porters at 2 and
+    3 get a coffee each") is a table; "waters for tables six and seven, two at each" is two at each, not table two;
+    "a bread roll each for the two at 9" is two."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

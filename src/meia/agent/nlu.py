@@ -335,7 +335,10 @@ _REQ = re.compile(r"\b(?:(?:can|could|may) (?:i|we) (?:get|have|order)|i'?d like
                   r"|get (?:me|us)|i'?ll have|i'?d love|we'?d love)\s+(.+?)(?:\s+(?:please|for|to|thanks)\b|$)")
 _POLITE = re.compile(r"\b(?:" + _alt(LEXICON["polite_words"]) + r")\b")
 _TABLE_REF = re.compile(r"\btables?\s*(?:number\s*|no\.?\s*|#\s*)?(" + _TNUM + r")\b")
-_TABLE_LIST = re.compile(r"\btables\s*,?\s+(" + _TNUM + r")((?:(?:\s*(?:,|and|&)\s*|\s+)(?:" + _TNUM + r")\b)*(?:\s*(?:,|and|&)\s*(?:" + _TNUM + r")\b))"
+_NOT_LISTED = r"(?!\s+(?:at|for|to|on)\s+(?:each|both|all)\b|\s+(?:of|more)\b)"
+"""After a number: a count ("tables six and seven, two at each"), not one more table of a list."""
+_TABLE_LIST = re.compile(r"\btables\s*,?\s+(" + _TNUM + r")((?:(?:\s*(?:,|and|&)\s*|\s+)(?:" + _TNUM + r")\b" + _NOT_LISTED + r")*(?:\s*(?:,|and|&)\s*(?:"
+                         + _TNUM + r")\b" + _NOT_LISTED + r"))"
                          r"|\btable\s+(" + _TNUM + r")((?:\s*(?:,|and|&|or)\s*(?:" + _TNUM + r")\b)+)(?=\s*(?:$|[,.!?;:]"
                          r"|(?:please|as well|both|are|is|need|needs|have|has|could|would|thanks|before|when|were|was|we|we're|they"
                          r"|so|because|cos|since|too|also|then|if|ta|cheers|pls|now|first|asap)\b))")
@@ -893,6 +896,7 @@ _SPREAD_OVER = re.compile(r"(\b(?:spread|split|scattered|dotted)(?:\s+out)?\s+(?
 _BARE_LIST = re.compile(r"(\b(?:at|on|by|near|next to|under|round|around|to|over|across|between)\s+tblref\d+\s*(?:(?:,|\band\b|&|\bor\b)\s*tblref\d+\s*)*"
                         r"(?:,|\band\b|&|\bor\b)\s*)(?!one\s+(?:each|apiece)\b)(" + _TNUM + r")" + _NOT_TIME
                         + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|are|is|were|was|need|needs|have|has|look|looks|too|as well|please|both|one each|each|apiece|together"
+                          r"|get|want|wants|would|'d|could|can|will|'ll"
                           r"|'s|'re)\b))")
 
 
@@ -902,6 +906,13 @@ _APPOSED = re.compile(r"\b(?:the\s+)?(?:other\s+|next\s+)?table\s+(?:(?:right\s+
 """A table described and then numbered ("the table next to us, 7, ..."): the number is the table."""
 
 
+_SITTER_ON = re.compile(r"(\b([a-z']+)\s+on\s+|\b(?:lad|lass|man|woman|guy|girl|boy|bloke|fella|lady|gent|chap|kid|couple|pair|lot|lads|girls|boys"
+                        r"|guys|ladies|men|women|kids|nurses?|porters?|doctors?|builders?|staff|crew|team|family|people|folks|mates?|friends?)"
+                        r"(?:\s+[\w']+){0,4}?\s+at\s+)(" + _TNUM + r")(?=\s+(?:wants?|wanted|would|'d|needs?|is|are|'s|'re|has|have|'ve|asked|says|said"
+                        r"|kicked|spilt|spilled|dropped|knocked|could|can|will|'ll|fancies|fancy|likes?|gets?)\b)")
+"""A bare number a person sits on or at, said before what they want or did ("Marge on nine wants ...", "the lad on the
+video call at 4 has kicked his chairs"): a table (not "a coffee at 9 would be nice", a time)."""
+_NOT_SITTER = re.compile(r"(?:" + _ANY_ITEM + r"|lights?|lamps?|aircon|heating|heater|it|them|put|turn|switch|keep|leave|get|come|back|go|going|carry|hold|based)")
 _BARE_FOR = re.compile(r"((?<!asked )(?<!asking )(?<!ask )(?<!ordered )(?<!waiting )(?<!waited )(?<!wanted )(?<!paid )(?<!room )\bfor\s+)(" + _TNUM + r")" + _NOT_TIME + r"(?=\s*(?:$|[,.!?;&]|(?:and|or|please|pls|too|as well|thanks|ta|cheers)\b))")
 """'for 10' where table 10 was said: that table."""
 _OWN_FIRST = re.compile(r"\b(?:our|my|this) table\s+(?:and|&)\s+(?=(?:(?:at|on|by|near|under|underneath|beside|round|around)\s+)?tblref\d+)")
@@ -941,6 +952,9 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
         name = f"table_{_number(m.group(2))}"
         return m.group(1) + (ref(name) if name in tables else m.group(2))
 
+    text = _SITTER_ON.sub(lambda m: m.group(0) if m.group(2) and _NOT_SITTER.fullmatch(m.group(2)) else m.group(1) + (
+        ref(f"table_{_number(m.group(3))}") if f"table_{_number(m.group(3))}" in tables else m.group(3)), text)  # "Marge on nine wants
+    # her white stuff", "the lad on the video call at 4 has kicked his chairs"
     if names:  # "the chairs at 6", "the floor by eight": a bare number where a table was named is a table
         text = _BARE_NUMBER.sub(bare, text)
         text = _BARE_TO.sub(bare, text)  # "two fresh waters to 6"
@@ -1141,6 +1155,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
             rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain) or re.search(
             rf"^(?:(?:so|and|right|ok|well)\s+)*(?:we|i)(?:'ve|'ve got| have| have got| got|'re| are)\s+(?:got\s+)?({_TNUM})\s+(?:[\w']+\s+)?{_PEOPLE}\b", plain) or re.search(
+            rf"\beach\s+for\s+the\s+({_TNUM})\s+(?:of them\s+)?(?:at|on)\s+table\b", plain) or re.search(
             rf"^(?:(?:so|and|right|ok|well)\s+)*({_TNUM})\s+of\s+(?:ours|mine|us|them|theirs|(?:my|our)\s+(?:[\w']+\s+)?{_PEOPLE})\b", plain):
         a["group"] = _number(each.group(1))  # "a milk for each of my three kids", "these two toddlers", "we've got four kids here", "three of ours are at table 2"
     elif more := re.fullmatch(rf"(?:(?:and|plus)\s+)?({_TNUM})\s+more\s+(?:of (?:us|them)\s+|{_PEOPLE}\s+)?(?:(?:here|there|over|sat|sitting|seated)\s+)*"
@@ -1840,6 +1855,11 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             rf"(?:(?:and|so|but)\s+)?(?:they|he|she|we|i)(?:'ve|'d| have| had)?\s+(?:asked for|ordered|wanted|said|paid for)\s+({_TNUM})"
             r"(?:\s+of (?:them|those))?(?:\s+(?:i think|earlier|already|before))?", a["text"])
         prev = _recent(clauses, i, lambda b: b["items"])
+        at_each = a["source"] == "carry" and re.fullmatch(rf"(?:and\s+)?({_TNUM})\s+(?:(?:at|for|to|on)\s+)?each(?:\s+(?:table|one))?(?:\s+please)?", a["text"])
+        if at_each and i and clauses[i - 1] is prev and len(set(prev["refs"])) >= 2 and len(prev["items"]) == 1 and prev["items"][0][1] == 1:
+            prev["items"] = [(prev["items"][0][0], _number(at_each.group(1)))]  # "waters for tables six and seven, two at each"
+            a.update(items=[], source="count said")
+            continue
         if said and prev and len(prev["items"]) == 1 and prev["items"][0][1] == 1 and _count(prev["text"]) is None and not prev.get("mult"):
             prev["items"] = [(prev["items"][0][0], _number(said.group(1)))]
             a["source"] = "count said"
