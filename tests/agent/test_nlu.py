@@ -1078,6 +1078,15 @@ def test_session15_wording(text, want):
     ("a latte at 9 would be lovely", ["served:coffee@3"]),
     ("leave the lights on 2 is plenty, a water please", ["served:water@3"]),
     ("we've booked tables 6 and 7 for our club, a coffee at each table", ["served:coffee@6", "served:coffee@7"]),
+    # round 8: numbers as speech-to-text writes them
+    ("could we get to lattes and a scone for table ate please", ["served:coffee@8"] * 2 + ["served:bread@8"]),
+    ("bring us for waters at table tree", ["served:water@3"] * 4),
+    ("one milk for table won thanks", ["served:milk@1"]),
+    ("a mocha to table for please", ["served:coffee@4"]),
+    # ... and what must stay words
+    ("the chairs at my table too are all over the place", ["chairs_straight:3"]),
+    ("three lattes ready on the table for when they arrive", ["served:coffee@3"] * 3),
+    ("I'd like to order for table 5, two milks", ["served:milk@5"] * 2),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1097,5 +1106,6 @@ def test_session16_wording(text, want):
     "they asked for two" is a count, not table two. Round 7: a bare number a person sits on or at before what they
     want or did ("Marge on nine wants ...", "the lad on the video call at 4 has kicked his chairs", "the porters at 2 and
     3 get a coffee each") is a table; "waters for tables six and seven, two at each" is two at each, not table two;
-    "a bread roll each for the two at 9" is two."""
+    "a bread roll each for the two at 9" is two. Round 8: numbers as speech-to-text writes them: "table won", "table
+    sicks", "table ate", "table for" at the end of a request; "to americanos", "bring for coffees"."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -1054,6 +1054,14 @@ def _mend_items(t: str) -> str:
     return " ".join(out)
 
 
+_HOMOPHONES = {"won": "one", "tree": "three", "free": "three", "for": "four", "fore": "four",
+               "sicks": "six", "sics": "six", "ate": "eight", "nein": "nine", "tin": "ten"}
+_HOMOPHONE_TABLE = re.compile(r"\b(tables?\s+)(?:(" + "|".join(w for w in _HOMOPHONES if w not in ("for", "fore")) + r")\b(?!\s+(?:the|a|an|my|our|me|us"
+                              r"|you|them|it|him|her|be|get|have)\b)|(for|fore)(?=\s*(?:$|[,.!?;]|(?:please|pls|thanks|thank you|ta)\b)))")
+"""Table numbers as speech-to-text writes them ("table won", "table sicks", "table for please"): the number. Not
+"table for the four of us", "a table to sit at" (a word follows that a number would not)."""
+
+
 def _normalise(text: str) -> str:
     t = text.lower().translate({0x2019: "'", 0x2018: "'", 0x201c: '"', 0x201d: '"', 0x2014: ", ", 0x2013: ", "})
     t = unicodedata.normalize("NFKD", t).encode("ascii", "ignore").decode("ascii") if not t.isascii() else t  # "café"
@@ -1077,6 +1085,10 @@ def _normalise(text: str) -> str:
     t = re.sub(r"\bt(\d{1,2})\b", r"table \1", t)  # typed: "tbl 6", "t3"
     t = re.sub(r"(?<=\w)\s+\+\s+(?=\w)", " and ", t)  # "wipe tbl 10 + tbl 9"
     t = re.sub(r"\b(tables?)\s+(?:number|num|no\.|#)\s*(?=\w)", r"\1 ", t)  # "table number twelve"
+    t = _HOMOPHONE_TABLE.sub(lambda m: m.group(1) + _HOMOPHONES[m.group(2) or m.group(3)], t)  # voice-typed: "table won", "table sicks"
+    t = re.sub(rf"\b(?:to|too)\s+(?=(?:[\w-]+\s+)?(?:{_ANY_ITEM})s\b)", "two ", t)  # "can I have to americanos"
+    t = re.sub(rf"\b((?:bring|get|have|want|order|need|make|like|do|take|send|grab)(?:\s+(?:us|me|them))?)\s+for\s+(?=(?:[\w-]+\s+)?(?:{_ANY_ITEM})s\b)",
+               r"\1 four ", t)  # "please bring for coffees to table ten"
     if len(re.findall(r"(?:^|\s)[1-9]\)\s", t)) >= 2:  # "1) table 7's top is sticky 2) there's a puddle ...": a list
         t = re.sub(r"(?:^|\s)[1-9]\)\s+", ". ", t)
     t = re.sub(r"\b(tables?\s+\d+)s\b", r"\1's", t)  # "table 3s chairs"
