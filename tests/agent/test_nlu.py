@@ -1087,6 +1087,13 @@ def test_session15_wording(text, want):
     ("the chairs at my table too are all over the place", ["chairs_straight:3"]),
     ("three lattes ready on the table for when they arrive", ["served:coffee@3"] * 3),
     ("I'd like to order for table 5, two milks", ["served:milk@5"] * 2),
+    # round 9: a regular's nicknames, said plainly after, are one thing; someone named at a table keeps that table
+    ("the usual rocket fuel, a large americano, cheers", ["served:coffee@3"]),
+    ("a doorstop, buttered toast, and a glass of adam's ale", ["served:bread@3", "served:water@3"]),
+    ("a couple of doorstops, the thick toast, one for me and one for Jo at table 6", ["served:bread@3", "served:bread@6"]),
+    ("a latte for Sam over at table 9. Sam wants a milk too", ["served:coffee@9", "served:milk@9"]),
+    # ... and what must stay two
+    ("a latte, cappuccino and a mocha", ["served:coffee@3"] * 3),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1107,5 +1114,8 @@ def test_session16_wording(text, want):
     want or did ("Marge on nine wants ...", "the lad on the video call at 4 has kicked his chairs", "the porters at 2 and
     3 get a coffee each") is a table; "waters for tables six and seven, two at each" is two at each, not table two;
     "a bread roll each for the two at 9" is two. Round 8: numbers as speech-to-text writes them: "table won", "table
-    sicks", "table ate", "table for" at the end of a request; "to americanos", "bring for coffees"."""
+    sicks", "table ate", "table for" at the end of a request; "to americanos", "bring for coffees". Round 9: a regular's
+    nicknames ("jet fuel", "rocket fuel", "a doorstop", "moo juice", "adam's ale"), and what follows one bare ("rocket
+    fuel, double shot", "a doorstop, thick toast", "a couple of your doorstops, the thick toast, one for me and one for
+    Ken") says what it is; "one for Ken over on table 3. Ken wants a water too": Ken's table."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -1504,6 +1504,11 @@ def _correct(a: dict, before: list[dict]) -> None:
 _BARE_ITEMS = re.compile(rf"(?:(?:and|plus|&|so|then)\s+)*(?:just\s+)?(?:{_TNUM}|a|an)\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})"
                          r"(?:\s+(?:please|pls|too|thanks|then|for (?:me|us|her|him|them)))*")
 """A clause that is only a count and a menu word ("two lattes", "and an americano please")."""
+_NOT_A_NAME = {"one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven", "twelve", "them", "those",
+               "these", "him", "her", "everyone", "everybody", "all", "each", "the", "that", "this", "someone", "somebody", "here",
+               "there", "ones", "lot", "table", "tables", "coffee", "water", "milk", "bread", "people", "who", "what", "and"}
+_NICKNAME = re.compile(r"\b(?:jet fuel|rocket fuel|doorstops?|moo juice|adam's ale|brews?|cups? of joe|flatt(?:ie|y)s?)\b")
+"""A regular's nickname for a menu item; what follows it bare ("rocket fuel, double shot") says what it is, not one more."""
 _NAMING = re.compile(r"\b(?:(?:you'?d|you would|you|they|people|i'?d|i would|we'?d)\s+(?:probably\s+)?call (?:it|them|that|those)"
                      r"|(?:it'?s|is it|that'?s|they'?re)\s+called|whatever (?:you|it'?s|they)\s+call|or whatever)\b")
 """A speaker naming what they just asked for ("a cup of milky coffee, a latte I suppose you'd call it")."""
@@ -1524,6 +1529,10 @@ def _restatements(clauses: list[dict]) -> None:
         for b in clauses[i + 1:]:
             if b["sentence"] == a["sentence"] and not after and not b["items"] and not _POLITE.sub("", b["text"]).strip(" ,'"):
                 continue  # "three coffees, please: two lattes and an americano"
+            if (b["sentence"] == a["sentence"] and not after and b["items"] == [(item, 1)] and _NICKNAME.search(a["text"])
+                    and re.fullmatch(rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", b["text"])):
+                b.update(items=[], source="restated")
+                continue  # "a couple of your doorstops, the thick toast, one for me and one for Ken": the nickname said plainly
             split = b["source"] == "carry" and re.fullmatch(
                 rf"(?:and\s+)?(?:{_TNUM}|a)\s+(?:each\s+)?for\s+(?:me|myself|him|her|each of (?:us|them|you)|all of (?:us|them)|everyone|the\s+\w+|my\s+\w+|\w+)"
                 + (r"\s+(?:(?:over|sitting|sat|who'?s|just)\s+)*(?:at|on)\s+table" if b["refs"] else ""), b["text"])
@@ -1536,7 +1545,7 @@ def _restatements(clauses: list[dict]) -> None:
                 r"(?:and\s+)?(?:one|a)\s+(?:each\s+)?for\s+(?:each of (?:us|them|you)|everyone|everybody|all of (?:us|them))", after[0]["text"])):
             after[0].update(items=[], source="restated")  # "three iced lattes, one for each of us"
             continue
-        if (n >= 2 and _count(a["text"]) == n and after and all(x[0] == item for b in after for x in b["items"])
+        if (n >= 2 and (_count(a["text"]) == n or n == 2 and re.search(r"\b(?:couple|pair)\s+of\b", a["text"])) and after and all(x[0] == item for b in after for x in b["items"])
                 and sum(m for b in after for _, m in b["items"]) == n
                 and not words & {w for b in after for w in _ITEM_WORD.findall(b["text"])}):
             if any(b["refs"] for b in after):  # "two coffees, one for me and one for my mate at table 3": where each goes
@@ -1560,10 +1569,12 @@ def _restatements(clauses: list[dict]) -> None:
         elif (nxt and nxt["sentence"] == a["sentence"] and nxt["items"] == [(item, 1)] and (n == 1 or re.fullmatch(
                 rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", nxt["text"])) and not nxt["refs"]
               and not _OTHERS.search(nxt["text"]) and not re.search(r"\b(?:for|to|too|also|as well|and)\b", nxt["text"])
-              and re.match(rf"(?:(?:i mean|like|so|um|er|you know|proper|real|normal|the|hot|warm|cold|iced|plain|black|white|big|small|large)\s+)*(?:{_ANY_ITEM})\b", nxt["text"])
+              and re.match(rf"(?:(?:i mean|like|so|um|er|you know|proper|real|normal|the|hot|warm|cold|iced|plain|black|white|big|small|large"
+                           rf"|thick|double|strong|single|triple|extra|toasted|buttered)\s+)*(?:{_ANY_ITEM})\b", nxt["text"])
               and (re.search(r"\b(?:like|i mean|not|you know|proper|real)\b|\bif you (?:have|'ve got|got) (?:one|any|some|it)\b", nxt["text"])
                    or re.fullmatch(rf"(?:hot|warm|cold|iced|plain)\s+(?:{_ANY_ITEM})", nxt["text"]) and nxt["text"].split()[-1] in a["text"]
-                   or re.fullmatch(rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", nxt["text"]))
+                   or re.fullmatch(rf"the\s+(?:[\w'-]+\s+){{0,2}}?(?:{_ANY_ITEM})", nxt["text"])
+                   or _NICKNAME.search(a["text"]) and re.fullmatch(rf"(?:[\w'-]+\s+)?(?:{_ANY_ITEM})", nxt["text"]))  # "a doorstop, thick toast"
               and not set(_ITEM_WORD.findall(nxt["text"])) & set(_ITEM_WORD.findall(a["text"]))):
             nxt.update(items=[], source="restated")  # "a brew, coffee like, not tea": the same thing named again
     for i, a in enumerate(clauses):
@@ -2199,6 +2210,15 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                                     for p, v, s_ in b["devices"]]
     for a in clauses:
         a["family"] = "served" if a["items"] else "clean" if a["clean"] else None
+    seats = {}  # "one for Ken over on table 3. Ken wants a water too": where someone named sits
+    for a in clauses:
+        for m in re.finditer(r"(?:\bfor\s+|^(?:(?:and|so|oh)\s+)?)([a-z]{3,})\s+(?:(?:over|sitting|sat|who'?s|just|is|'s)\s+)*(?:at|on)\s+table\b", a["text"]):
+            if len(set(a["refs"])) == 1 and m.group(1) not in _NOT_A_NAME and not re.fullmatch(_PERSON, m.group(1)):
+                seats.setdefault(m.group(1), a["refs"][0])
+    for a in clauses:
+        name = re.match(r"(?:(?:and|so|oh|plus)\s+)?([a-z]{3,})\s+(?:wants?|would|'d|needs?|will|'ll|fancies|is having|'s having|says|asked)\b", a["text"])
+        if a["items"] and not a["refs"] and not a["self"] and name and name.group(1) in seats:
+            a["refs"] = [seats[name.group(1)]]
     at_table = {}  # "there's two of us here at table seven and three more at table eight": how many sit at a table
     for a in clauses:
         if a["group"] and len(set(a["refs"])) == 1 and not a["items"] and not a["clean"]:
