@@ -1094,6 +1094,12 @@ def test_session15_wording(text, want):
     ("a latte for Sam over at table 9. Sam wants a milk too", ["served:coffee@9", "served:milk@9"]),
     # ... and what must stay two
     ("a latte, cappuccino and a mocha", ["served:coffee@3"] * 3),
+    # round 10: people by their work, and "the two on table 3"
+    ("the foreman at table 7 asked me to order for him, a black coffee", ["served:coffee@7"]),
+    ("the paramedic on table 10 would like a water", ["served:water@10"]),
+    ("the two on table 5 want a latte each", ["served:coffee@5"] * 2),
+    # ... and what is still no person
+    ("the water at table 4 is all over the floor", ["floor_clean:4"]),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1117,5 +1123,7 @@ def test_session16_wording(text, want):
     sicks", "table ate", "table for" at the end of a request; "to americanos", "bring for coffees". Round 9: a regular's
     nicknames ("jet fuel", "rocket fuel", "a doorstop", "moo juice", "adam's ale"), and what follows one bare ("rocket
     fuel, double shot", "a doorstop, thick toast", "a couple of your doorstops, the thick toast, one for me and one for
-    Ken") says what it is; "one for Ken over on table 3. Ken wants a water too": Ken's table."""
+    Ken") says what it is; "one for Ken over on table 3. Ken wants a water too": Ken's table. Round 10: people named
+    by their work ("the porter at table 1 asked me to order for him", a driver, a foreman, a paramedic, ...) are people
+    at a table; "the two on table 3" are two."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

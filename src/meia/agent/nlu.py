@@ -274,7 +274,9 @@ _PEOPLE = (r"(?:mates?|friends?|sister|brother|mum|mom|mother|dad|father|parents
            r"|grandpa|nan|team|guests?|companions?|date|buddy|buddies|pals?|folks|client|clients|guys|couple|lady|ladies|gentleman"
            r"|gentlemen|man|men|woman|women|people|gang|crew|lads?|girls?|boys?|guy|blokes?|chaps?|fell(?:a|ow)s?|gents?|doctors?|nurses?|teachers?|(?:dr|mr|mrs|ms|prof)\.?\s+[a-z]+|group|cousins?|nephews?|nieces?|relatives|in-laws"
            r"|grandparents|grand(?:son|daughter|child|kid)s?|neighbou?rs?|flatmates?|housemates?|classmates?|teammates?|students|pupils"
-           r"|visitors|tourists|cast|others|lot)")
+           r"|visitors|tourists|cast|others|lot|porters?|drivers?|builders?|fore(?:man|men)|vicar|post(?:man|men|ie)|plumbers?|cleaners?"
+           r"|student|officers?|commuters?|marshals?|runners?|volunteers?|players?|musicians?|drummers?|lecturers?|carers?|paramedics?"
+           r"|surgeons?|receptionists?|managers?|chefs?|waiters?|waitress(?:es)?|bloke|lass|lasses|regulars?|customers?)")
 """The people words without the catch-all of agent nouns ("wrappers" and "stickers" are no people)."""
 _PERSON = _PEOPLE[:-1] + r"|[a-z]{3,}(?:ers|ists|ors|ians))"
 _SPEAKER = re.compile(r"\b(?:i|we)(?:'ll|'d| will| would)?\s+(?:(?:just|only|probably|also|then)\s+)?(?:take|have|get|grab|like|love|want|need)\b")
@@ -1167,7 +1169,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
             rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain) or re.search(
             rf"^(?:(?:so|and|right|ok|well)\s+)*(?:we|i)(?:'ve|'ve got| have| have got| got|'re| are)\s+(?:got\s+)?({_TNUM})\s+(?:[\w']+\s+)?{_PEOPLE}\b", plain) or re.search(
-            rf"\beach\s+for\s+the\s+({_TNUM})\s+(?:of them\s+)?(?:at|on)\s+table\b", plain) or re.search(
+            rf"\b(?:each\s+for\s+)?the\s+({_TNUM})\s+(?:of them\s+|of us\s+)?(?:at|on)\s+table\b", plain) or re.search(
             rf"^(?:(?:so|and|right|ok|well)\s+)*({_TNUM})\s+of\s+(?:ours|mine|us|them|theirs|(?:my|our)\s+(?:[\w']+\s+)?{_PEOPLE})\b", plain):
         a["group"] = _number(each.group(1))  # "a milk for each of my three kids", "these two toddlers", "we've got four kids here", "three of ours are at table 2"
     elif more := re.fullmatch(rf"(?:(?:and|plus)\s+)?({_TNUM})\s+more\s+(?:of (?:us|them)\s+|{_PEOPLE}\s+)?(?:(?:here|there|over|sat|sitting|seated)\s+)*"
