@@ -1100,6 +1100,10 @@ def test_session15_wording(text, want):
     ("the two on table 5 want a latte each", ["served:coffee@5"] * 2),
     # ... and what is still no person
     ("the water at table 4 is all over the floor", ["floor_clean:4"]),
+    # round 11: a counted order spread one each over the tables said
+    ("two flat whites, one each for tables 8 and 9", ["served:coffee@8", "served:coffee@9"]),
+    ("four sausage rolls, one each for tables 1, 2, 3 and 4. No sausage? Plain rolls then.",
+     ["served:bread@1", "served:bread@2", "served:bread@3", "served:bread@4"]),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1125,5 +1129,6 @@ def test_session16_wording(text, want):
     fuel, double shot", "a doorstop, thick toast", "a couple of your doorstops, the thick toast, one for me and one for
     Ken") says what it is; "one for Ken over on table 3. Ken wants a water too": Ken's table. Round 10: people named
     by their work ("the porter at table 1 asked me to order for him", a driver, a foreman, a paramedic, ...) are people
-    at a table; "the two on table 3" are two."""
+    at a table; "the two on table 3" are two. Round 11: "three rolls, one each for tables 5, 6 and 7" is one at each, and
+    "just rolls then" after it says the same rolls again."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -1657,7 +1657,8 @@ def _said_again(clauses: list[dict]) -> None:
                 i and clauses[i - 1]["sentence"] == a["sentence"] and _OTHERS.search(clauses[i - 1]["text"])):
             continue  # "My husband also americano": his
         same = next((b for b in reversed(clauses[:i]) if 1 <= a["sentence"] - b["sentence"] <= 2 and any(x[0] == item for x in b["items"])
-                     and _item_lemma(b["text"], item) == word and b["refs"] == a["refs"] and not b.get("mult")), None)
+                     and _item_lemma(b["text"], item) == word and (b["refs"] == a["refs"] or b.get("spread") and not a["refs"] and not a["self"])
+                     and not b.get("mult")), None)
         if same:
             a.update(items=[], source="said again")
 
@@ -1880,6 +1881,13 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             rf"(?:(?:and|so|but)\s+)?(?:they|he|she|we|i)(?:'ve|'d| have| had)?\s+(?:asked for|ordered|wanted|said|paid for)\s+({_TNUM})"
             r"(?:\s+of (?:them|those))?(?:\s+(?:i think|earlier|already|before))?", a["text"])
         prev = _recent(clauses, i, lambda b: b["items"])
+        spread = len(set(a["refs"])) >= 2 and not a["items"] and re.fullmatch(
+            r"(?:and\s+)?(?:one|a)\s+(?:each\s+)?(?:for|to|at|on)\s+(?:each of\s+)?table(?:\s*(?:&|and|,|or)\s*table)+(?:\s+please)?", a["text"])
+        if (spread and i and clauses[i - 1] is prev and not prev["refs"] and not prev["self"] and len(prev["items"]) == 1
+                and prev["items"][0][1] == len(a["refs"])):
+            prev.update(items=[(prev["items"][0][0], 1)], refs=list(a["refs"]), spread=True)  # "three rolls, one each for tables 5, 6 and 7"
+            a["source"] = "spread"
+            continue
         at_each = a["source"] == "carry" and re.fullmatch(rf"(?:and\s+)?({_TNUM})\s+(?:(?:at|for|to|on)\s+)?each(?:\s+(?:table|one))?(?:\s+please)?", a["text"])
         if at_each and i and clauses[i - 1] is prev and len(set(prev["refs"])) >= 2 and len(prev["items"]) == 1 and prev["items"][0][1] == 1:
             prev["items"] = [(prev["items"][0][0], _number(at_each.group(1)))]  # "waters for tables six and seven, two at each"
