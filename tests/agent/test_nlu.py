@@ -1104,6 +1104,13 @@ def test_session15_wording(text, want):
     ("two flat whites, one each for tables 8 and 9", ["served:coffee@8", "served:coffee@9"]),
     ("four sausage rolls, one each for tables 1, 2, 3 and 4. No sausage? Plain rolls then.",
      ["served:bread@1", "served:bread@2", "served:bread@3", "served:bread@4"]),
+    # round 12: the table to one side and its number mended; counts after the item; "one each for all four"
+    ("a milk to the table on my left, number 5, no sorry 7, and a latte for me", ["served:milk@7", "served:coffee@3"]),
+    ("please coffee 3 cups and bread 2 pieces", ["served:coffee@3"] * 3 + ["served:bread@3"] * 2),
+    ("we'd like the air on, it's so close in here", ["ac:on"]),
+    ("there are five of us. Lattes, one each for all five", ["served:coffee@3"] * 5),
+    # ... and what must stay a count correction
+    ("one latte for table 4 - no wait make that two", ["served:coffee@4"] * 2),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1130,5 +1137,6 @@ def test_session16_wording(text, want):
     Ken") says what it is; "one for Ken over on table 3. Ken wants a water too": Ken's table. Round 10: people named
     by their work ("the porter at table 1 asked me to order for him", a driver, a foreman, a paramedic, ...) are people
     at a table; "the two on table 3" are two. Round 11: "three rolls, one each for tables 5, 6 and 7" is one at each, and
-    "just rolls then" after it says the same rolls again."""
+    "just rolls then" after it says the same rolls again. Round 12: "the table on my right, number 3, no sorry 2" is
+    table 2; "water 2 glass" is two waters; "we'd like the air on" is the air conditioner; "one each for all four"."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

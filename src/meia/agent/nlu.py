@@ -908,6 +908,11 @@ _APPOSED = re.compile(r"\b(?:the\s+)?(?:other\s+|next\s+)?table\s+(?:(?:right\s+
 """A table described and then numbered ("the table next to us, 7, ..."): the number is the table."""
 
 
+_SIDE_TABLE = re.compile(r"\bthe\s+(?:table|one)\s+(?:on|to)\s+(?:my|our|your|the)\s+(?:left|right)(?:\s*,?\s*(?:sorry|no|i mean)\s*,?\s*(?:left|right))?"
+                         r"(?:\s*,\s*(?:i always [\w ]+?|i always do that))?\s*,?\s+(?:number|no\.?|that'?s|thats|it'?s|which is)\s+(" + _TNUM + r")\b"
+                         r"(?:\s*,?\s*(?:no|nope|sorry|oops|wait|i mean|actually)(?:\s*,?\s*(?:no|sorry|i mean|wait|actually|it'?s))*\s*,?\s*(" + _TNUM + r")\b)?")
+"""The table to one side, then its number, perhaps mended at once ("the table on my right, number 3, no sorry 2",
+"the table on my left, that's 4, no sorry 6"): that table, by the number said last."""
 _SITTER_ON = re.compile(r"(\b([a-z']+)\s+on\s+|\b(?:lad|lass|man|woman|guy|girl|boy|bloke|fella|lady|gent|chap|kid|couple|pair|lot|lads|girls|boys"
                         r"|guys|ladies|men|women|kids|nurses?|porters?|doctors?|builders?|staff|crew|team|family|people|folks|mates?|friends?)"
                         r"(?:\s+[\w']+){0,4}?\s+at\s+)(" + _TNUM + r")(?=\s+(?:wants?|wanted|would|'d|needs?|is|are|'s|'re|has|have|'ve|asked|says|said"
@@ -947,6 +952,7 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
     text = _TABLE_LIST.sub(lambda m: " and ".join(f"table {n}" for n in re.findall(_TNUM, m.group(0))), text)
     for name in tables:
         text = re.sub(r"\b" + re.escape(name.lower()) + r"\b", lambda m, n=name: ref(n), text)
+    text = _SIDE_TABLE.sub(lambda m: f"table {m.group(2) or m.group(1)}", text)  # "the table on my right, number 3, no sorry 2"
     text = _APPOSED.sub(lambda m: f"table {m.group(1)} ", text)  # "the table next to us, number 7, is covered in crumbs"
     text = _TABLE_REF.sub(spoken, text)
 
@@ -1088,6 +1094,8 @@ def _normalise(text: str) -> str:
     t = re.sub(r"(?<=\w)\s+\+\s+(?=\w)", " and ", t)  # "wipe tbl 10 + tbl 9"
     t = re.sub(r"\b(tables?)\s+(?:number|num|no\.|#)\s*(?=\w)", r"\1 ", t)  # "table number twelve"
     t = _HOMOPHONE_TABLE.sub(lambda m: m.group(1) + _HOMOPHONES[m.group(2) or m.group(3)], t)  # voice-typed: "table won", "table sicks"
+    t = re.sub(rf"\b({_ANY_ITEM})\s+({_TNUM})\s+(?:glass(?:es)?|cups?|pieces?|pcs|mugs?|bottles?|slices?)\b", r"\2 \1", t)  # "water 2 glass"
+    t = re.sub(r"\b((?:want|like|need|have|get|put|turn|switch)\s+the)\s+air\s+(on|off)\b", r"\1 aircon \2", t)  # "we'd like the air on"
     t = re.sub(rf"\b(?:to|too)\s+(?=(?:[\w-]+\s+)?(?:{_ANY_ITEM})s\b)", "two ", t)  # "can I have to americanos"
     t = re.sub(rf"\b((?:bring|get|have|want|order|need|make|like|do|take|send|grab)(?:\s+(?:us|me|them))?)\s+for\s+(?=(?:[\w-]+\s+)?(?:{_ANY_ITEM})s\b)",
                r"\1 four ", t)  # "please bring for coffees to table ten"
@@ -1914,11 +1922,13 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
             continue
         if not nxt["items"] and re.fullmatch(r"(?:(?:and|oh|so|but)\s+)*(?:(?:they|we|you|both)(?:'ll|'d|'re| will| would| can| could)?\s+(?:all\s+|both\s+)?"
                                              r"(?:want|have|need|like|get|take|be having|be wanting)\s+)?(?:(?:one|1)\s+)?(?:each|apiece)"
+                                             r"(?:\s+for\s+(?:all|the|all the)\s+(?:\w+|of (?:us|you|them))(?:\s+of (?:us|you|them))?)?"
                                              r"(?:\s+(?:please|pls|thanks|then|of course|obviously|i think|probably))?", nxt["text"]):
             a["mult"] = "party"  # also "a milk for the kids, oh they'll want one each, there's two of them"
         elif nxt["source"] == "carry" and (m := re.fullmatch(
-                rf"(?:and\s+)?(?:one|a|1)\s+(?:each\s+)?for\s+(?:each of\s+|every one of\s+|all of\s+)?(?:(?:the|us|you)\s+)?(?:({_TNUM})\s+of\s+)?(?:us|you|them)", nxt["text"])):
-            a["mult"] = _number(m.group(1)) if m.group(1) else "party"  # "a round of coffee to this table, one for each of the three of us"
+                rf"(?:and\s+)?(?:one|a|1)\s+(?:each\s+)?for\s+(?:(?:each of\s+|every one of\s+|all of\s+)?(?:(?:the|us|you)\s+)?(?:({_TNUM})\s+of\s+)?(?:us|you|them)"
+                rf"|all\s+({_TNUM})(?:\s+of\s+(?:us|you|them))?)", nxt["text"])):
+            a["mult"] = _number(m.group(1) or m.group(2)) if m.group(1) or m.group(2) else "party"  # "a round of coffee to this table, one for each of the three of us"
             nxt.update(items=[], source="restated")
     for i, a in enumerate(clauses):  # "they'd each like a milk and a roll": the roll is each too
         prev = clauses[i - 1] if i else None
