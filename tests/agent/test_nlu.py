@@ -1111,6 +1111,9 @@ def test_session15_wording(text, want):
     ("there are five of us. Lattes, one each for all five", ["served:coffee@3"] * 5),
     # ... and what must stay a count correction
     ("one latte for table 4 - no wait make that two", ["served:coffee@4"] * 2),
+    # round 13: what a drink is for is no heating
+    ("I'm frozen, turn the air con off please, and a hot milk to warm me up", ["ac:off", "served:milk@3"]),
+    ("it's freezing in here, could you warm it up, and a latte", ["ac:warmer", "served:coffee@3"]),
 ])
 def test_session16_wording(text, want):
     """Session 16. Round 1: people counted apart from the order ("we've got four kids here", "three of ours are at
@@ -1138,5 +1141,6 @@ def test_session16_wording(text, want):
     by their work ("the porter at table 1 asked me to order for him", a driver, a foreman, a paramedic, ...) are people
     at a table; "the two on table 3" are two. Round 11: "three rolls, one each for tables 5, 6 and 7" is one at each, and
     "just rolls then" after it says the same rolls again. Round 12: "the table on my right, number 3, no sorry 2" is
-    table 2; "water 2 glass" is two waters; "we'd like the air on" is the air conditioner; "one each for all four"."""
+    table 2; "water 2 glass" is two waters; "we'd like the air on" is the air conditioner; "one each for all four".
+    Round 13: "a mocha to warm up" says what the drink is for, not a warmer room."""
     assert _goals(text) == _want(*want), understand(text, HERE).trace

@@ -750,6 +750,8 @@ def _devices_asked(t: str, cold_sentence: bool, sunny_sentence: bool) -> list[tu
         lights = None  # "open the curtains so we get a bit of light in": why the curtains, not the lamps
     if lights and not (curtains and curtains[0] == "open" and lights[1] == 1 and lights[0] == "on"):
         out.append(("lights", *lights))
+    if _ITEM_RE.search(t):  # "a mocha to warm up", "a hot milk to warm me up": what the drink is for, not the heating
+        t = re.sub(r"\bto\s+(?:help\s+)?(?:warm|heat|thaw)\s+(?:(?:me|us|myself|ourselves|them|him|her)\s+)?(?:up|out)\b", " ", t)
     return out + _ac(t, cold_sentence)
 
 
