@@ -141,6 +141,23 @@ a table are no mess on its top; after a count said again, the item said "instead
 at them" is no brighter lamps; a command said "as well" keeps a complaint that names its device; "a milk for the one
 who doesn't do caffeine" declines nothing.
 
+Session 16: people counted apart from the order ("we've got four kids here", "three of ours are sat at table 2", "two
+of us here at table seven and three more at table eight", "my mother's at table three with her friend", "the two on
+table 3") are how many an "each" is for, at their table; "one each", "they'll want one each", "one for each of the
+three of us", "one each for all four" after the order; "a coffee and a croissant each" is each of both; "a bun each for
+them" after "two milks for the mascots"; "they asked for two" is a count; "three rolls, one each for tables 5, 6 and 7"
+is one at each, "two at each" after a list of tables two at each; a place said again after a chore with nothing of its
+own ("and the ones at 9 as well", "and ours are all over the place too") gets that chore; the table top said other
+ways ("on the floor and the table", dripping off the table, "sort out table 12, there's cups all over it", "the top's
+covered in crumbs", cups still sat on the table); "take the vicar a flat white, he's at table nine"; "bring two
+coffees to it" or "two waters on there" after a chore at a table; "could you take a milk and a roll to my colleagues at
+table 7" sends both; "an americano, and one for my husband at table twelve" keeps the first; "excuse me" is no self;
+a bare number a person sits on or at before what they want or did ("Marge on nine wants", "the porters at 2 and 3
+get"); "the table on my right, number 3, no sorry 2"; speech-to-text numbers ("table won", "table sicks", "to
+americanos", "bring for coffees"); "water 2 glass"; a regular's nicknames ("jet fuel", "a doorstop") and what follows
+one bare names it; "one for Ken over on table 3. Ken wants a water too"; people by their work ("the porter at table 1
+asked me to order for him"); "a mocha to warm up" is no warmer room.
+
 The lexicon (item synonyms, off-menu words, number words, the device, heat, vague-verb, cleaning, place and mess word
 lists), the prototype bank, `THRESHOLD` and `MARGIN` are data: ``meia/data/nlu_lexicon.json`` (``{"version": 1, ...}``),
 read once at import; the clause grammar (the regular expressions that combine those words) stays here. No prototype
