@@ -1111,6 +1111,7 @@ def test_session15_wording(text, want):
     ("there are five of us. Lattes, one each for all five", ["served:coffee@3"] * 5),
     # ... and what must stay a count correction
     ("one latte for table 4 - no wait make that two", ["served:coffee@4"] * 2),
+    ("the table on my left, number 4, sorry, two lattes for them", ["served:coffee@4"] * 2),
     # round 13: what a drink is for is no heating
     ("I'm frozen, turn the air con off please, and a hot milk to warm me up", ["ac:off", "served:milk@3"]),
     ("it's freezing in here, could you warm it up, and a latte", ["ac:warmer", "served:coffee@3"]),

@@ -929,9 +929,11 @@ _APPOSED = re.compile(r"\b(?:the\s+)?(?:other\s+|next\s+)?table\s+(?:(?:right\s+
 
 _SIDE_TABLE = re.compile(r"\bthe\s+(?:table|one)\s+(?:on|to)\s+(?:my|our|your|the)\s+(?:left|right)(?:\s*,?\s*(?:sorry|no|i mean)\s*,?\s*(?:left|right))?"
                          r"(?:\s*,\s*(?:i always [\w ]+?|i always do that))?\s*,?\s+(?:number|no\.?|that'?s|thats|it'?s|which is)\s+(" + _TNUM + r")\b"
-                         r"(?:\s*,?\s*(?:no|nope|sorry|oops|wait|i mean|actually)(?:\s*,?\s*(?:no|sorry|i mean|wait|actually|it'?s))*\s*,?\s*(" + _TNUM + r")\b)?")
+                         r"(?:\s*,?\s*(?:no|nope|sorry|oops|wait|i mean|actually)(?:\s*,?\s*(?:no|sorry|i mean|wait|actually|it'?s))*\s*,?\s*(" + _TNUM + r")\b"
+                         r"(?!\s*(?:" + _NOT_TABLE_AFTER + r")\b)(?!\s+(?:[\w'-]+\s+)?(?:" + _ANY_ITEM + r")))?")
 """The table to one side, then its number, perhaps mended at once ("the table on my right, number 3, no sorry 2",
-"the table on my left, that's 4, no sorry 6"): that table, by the number said last."""
+"the table on my left, that's 4, no sorry 6"): that table, by the number said last (not a count said next: "the table
+on my left, number 4, sorry, two lattes for them")."""
 _SITTER_ON = re.compile(r"(\b([a-z']+)\s+on\s+|\b(?:lad|lass|man|woman|guy|girl|boy|bloke|fella|lady|gent|chap|kid|couple|pair|lot|lads|girls|boys"
                         r"|guys|ladies|men|women|kids|nurses?|porters?|doctors?|builders?|staff|crew|team|family|people|folks|mates?|friends?)"
                         r"(?:\s+[\w']+){0,4}?\s+at\s+)(" + _TNUM + r")(?=\s+(?:wants?|wanted|would|'d|needs?|is|are|'s|'re|has|have|'ve|asked|says|said"
