@@ -934,7 +934,7 @@ _SIDE_TABLE = re.compile(r"\bthe\s+(?:table|one)\s+(?:on|to)\s+(?:my|our|your|th
 """The table to one side, then its number, perhaps mended at once ("the table on my right, number 3, no sorry 2",
 "the table on my left, that's 4, no sorry 6"): that table, by the number said last (not a count said next: "the table
 on my left, number 4, sorry, two lattes for them")."""
-_SITTER_ON = re.compile(r"(\b([a-z']+)\s+on\s+|\b(?:lad|lass|man|woman|guy|girl|boy|bloke|fella|lady|gent|chap|kid|couple|pair|lot|lads|girls|boys"
+_SITTER_ON = re.compile(r"(\b[a-z']+\s+on\s+|\b(?:lad|lass|man|woman|guy|girl|boy|bloke|fella|lady|gent|chap|kid|couple|pair|lot|lads|girls|boys"
                         r"|guys|ladies|men|women|kids|nurses?|porters?|doctors?|builders?|staff|crew|team|family|people|folks|mates?|friends?)"
                         r"(?:\s+[\w']+){0,4}?\s+at\s+)(" + _TNUM + r")(?=\s+(?:wants?|wanted|would|'d|needs?|is|are|'s|'re|has|have|'ve|asked|says|said"
                         r"|kicked|spilt|spilled|dropped|knocked|could|can|will|'ll|fancies|fancy|likes?|gets?)\b)")
@@ -981,9 +981,8 @@ def _ground(text: str, tables: tuple[str, ...], context: dict) -> tuple[str, lis
         name = f"table_{_number(m.group(2))}"
         return m.group(1) + (ref(name) if name in tables else m.group(2))
 
-    text = _SITTER_ON.sub(lambda m: m.group(0) if m.group(2) and _NOT_SITTER.fullmatch(m.group(2)) else m.group(1) + (
-        ref(f"table_{_number(m.group(3))}") if f"table_{_number(m.group(3))}" in tables else m.group(3)), text)  # "Marge on nine wants
-    # her white stuff", "the lad on the video call at 4 has kicked his chairs"
+    text = _SITTER_ON.sub(lambda m: m.group(0) if _NOT_SITTER.fullmatch(m.group(1).split()[0]) else bare(m), text)  # "Marge on
+    # nine wants her white stuff", "the lad on the video call at 4 has kicked his chairs"
     if names:  # "the chairs at 6", "the floor by eight": a bare number where a table was named is a table
         text = _BARE_NUMBER.sub(bare, text)
         text = _BARE_TO.sub(bare, text)  # "two fresh waters to 6"
@@ -1198,7 +1197,7 @@ def _analyse(c: str, names: list[str], cold_sentence: bool = False, sunny_senten
     elif each := re.search(rf"\beach of (?:my|our|the|these|those)\s+({_TNUM})\b(?!\s+tables?\b)", plain) or re.search(
             rf"\b(?:these|those|the|my|our|with)\s+({_TNUM})\s+(?:[\w']+\s+)?{_PERSON}\b", plain) or re.search(
             rf"^(?:(?:so|and|right|ok|well)\s+)*(?:we|i)(?:'ve|'ve got| have| have got| got|'re| are)\s+(?:got\s+)?({_TNUM})\s+(?:[\w']+\s+)?{_PEOPLE}\b", plain) or re.search(
-            rf"\b(?:each\s+for\s+)?the\s+({_TNUM})\s+(?:of them\s+|of us\s+)?(?:at|on)\s+table\b", plain) or re.search(
+            rf"\bthe\s+({_TNUM})\s+(?:of them\s+|of us\s+)?(?:at|on)\s+table\b", plain) or re.search(
             rf"^(?:(?:so|and|right|ok|well)\s+)*({_TNUM})\s+of\s+(?:ours|mine|us|them|theirs|(?:my|our)\s+(?:[\w']+\s+)?{_PEOPLE})\b", plain):
         a["group"] = _number(each.group(1))  # "a milk for each of my three kids", "these two toddlers", "we've got four kids here", "three of ours are at table 2"
     elif more := re.fullmatch(rf"(?:(?:and|plus)\s+)?({_TNUM})\s+more\s+(?:of (?:us|them)\s+|{_PEOPLE}\s+)?(?:(?:here|there|over|sat|sitting|seated)\s+)*"
@@ -1932,7 +1931,7 @@ def understand(text: str, context: dict | None = None, tables: list[str] | None 
                 and re.search(r"\bfor\s+(?:them|those|these)\b", a["text"]) and len(prev["items"]) == 1 and prev["items"][0][1] >= 2
                 and re.search(rf"\bfor\s+(?:the|my|our|those|these)\s+(?:[\w']+\s+)?(?:{_PERSON}|[a-z]+s)\b", prev["text"])):
             a["mult"] = prev["items"][0][1]  # "two milks to table 9 for the mascots, and a bun each for them": two buns
-        if (nxt and nxt["sentence"] == a["sentence"] and nxt["items"] and isinstance(nxt.get("mult"), int) | (nxt.get("mult") == "party")
+        if (nxt and nxt["sentence"] == a["sentence"] and nxt["items"] and (isinstance(nxt.get("mult"), int) or nxt.get("mult") == "party")
                 and a["items"] and len(a["items"]) == 1 and a["items"][0][1] == 1 and not a.get("mult") and _count(a["text"]) is None
                 and not a["refs"] and not nxt["refs"] and re.search(rf"(?:{_ANY_ITEM})$", a["text"])
                 and re.match(rf"(?:and\s+)?(?:a|an|one)\s+(?:[\w'-]+\s+)?(?:{_ANY_ITEM})\s+each\b", nxt["text"])):
